@@ -89,6 +89,8 @@ class SearchPlannerConf:
     buffer_samples: int = 400  # random candidates per buffer before the grid sweep
     seed: int = 0  # buffer sampling and the fall-back search
     fallback: bool = True  # bi-directional search when a buffer finds no pose
+    weight: float = 1.0  # search priority g + weight * h: plans at most weight x the model's optimum
+    anytime: bool = False  # decreasing weights until the time limit; the best plan found
 
 
 @dataclass

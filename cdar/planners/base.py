@@ -40,6 +40,16 @@ class BudgetExceeded(Exception):
         self.stats = dict(stats or {})  # what the search knew when it stopped (kept in the result)
 
 
+class NoPlanExists(Exception):
+    """Raised when a search has expanded its whole model without reaching the goal: no plan exists there."""
+
+    status = FAILURE
+
+    def __init__(self, message: str, stats: Optional[dict] = None):
+        super().__init__(message)
+        self.stats = dict(stats or {})
+
+
 @dataclass
 class Budget:
     """A wall-clock limit (seconds) and a deterministic node limit.
@@ -125,7 +135,7 @@ class Planner:
         budget = Budget(self.time_limit, self.max_nodes)
         try:
             outcome = self._plan(instance, budget)
-        except BudgetExceeded as exc:
+        except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
         plan, status, message = outcome.plan, outcome.status, outcome.message

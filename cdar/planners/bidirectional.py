@@ -52,16 +52,15 @@ Example
 >>> import numpy as np
 >>> from cdar.generators import random_instance
 >>> from cdar.planners.base import Budget
+>>> from cdar.planners.buffers import allocate_buffers
 >>> from cdar.planners.lazy import plan_between
->>> from cdar.planners.mchs import mchs_schedule
+>>> from cdar.planners.mchs import StepScheduler
 >>> from cdar.validate import validate_plan
 >>> from cdar.plan import Plan
 >>> inst, budget, rng = random_instance(n=10, density=0.4, overlap=0.5, seed=1), Budget(30), np.random.default_rng(0)
 >>> def between(start, goal):
-...     return plan_between(inst, mchs_schedule, budget, rng, start, goal)[0]
->>> prefix = between(inst.start, inst.goal)
->>> prefix.complete                       # a buffer of the MC-optimal schedule finds no pose
-False
+...     return plan_between(inst, StepScheduler(), budget, rng, start, goal).alloc
+>>> prefix = allocate_buffers(inst, [], rng)  # start from the start arrangement
 >>> actions, stats = connect(inst, prefix, between, budget, rng)
 >>> validate_plan(inst, Plan("steps", tuple(actions))).ok, stats["connected_from"] in ("start", "goal")
 (True, True)
@@ -75,10 +74,9 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from cdar.errors import PlannerError
-from cdar.plan import Action, Plan
-from cdar.planners.base import FAILURE, BudgetExceeded
+from cdar.plan import Action, Plan, join, reverse_actions
+from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 from cdar.planners.buffers import Allocation
-from cdar.planners.lazy import shifted
 
 #: Plans from one concrete arrangement to another: the pipeline's scheduler plus allocation.
 Between = Callable[[np.ndarray, np.ndarray], Allocation]
@@ -86,85 +84,9 @@ Between = Callable[[np.ndarray, np.ndarray], Allocation]
 START, GOAL = "start", "goal"
 
 
-# -- plans -----------------------------------------------------------------------------
-def span(actions: Sequence[Action]) -> int:
-    """The duration of a plan whose clock starts at 0: its largest ``end`` (0 when empty).
-
-    >>> span([Action(0, (0,), (0.1, 0.1), (0.2, 0.1), 0, 1), Action(1, (1,), (0.8, 0.1), (0.7, 0.1), 1, 3)])
-    3
-    """
-    return max((a.end for a in actions), default=0)
-
-
-def reverse_actions(actions: Sequence[Action], duration: Optional[int] = None) -> list:
-    """The plan ``actions`` played backwards over ``[0, duration]`` (default: its span).
-
-    Each action ``(object, arms, from, to, start, end)`` becomes ``(object,
-    reversed arms, to, from, T - end, T - start)``: a handoff's giver and
-    receiver swap, and an ``exchange`` span ``[a, b]`` becomes ``[T - b, T - a]``.
-    The result is ordered by ``(start, end, object)``.
-
-    If ``actions`` is a valid plan from arrangement A to arrangement B, the
-    result is a valid plan from B to A. Why, rule by rule (``formats.md``):
-
-    * reach: a pick-n-place's arm reaches both poses; the reversed handoff's
-      giver is the old receiver, which reaches the old ``to``, its new ``from``;
-    * arms and objects: ``t -> T - t`` maps each half-open busy interval
-      ``[x, y)`` to ``[T - y, T - x)`` (with an exchange, the old giver's
-      ``[start, b)`` becomes the new receiver's ``[T - b, T - start)``, as its
-      definition asks); disjoint intervals stay disjoint, and an object's
-      chain of actions, reversed, still lifts each time where it last rested;
-    * the table: let M(t) be the arrangement at instant t once the set-downs
-      at t are done and before the lifts at t: every object not held across t,
-      those lifted at t still at their ``from``, those set down at t already at
-      their ``to``. Every set-down of the plan is checked against exactly
-      M(t) (the discs resting then plus those set down at the same instant),
-      and the plan is valid only if every M(t) is a feasible arrangement.
-      Under reversal an action ending at t starts at T - t from the same pose
-      and one starting at t ends at T - t at the same pose, so the reversed
-      plan's M'(T - t) is M(t): the "set-downs before lifts" rule is symmetric
-      in time because within a step both objects are lifted at its start and
-      set down at its end, and across steps the discs set down and lifted at
-      one instant are on the table together, hence disjoint, in both plans.
-      Set-down poses of the reversed plan are poses of M, inside the table.
-
-    >>> a = Action(0, (0, 1), (0.1, 0.5), (0.9, 0.5), 0, 1)
-    >>> b = Action(1, (1,), (0.8, 0.2), (0.6, 0.2), 1, 2)
-    >>> [(x.object, x.arms, x.from_, x.start, x.end) for x in reverse_actions([a, b])]
-    [(1, (1,), (0.6, 0.2), 0, 1), (0, (1, 0), (0.9, 0.5), 1, 2)]
-    """
-    total = span(actions) if duration is None else duration
-    if total < span(actions):
-        raise PlannerError(f"cannot reverse a plan of span {span(actions)} over a shorter duration {total}")
-    out = [Action(object=a.object, arms=tuple(reversed(a.arms)), from_=a.to, to=a.from_,
-                  start=total - a.end, end=total - a.start,
-                  exchange=None if a.exchange is None else (total - a.exchange[1], total - a.exchange[0]))
-           for a in actions]
-    return sorted(out, key=lambda a: (a.start, a.end, a.object))
-
-
-def join(segments: Sequence[Sequence[Action]]) -> list:
-    """The plans ``segments`` (each timed from 0) played one after another.
-
-    Each segment starts when the previous one's span ends; at that instant its
-    lifts follow the previous set-downs, so if each segment is valid from the
-    arrangement the previous one reaches, so is the whole.
-
-    >>> a = [Action(0, (0,), (0.1, 0.1), (0.2, 0.1), 0, 1)]
-    >>> [(x.start, x.end) for x in join([a, [], a, a])]
-    [(0, 1), (1, 2), (2, 3)]
-    """
-    out: list = []
-    offset = 0
-    for seg in segments:
-        out += shifted(seg, offset)
-        offset += span(seg)
-    return sorted(out, key=lambda a: (a.start, a.end, a.object))
-
-
 # -- perturbation ------------------------------------------------------------------------
 def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.random.Generator,
-                 samples: int = 400, prefer: Sequence[int] = ()) -> Optional[Action]:
+                 samples: int = 400, prefer: Sequence[int] = (), arms: Sequence[int] = (0, 1)) -> Optional[Action]:
     """One pick-n-place that moves a goal blocker of ``positions`` to a random free pose, or None.
 
     ``targets`` is where the search is heading (the goal for the start tree,
@@ -203,8 +125,8 @@ def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.r
     fallback = None
     best, best_gain = None, 0
     for o in first + [int(o) for o in rng.permutation(candidates) if int(o) not in first]:
-        arms = [k for k in (0, 1) if instance.reaches(k, pos[o])]
-        for arm in rng.permutation(arms):
+        able = [k for k in arms if instance.reaches(k, pos[o])]
+        for arm in rng.permutation(able):
             found = _free_pose(instance, pos, tgt, away, o, int(arm), rng, samples)
             if found is None:
                 continue
@@ -303,8 +225,8 @@ class _Link:
 
 class _Search:
     def __init__(self, instance, prefix: Allocation, between: Between, budget, rng, explore: float,
-                 stuck_after: int, samples: int):
-        self.instance, self.between, self.budget, self.rng = instance, between, budget, rng
+                 stuck_after: int, samples: int, arms: tuple):
+        self.instance, self.between, self.budget, self.rng, self.arms = instance, between, budget, rng, arms
         self.explore, self.stuck_after, self.samples = explore, stuck_after, samples
         tol = instance.tol
         self.trees = {START: _Tree(prefix.positions, tol), GOAL: _Tree(instance.goal, tol)}
@@ -344,10 +266,10 @@ class _Search:
         node.tried.add(j)
         try:
             alloc = self.between(node.positions, self.trees[self.other(side)].nodes[j].positions)
-        except BudgetExceeded as exc:
+        except (BudgetExceeded, NoPlanExists) as exc:
             if exc.status != FAILURE:
                 raise
-            alloc = None  # the scheduler gave up on this pair (memory bound): no progress from here
+            alloc = None  # the scheduler gave up on this pair (memory bound, or no schedule): no progress from here
         if alloc is not None and alloc.complete:
             return self.link(side, i, j, alloc.actions), None
         if alloc is not None and alloc.actions and tree.find(alloc.positions) is None:
@@ -367,7 +289,7 @@ class _Search:
         """A child of stuck node ``i`` by a perturbation: ``(link, child)``, ``child`` None if none is found."""
         node = self.trees[side].nodes[i]
         action = perturbation(self.instance, node.positions, self.targets[side], self.rng, self.samples,
-                              prefer=[node.hint])
+                              prefer=[node.hint], arms=self.arms)
         if action is None:
             return None, None
         self.perturbations += 1
@@ -406,7 +328,8 @@ class _Search:
 
 
 def connect(instance, prefix: Allocation, between: Between, budget, rng: np.random.Generator,
-            max_rounds: int = 200, explore: float = 0.3, stuck_after: int = 2, samples: int = 400) -> tuple:
+            max_rounds: int = 200, explore: float = 0.3, stuck_after: int = 2, samples: int = 400,
+            arms: tuple = (0, 1)) -> tuple:
     """A step plan from ``instance.start`` to ``instance.goal`` that begins with ``prefix``'s actions.
 
     ``prefix`` is a partial :class:`~cdar.planners.buffers.Allocation` (its
@@ -415,7 +338,8 @@ def connect(instance, prefix: Allocation, between: Between, budget, rng: np.rand
     Each round grows the start tree, then the goal tree (see the module
     docstring); ``explore`` is the chance of aiming at a random node of the
     other tree instead of its root, ``stuck_after`` the failed attempts after
-    which a node is perturbed, ``samples`` the poses tried per perturbation.
+    which a node is perturbed, ``samples`` the poses tried per perturbation,
+    ``arms`` the arms perturbations may use (the single-arm planner's: arm 0).
 
     Returns ``(actions, stats)``: the actions (:class:`cdar.plan.Action`,
     steps clock, ordered by start) of a plan validated with
@@ -428,7 +352,7 @@ def connect(instance, prefix: Allocation, between: Between, budget, rng: np.rand
     """
     if max_rounds < 1:
         raise PlannerError(f"max_rounds={max_rounds} must be >= 1")
-    search = _Search(instance, prefix, between, budget, rng, explore, stuck_after, samples)
+    search = _Search(instance, prefix, between, budget, rng, explore, stuck_after, samples, tuple(arms))
     link = None
     rounds = 0
     if search.trees[GOAL].find(prefix.positions) is not None:

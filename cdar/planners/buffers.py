@@ -93,11 +93,14 @@ class Allocation:
 
 def allocate_buffers(instance, moves: list, rng: np.random.Generator, samples: int = 400,
                      batch: int = 100, start_positions: Optional[np.ndarray] = None,
-                     goal_positions: Optional[np.ndarray] = None) -> Allocation:
+                     goal_positions: Optional[np.ndarray] = None, preset: Optional[dict] = None) -> Allocation:
     """Place every buffer of ``moves`` (timed primitive moves) and return the concrete actions.
 
     ``start_positions`` / ``goal_positions`` default to the instance's; the
     lazy pipeline passes others when it plans between intermediate arrangements.
+    ``preset`` maps ``(object, set-down time)`` to a pose chosen beforehand
+    (:func:`cdar.planners.room.place_stays`); such a pose is used when it
+    passes the same checks as a sampled one, else the buffer is sampled.
     """
     start = instance.start if start_positions is None else np.asarray(start_positions, float)
     goal = instance.goal if goal_positions is None else np.asarray(goal_positions, float)
@@ -133,8 +136,10 @@ def allocate_buffers(instance, moves: list, rng: np.random.Generator, samples: i
             nxt = _next_move(by_object[m.object], m)
             t_out = np.inf if nxt is None else nxt.start
             take_arm = None if nxt is None else nxt.arms[0]
+            chosen = None if preset is None else preset.get((m.object, m.end))
             pose = _sample_buffer(instance, m, frm, goal[m.object], m.end, t_out, take_arm,
-                                  start, goal, lift_start, set_goal, placed, clearance, rng, samples, batch)
+                                  start, goal, lift_start, set_goal, placed, clearance, rng, samples, batch,
+                                  chosen)
             if pose is None:
                 return _prefix(instance, moves, actions, m, start, placed)
             placed.append((m.object, pose, m.end, t_out))
@@ -152,8 +157,8 @@ def _next_move(object_moves: list, m: TimedMove) -> Optional[TimedMove]:
 
 
 def _sample_buffer(instance, m, frm, goal_i, t_in, t_out, take_arm, start, goal, lift_start, set_goal,
-                   placed, clearance, rng, samples, batch):
-    """A free pose for ``m``'s buffer over ``[t_in, t_out]``, or None after ``samples`` tries."""
+                   placed, clearance, rng, samples, batch, chosen=None):
+    """A free pose for ``m``'s buffer over ``[t_in, t_out]`` (``chosen`` if it is one), or None after ``samples`` tries."""
     i = m.object
     others = np.arange(len(start)) != i
     obstacles = [start[others & (lift_start >= t_in)], goal[others & (set_goal <= t_out)]]
@@ -178,6 +183,10 @@ def _sample_buffer(instance, m, frm, goal_i, t_in, t_out, take_arm, start, goal,
         detour = np.hypot(*(cand - frm).T) + np.hypot(*(cand - goal_i).T)
         return cand[int(np.argmin(detour))]
 
+    if chosen is not None:
+        c = np.asarray(chosen, dtype=float)[None, :]
+        if lo <= c[0, 0] <= hi and ylo <= c[0, 1] <= yhi and len(valid(c)):
+            return c[0]
     tries = 0
     while tries < samples:
         k = min(batch, samples - tries)

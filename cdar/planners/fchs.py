@@ -107,6 +107,7 @@ from __future__ import annotations
 import heapq
 import math
 from itertools import count
+from dataclasses import dataclass
 from typing import NamedTuple, Optional
 
 import networkx as nx
@@ -115,9 +116,10 @@ import numpy as np
 from cdar.model import Instance
 from cdar.planners.actions import (ARM_BIT, B0, BUFFER_OF_ARM, BS, G, S, Move, Problem, arm_options, coordinated,
                                    handoffs)
-from cdar.planners.base import FAILURE, SUCCESS, BudgetExceeded, Outcome, Planner, register
+from cdar.errors import PlannerError
+from cdar.planners.base import FAILURE, SUCCESS, BudgetExceeded, Outcome, register
 from cdar.planners.buffers import TimedMove
-from cdar.planners.lazy import plan_lazily
+from cdar.planners.lazy import LazyPlanner, Schedule, plan_lazily
 from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
@@ -833,8 +835,31 @@ def fchs_schedule(instance: Instance, budget, fc: FCParams = FCParams(), max_sta
     return moves, stats
 
 
+@dataclass(frozen=True)
+class FchsScheduler:
+    """:func:`fchs_schedule` as a :class:`~cdar.planners.lazy.Scheduler` of the lazy pipeline.
+
+    It searches without buffer room or forbidden stays (``repairable`` is
+    False: the pipeline does not repair its schedules) and is its own
+    fall-back scheduler. Its length is the number of rank instants.
+    """
+
+    fc: FCParams
+    max_states: int = 2_000_000
+    stay_weight: float = 0.0
+    repairable: bool = False
+    arms: tuple = (0, 1)
+
+    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None) -> Schedule:
+        moves, stats = fchs_schedule(instance, budget, self.fc, self.max_states, stay_weight=self.stay_weight)
+        return Schedule(moves, max((m.end for m in moves), default=0), None, stats)
+
+    def fast(self) -> "FchsScheduler":
+        return self
+
+
 @register
-class FchsPlanner(Planner):
+class FchsPlanner(LazyPlanner):
     """FCHS with lazy buffer allocation, the bi-directional fall-back, and the plan re-timed by ``fc_schedule``.
 
     The FC parameters are those of :class:`cdar.timing.FCParams` (given one by
@@ -847,19 +872,18 @@ class FchsPlanner(Planner):
     name = "fchs"
 
     def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True, speed: float = DEFAULT_SPEED,
+                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True, weight: float = 1.0,
+                 anytime: bool = False, speed: float = DEFAULT_SPEED,
                  t_grasp: Optional[float] = None, t_release: Optional[float] = None,
                  t_handoff: Optional[float] = None, rest_margin: float = DEFAULT_REST_MARGIN,
                  handoff_point: Optional[tuple] = None, fc: Optional[FCParams] = None,
                  stay_weights: tuple = STAY_WEIGHTS):
-        super().__init__(time_limit, max_nodes)
+        super().__init__(time_limit, max_nodes, max_states, buffer_samples, seed, fallback, weight, anytime)
+        if self.weight != 1.0 or self.anytime:
+            raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
         self.stay_weights = tuple(float(w) for w in stay_weights)
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
-        self.max_states = int(max_states)
-        self.buffer_samples = int(buffer_samples)
-        self.seed = int(seed)
-        self.fallback = bool(fallback)
         if fc is None:
             fc = FCParams(speed=speed, t_grasp=t_grasp, t_release=t_release, t_handoff=t_handoff,
                           rest_margin=rest_margin,
@@ -873,9 +897,7 @@ class FchsPlanner(Planner):
         for attempt, weight in enumerate(weights, 1):
             last = attempt == len(weights)
 
-            def schedule(inst, b, weight=weight):
-                return fchs_schedule(inst, b, self.fc, self.max_states, stay_weight=weight)
-
+            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=weight)
             outcome = plan_lazily(instance, schedule, budget, rng, samples=self.buffer_samples,
                                   fallback=self.fallback and last)
             if outcome.plan is not None or last:

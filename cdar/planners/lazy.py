@@ -1,33 +1,92 @@
-"""The lazy pipeline: schedule -> allocate buffers -> on failure, bi-directional search.
+"""The lazy pipeline: schedule -> place buffers -> repair -> fall back, and the planners built on it.
 
-One pipeline wraps every scheduler (MCHS, FCHS, the single-arm search):
-a *scheduler* only orders primitive moves between two arrangements; this
-module turns its schedule into concrete actions with
-:func:`~cdar.planners.buffers.allocate_buffers` and, when a buffer finds no
-pose, hands over to :func:`~cdar.planners.bidirectional.connect`, which keeps
-the feasible prefix and searches between start and goal trees of concrete
-arrangements, calling the same scheduler. Keeping this here (and not in the
-schedulers) is what lets the fall-back call a scheduler without the two
-importing each other.
+One pipeline wraps every scheduler (MCHS, single-arm MCHS, FCHS): a
+*scheduler* (:class:`Scheduler`) only orders primitive moves between two
+arrangements; this module turns its schedule into concrete actions:
 
-A scheduler is ``schedule(instance, budget) -> (timed_moves, stats)`` where
-``instance`` may be an intermediate problem (another start or goal
-arrangement of the same table).
+1. **place**: the stays of the schedule's buffers get grid poses all at once
+   (:func:`~cdar.planners.room.place_stays`), checked and turned into actions
+   by :func:`~cdar.planners.buffers.allocate_buffers`; when the joint grid
+   placement fails, the random-then-grid sampler of lazy allocation tries;
+2. **repair**: when both fail, the failing stay's ``(object, buffer class)``
+   is forbidden and the scheduler searches again (a repairable scheduler
+   knows buffer room while it searches, :mod:`cdar.planners.room`, so the
+   usual failure left is two buffers competing for one pocket);
+3. **fall back**: after ``max_repairs`` repairs, the first schedule's valid
+   prefix is kept and the rest is planned from the arrangement it reaches
+   (with repairs), then if that fails too the bi-directional search
+   (:func:`~cdar.planners.bidirectional.connect`) connects it to the goal,
+   calling the scheduler's bounded-suboptimal variant (:meth:`Scheduler.fast`).
+
+Keeping this here (and not in the schedulers) is what lets the fall-back
+call a scheduler without the two importing each other.
+
+:class:`LazyPlanner` is the base class of the planners that run in this
+pipeline: it holds their shared options once and fills the certificate of
+every outcome (``model_lower_bound``, ``model_optimal``, ``bound_factor``,
+``schedule_steps``, ``fallback_used``, ``repairs``, ``generated``,
+``time_to_first``).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import Callable
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Protocol
 
 import numpy as np
 
+from cdar.errors import PlannerError
 from cdar.model import Instance
-from cdar.plan import Plan
-from cdar.planners.base import SUCCESS, Budget, BudgetExceeded, Outcome
+from cdar.plan import Plan, join
+from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, Planner
 from cdar.planners.buffers import Allocation, allocate_buffers
+from cdar.planners.room import BufferRoom, place_stays, schedule_stays
 
-Scheduler = Callable[[Instance, Budget], tuple]
+#: Re-searches with a forbidden (object, buffer class) before the fall-back.
+MAX_REPAIRS = 6
+#: The weight of the bounded-suboptimal search that the fall-back calls.
+FALLBACK_WEIGHT = 2.0
+#: Weights of the anytime mode's successive searches (from the planner's weight down to exact).
+ANYTIME_WEIGHTS = (2.0, 1.5, 1.25, 1.1, 1.0)
+
+
+@dataclass
+class Schedule:
+    """A scheduler's answer: timed primitive moves and what the search knows of its quality.
+
+    ``lower_bound``: a proven lower bound on the optimum of the scheduler's
+    own model (action steps for the step schedulers; None when unknown);
+    ``length``: the schedule's length in the same unit.
+    """
+
+    moves: list
+    length: float
+    lower_bound: Optional[float] = None
+    stats: dict = field(default_factory=dict)
+
+
+class Scheduler(Protocol):
+    """Orders primitive moves from ``instance.start`` to ``instance.goal``.
+
+    ``room`` is the buffer room of that (sub-)instance; ``forbid`` holds
+    ``(object, buffer class)`` pairs whose buffer moves the schedule must not
+    use; ``below`` asks for a schedule shorter than that many steps.
+    A scheduler raises :class:`~cdar.planners.base.NoPlanExists` when its
+    model has no such schedule. ``repairable``: whether it honours ``room``
+    and ``forbid`` (else the pipeline does not repair). ``arms``: the arms
+    its schedules use (the fall-back's perturbations keep to them).
+    """
+
+    repairable: bool
+    arms: tuple
+
+    def __call__(self, instance: Instance, budget: Budget, room: BufferRoom, forbid: frozenset = frozenset(),
+                 below: Optional[int] = None) -> Schedule: ...
+
+    def fast(self) -> "Scheduler":
+        """A bounded-suboptimal variant (fewer expansions), for the fall-back's many calls."""
+        ...
 
 
 def sub_instance(instance: Instance, start: np.ndarray, goal: np.ndarray) -> Instance:
@@ -36,45 +95,214 @@ def sub_instance(instance: Instance, start: np.ndarray, goal: np.ndarray) -> Ins
                     {"min_gap": instance.min_gap})
 
 
-def plan_between(instance: Instance, schedule: Scheduler, budget: Budget, rng: np.random.Generator,
-                 start: np.ndarray, goal: np.ndarray, samples: int = 400) -> tuple[Allocation, dict]:
-    """Schedule from ``start`` to ``goal`` and allocate its buffers (possibly only a prefix)."""
-    sub = sub_instance(instance, start, goal)
-    moves, stats = schedule(sub, budget)
-    return allocate_buffers(sub, moves, rng, samples=samples), stats
+@dataclass
+class Attempt:
+    """What planning between two arrangements gave: the allocation and the search's account."""
+
+    alloc: Allocation
+    first: Schedule            # the first schedule (before any repair)
+    final: Schedule            # the schedule the allocation comes from
+    repairs: int = 0
+    generated: int = 0
 
 
-def plan_lazily(instance: Instance, schedule: Scheduler, budget: Budget, rng: np.random.Generator,
-                samples: int = 400, fallback: bool = True) -> Outcome:
-    """A concrete step plan for ``instance``: the scheduler's, with buffers placed lazily.
+def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Generator,
+          samples: int = 400) -> tuple[Allocation, Optional[tuple]]:
+    """Concrete actions of ``moves``: ``(allocation, failing stay as (object, class) or None)``.
 
-    ``stats`` reports the scheduler's own statistics for the first schedule
-    (``expanded``, ``h_start``...) and ``fallback`` (whether the bi-directional
-    search was needed).
+    Joint grid placement first; when it fails, lazy allocation's sampler.
     """
-    alloc, stats = plan_between(instance, schedule, budget, rng, instance.start, instance.goal, samples)
-    stats = {**stats, "fallback": False}
+    stays = schedule_stays(instance, room, moves)
+    if not stays:
+        return allocate_buffers(instance, moves, rng, samples=samples), None
+    placement = place_stays(room, stays)
+    if placement.failed is None:
+        alloc = allocate_buffers(instance, moves, rng, samples=samples, preset=placement)
+        if alloc.complete:
+            return alloc, None
+    alloc = allocate_buffers(instance, moves, rng, samples=samples)
     if alloc.complete:
-        return Outcome(Plan("steps", tuple(alloc.actions)), SUCCESS, "", stats)
+        return alloc, None
+    failed = placement.failed
+    if failed is not None:
+        return alloc, (failed.object, failed.cls)
+    return alloc, (alloc.failed.object, alloc.failed.dst)
+
+
+def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: np.random.Generator,
+                 start: np.ndarray, goal: np.ndarray, samples: int = 400, max_repairs: int = MAX_REPAIRS,
+                 below: Optional[int] = None) -> Attempt:
+    """Schedule from ``start`` to ``goal``, place its buffers, and repair up to ``max_repairs`` times.
+
+    The allocation returned is complete when some schedule was placed; else
+    it is the *first* schedule's valid prefix (the fall-back continues from it).
+    """
+    sub = sub_instance(instance, start, goal)
+    room = BufferRoom(sub)
+    first = scheduler(sub, budget, room, frozenset(), below)
+    generated = first.stats.get("generated", 0)
+    alloc, failed = place(sub, room, first.moves, rng, samples)
+    if alloc.complete or not scheduler.repairable:
+        return Attempt(alloc, first, first, 0, generated)
+    forbid: set = set()
+    repairs = 0
+    while failed is not None and repairs < max_repairs and failed not in forbid:
+        forbid.add(failed)
+        repairs += 1
+        try:
+            sched = scheduler(sub, budget, room, frozenset(forbid), below)
+        except NoPlanExists:
+            break  # forbidding these stays leaves no schedule: fall back from the first one
+        generated += sched.stats.get("generated", 0)
+        fixed, failed = place(sub, room, sched.moves, rng, samples)
+        if fixed.complete:
+            return Attempt(fixed, first, sched, repairs, generated)
+    return Attempt(alloc, first, first, repairs, generated)
+
+
+def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: np.random.Generator,
+                samples: int = 400, fallback: bool = True, below: Optional[int] = None) -> Outcome:
+    """A concrete step plan for ``instance``: the scheduler's, with buffers placed (and repaired) lazily.
+
+    ``stats`` reports the first schedule's search statistics (``expanded``,
+    ``h_start``...), ``schedule_steps`` (its length), ``model_lower_bound``
+    (its proven bound on the model's optimum), ``repairs``, ``generated``
+    (successors generated by every search of the pipeline) and
+    ``fallback_used``.
+    """
+    att = plan_between(instance, scheduler, budget, rng, instance.start, instance.goal, samples, below=below)
+    generated = att.generated
+    stats = {**att.first.stats, "schedule_steps": att.first.length, "model_lower_bound": att.first.lower_bound,
+             "repairs": att.repairs, "fallback_used": False}
+    if att.alloc.complete:
+        return Outcome(Plan("steps", tuple(att.alloc.actions)), SUCCESS, "", {**stats, "generated": generated})
+    prefix = att.alloc
     if not fallback:
-        return Outcome(None, "failure", f"buffer allocation failed at t={alloc.failed.start} "
-                                        f"(object {alloc.failed.object}) and the fall-back is off", stats)
+        return Outcome(None, FAILURE, f"buffer allocation failed at t={prefix.failed.start} "
+                                      f"(object {prefix.failed.object}) after {att.repairs} repairs and the "
+                                      f"fall-back is off", {**stats, "generated": generated})
     from cdar.planners.bidirectional import connect
 
+    fast = scheduler.fast()
+    stats["fallback_used"] = True
+    counter = {"generated": generated}
+
     def between(start, goal):
-        return plan_between(instance, schedule, budget, rng, start, goal, samples)[0]
+        a = plan_between(instance, fast, budget, rng, start, goal, samples, max_repairs=2)
+        counter["generated"] += a.generated
+        return a.alloc
 
     try:
-        actions, bstats = connect(instance, alloc, between, budget, rng)
-    except BudgetExceeded as exc:  # keep the first schedule's statistics in the result row
-        exc.stats = {**stats, "fallback": True, **exc.stats}
+        # The first schedule's feasible prefix, then a repaired plan from where it ends.
+        if prefix.actions:
+            rest = between(prefix.positions, instance.goal)
+            if rest.complete:
+                actions = join([prefix.actions, rest.actions])
+                return Outcome(Plan("steps", tuple(actions)), SUCCESS, "",
+                               {**stats, "fallback_kind": "prefix", "generated": counter["generated"]})
+        actions, bstats = connect(instance, prefix, between, budget, rng, arms=scheduler.arms)
+    except (BudgetExceeded, NoPlanExists) as exc:  # keep the first schedule's statistics in the result row
+        exc.stats = {**stats, "generated": counter["generated"], **exc.stats}
         raise
-    stats.update(fallback=True, **{f"bidir_{k}": v for k, v in bstats.items()})
-    return Outcome(Plan("steps", tuple(actions)), SUCCESS, "", stats)
+    stats.update(fallback_kind="bidirectional", **{f"bidir_{k}": v for k, v in bstats.items()})
+    return Outcome(Plan("steps", tuple(actions)), SUCCESS, "", {**stats, "generated": counter["generated"]})
 
 
-def shifted(actions, offset: int) -> list:
-    """The actions moved ``offset`` steps later (exchange spans too)."""
-    return [replace(a, start=a.start + offset, end=a.end + offset,
-                    exchange=None if a.exchange is None else (a.exchange[0] + offset, a.exchange[1] + offset))
-            for a in actions]
+def certify(outcome: Outcome, weight: float) -> Outcome:
+    """Add ``model_optimal`` and ``bound_factor`` to a step plan's outcome (see :class:`LazyPlanner`)."""
+    st = outcome.stats
+    lb = st.get("model_lower_bound")
+    if outcome.plan is None or lb is None:
+        st.setdefault("model_optimal", None)
+        st.setdefault("bound_factor", None)
+        return outcome
+    length = outcome.plan.makespan
+    in_model = not st.get("fallback_used")
+    st["model_optimal"] = bool(in_model and length <= lb)
+    st["bound_factor"] = (float(length) / lb if lb > 0 else 1.0) if in_model else None
+    return outcome
+
+
+class LazyPlanner(Planner):
+    """A planner whose scheduler runs in the lazy pipeline; the options they share, defined once.
+
+    ``max_states``: memory bound on stored search states; ``buffer_samples``:
+    random candidates per buffer before the grid sweep; ``seed``: the
+    random generator of buffer sampling and the fall-back; ``fallback``:
+    whether the bi-directional search may complete a plan whose buffers find
+    no pose; ``weight`` (>= 1): search priority ``g + weight * h``, a plan at
+    most ``weight`` times the model's optimum; ``anytime``: searches with
+    decreasing weights until the time limit, each asked for a shorter plan
+    than the best so far, and returns the best.
+
+    Every outcome carries its certificate: ``model_lower_bound`` (steps, a
+    proven lower bound on the optimum of the scheduler's model: the action
+    repertoire with buffer poses on the room grid, :mod:`cdar.planners.room`),
+    ``model_optimal`` (the plan's length equals that bound, and the plan is
+    in the model: no fall-back), ``bound_factor`` (length / bound, the factor
+    within which the plan is guaranteed optimal in the model; None after the
+    fall-back), ``time_to_first`` (seconds until the first plan).
+    """
+
+    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
+                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True, weight: float = 1.0,
+                 anytime: bool = False):
+        super().__init__(time_limit, max_nodes)
+        if int(max_states) < 1:
+            raise PlannerError(f"max_states={max_states} must be >= 1")
+        if int(buffer_samples) < 0:
+            raise PlannerError(f"buffer_samples={buffer_samples} must be >= 0")
+        if not float(weight) >= 1.0 or math.isinf(float(weight)):
+            raise PlannerError(f"weight={weight} must be a finite number >= 1")
+        self.max_states = int(max_states)
+        self.buffer_samples = int(buffer_samples)
+        self.seed = int(seed)
+        self.fallback = bool(fallback)
+        self.weight = float(weight)
+        self.anytime = bool(anytime)
+
+    def scheduler(self, instance: Instance, weight: float) -> Scheduler:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def _plan(self, instance, budget):
+        rng = np.random.default_rng(self.seed)
+        if not self.anytime:
+            out = plan_lazily(instance, self.scheduler(instance, self.weight), budget, rng,
+                              samples=self.buffer_samples, fallback=self.fallback)
+            out.stats["time_to_first"] = budget.elapsed if out.plan is not None else None
+            return certify(out, self.weight)
+        return self._anytime(instance, budget, rng)
+
+    def _anytime(self, instance, budget, rng) -> Outcome:
+        weights = [w for w in ANYTIME_WEIGHTS if w < self.weight] if self.weight > 1 else list(ANYTIME_WEIGHTS)
+        weights = ([self.weight] if self.weight > 1 else []) + weights
+        best: Optional[Outcome] = None
+        lower = None
+        first_time = None
+        rounds = 0
+        for w in weights:
+            below = None if best is None else int(best.plan.makespan)
+            try:
+                out = plan_lazily(instance, self.scheduler(instance, w), budget, rng,
+                                  samples=self.buffer_samples, fallback=self.fallback and best is None, below=below)
+            except NoPlanExists:
+                if best is None:
+                    raise
+                lower = best.plan.makespan  # nothing shorter exists in the model: the incumbent is optimal
+                break
+            except BudgetExceeded as exc:
+                if best is None or exc.status != TIMEOUT:
+                    raise
+                break
+            rounds += 1
+            lb = out.stats.get("model_lower_bound")
+            lower = lb if lower is None or (lb is not None and lb > lower) else lower
+            if out.plan is not None and (best is None or out.plan.makespan < best.plan.makespan):
+                best = out
+                first_time = first_time if first_time is not None else budget.elapsed
+            if best is not None and lower is not None and best.plan.makespan <= lower:
+                break
+        if best is None:
+            return out
+        best.stats.update(model_lower_bound=lower, time_to_first=first_time, anytime_rounds=rounds)
+        return certify(best, self.weight)

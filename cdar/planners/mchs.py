@@ -1,58 +1,83 @@
 """MCHS: the MC-makespan-optimal dual-arm scheduler of the paper (Sec. IV-A), made concrete lazily.
 
-:func:`mchs_schedule` runs A* (:func:`cdar.planners.search.astar`) over
+:class:`StepScheduler` runs A* (:func:`cdar.planners.search.astar`) over
 arrangement states with g = action steps so far and h = Algorithm 1
-(:mod:`cdar.planners.heuristic`), over the repertoire of
-:mod:`cdar.planners.actions`. Its schedule is optimal in action steps within
-that repertoire. :class:`MchsPlanner` passes it through the lazy pipeline
-(:mod:`cdar.planners.lazy`), which places buffers and falls back to the
-bi-directional search when a buffer finds no pose; then the pipeline's plan
-may be longer than the schedule (``stats["fallback"]`` says so).
+(:mod:`cdar.planners.heuristic`) plus the buffer moves that dependency
+cycles force, over the repertoire of :mod:`cdar.planners.actions`, knowing
+buffer room while it searches (:mod:`cdar.planners.room`).
+
+What "optimal" means: with ``weight = 1`` the schedule has the fewest action
+steps among the schedules of the repertoire in which every buffer stay,
+taken alone, has a free pose on the room grid (pitch
+``max(r/4, sqrt(W H / 6000))``) for its whole stay, away from every start
+and goal occupied meanwhile. Buffers that compete with each other are
+resolved afterwards by joint placement and repair (:mod:`cdar.planners.lazy`),
+which may lengthen the plan; every row says by how much it is guaranteed
+optimal (``bound_factor``, ``model_optimal``).
+
+:class:`MchsPlanner` passes the scheduler through the lazy pipeline.
 
 Example
 -------
 >>> from cdar.catalog import load_instance_file
 >>> result = MchsPlanner(time_limit=10).solve(load_instance_file("fig2_left"))
->>> result.status, result.metrics["mc_makespan"], result.stats["h_start"]
-('success', 2, 2)
+>>> result.status, result.metrics["mc_makespan"], result.stats["h_start"], result.stats["model_optimal"]
+('success', 2, 2, True)
 """
 
 from __future__ import annotations
 
-from typing import Optional
-
-import numpy as np
+from dataclasses import dataclass, replace
+from typing import Callable, Optional
 
 from cdar.planners.actions import Problem
-from cdar.planners.base import Planner, register
+from cdar.planners.base import register
 from cdar.planners.buffers import steps_to_timed
 from cdar.planners.heuristic import BufferBound
-from cdar.planners.lazy import plan_lazily
-from cdar.planners.search import astar
+from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule
+from cdar.planners.room import BufferRoom
+from cdar.planners.search import astar, h_of_counts
 
 
-def mchs_schedule(instance, budget, max_states: int = 2_000_000) -> tuple:
-    """An MC-optimal primitive schedule of ``instance``: ``(timed_moves, stats)``."""
-    prob = Problem.from_instance(instance)
-    steps, stats = astar(prob, budget, max_states=max_states, cycle_bound=BufferBound(prob))
-    return steps_to_timed(steps), {**stats, "schedule_steps": len(steps)}
+@dataclass(frozen=True)
+class StepScheduler:
+    """A* over arrangement states for the fewest action steps with the arms ``arms``.
+
+    ``h_counts`` turns Algorithm 1's counts into the heuristic (the two-arm
+    formula by default; the single-arm planner sums them). ``weight`` > 1
+    makes the search bounded-suboptimal (at most ``weight`` times optimal).
+
+    >>> from cdar.catalog import load_instance_file
+    >>> from cdar.planners.base import Budget
+    >>> inst = load_instance_file("fig2_right")
+    >>> sched = StepScheduler()(inst, Budget(10), BufferRoom(inst))
+    >>> sched.length, sched.lower_bound
+    (3, 3)
+    """
+
+    arms: tuple = (0, 1)
+    h_counts: Callable[..., int] = h_of_counts
+    weight: float = 1.0
+    max_states: int = 2_000_000
+    repairable: bool = True
+
+    def __call__(self, instance, budget, room: Optional[BufferRoom] = None, forbid: frozenset = frozenset(),
+                 below: Optional[int] = None) -> Schedule:
+        prob = Problem.from_instance(instance, arms=self.arms)
+        steps, stats = astar(prob, budget, h_counts=self.h_counts, max_states=self.max_states,
+                             cycle_bound=BufferBound(prob), room=room, forbid=forbid, weight=self.weight,
+                             below=below)
+        return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
+
+    def fast(self) -> "StepScheduler":
+        return replace(self, weight=max(self.weight, FALLBACK_WEIGHT))
 
 
 @register
-class MchsPlanner(Planner):
-    """MCHS with lazy buffer allocation and the bi-directional fall-back."""
+class MchsPlanner(LazyPlanner):
+    """MCHS with buffer room in the search, lazy buffer placement, repair and the bi-directional fall-back."""
 
     name = "mchs"
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True):
-        super().__init__(time_limit, max_nodes)
-        self.max_states = int(max_states)
-        self.buffer_samples = int(buffer_samples)
-        self.seed = int(seed)
-        self.fallback = bool(fallback)
-
-    def _plan(self, instance, budget):
-        rng = np.random.default_rng(self.seed)
-        return plan_lazily(instance, lambda inst, b: mchs_schedule(inst, b, self.max_states), budget, rng,
-                           samples=self.buffer_samples, fallback=self.fallback)
+    def scheduler(self, instance, weight: float) -> StepScheduler:
+        return StepScheduler(arms=(0, 1), weight=weight, max_states=self.max_states)

@@ -19,7 +19,8 @@ from typing import Callable, Optional
 
 from cdar.model import ARM0, ARM1, BOTH
 from cdar.planners.actions import B0, G, Problem, successors
-from cdar.planners.base import FAILURE, BudgetExceeded
+from cdar.errors import PlannerError
+from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 
 
 def contribution_table(prob: Problem) -> tuple:
@@ -48,13 +49,30 @@ def h_of_counts(c0: int, c1: int, shared: int, extra: int = 0) -> int:
 
 def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[tuple] = None,
           h_counts: Callable[..., int] = h_of_counts, max_states: int = 2_000_000,
-          cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True):
-    """A* from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
+          cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True,
+          room=None, forbid: frozenset = frozenset(), weight: float = 1.0,
+          below: Optional[int] = None):
+    """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
-    Returns ``(steps, stats)`` with ``steps`` the list of steps of an optimal
-    path (under the action model, for a consistent ``h_counts``), and stats
-    ``{"expanded", "generated", "h_start"}``. Raises :class:`BudgetExceeded`
-    when the budget runs out or more than ``max_states`` states are stored.
+    Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
+    the goal and stats ``{"expanded", "generated", "h_start", "lower_bound"}``.
+    With ``weight = 1`` and a consistent ``h_counts`` the path is optimal in
+    the action model (and under ``room`` and ``forbid``, below); with
+    ``weight = w`` (priority ``g + w h``) it is at most ``w`` times optimal.
+    ``lower_bound`` is a proven lower bound on that optimum: the path's
+    length for ``weight = 1``, else the larger of the root bound and the
+    length divided by ``w`` (rounded up: lengths are integers).
+
+    Raises :class:`BudgetExceeded` when the budget runs out or more than
+    ``max_states`` states are stored, and :class:`NoPlanExists` when the
+    model has no path (every state expanded).
+
+    ``room`` (a :class:`~cdar.planners.room.BufferRoom`): a successor is
+    generated only if every object it has in a buffer keeps a free grid
+    pose for its whole stay so far; states are keyed by their statuses and
+    those free-pose masks. ``forbid``: ``(object, buffer class)`` pairs
+    whose buffer moves are not generated. ``below``: only paths shorter
+    than ``below`` steps are sought (an incumbent's length).
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
     actions the state still needs; it raises h when a state reaches the front
@@ -72,6 +90,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     the same optimum: every successor is still stored before any state of its
     f is expanded past the parent's re-insertion.
     """
+    n = prob.n
     start = prob.start_state() if start is None else start
     goal = prob.goal_state() if goal is None else goal
     table = contribution_table(prob)
@@ -80,43 +99,53 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
         for k in range(3):
             counts0[k] += table[i][st][k]
     h0 = h_counts(*counts0)
+    w = float(weight)
+    if w < 1:
+        raise PlannerError(f"search weight {weight} must be >= 1")
+    root = start if room is None else room.root(start)
+    if root is None:
+        raise NoPlanExists("a buffered object of the start state has no free pose")
     tie = count()
     # Queue order: f, then deeper g, then fewer objects in buffers (shorter buffer stays are
     # easier to allocate), then insertion order. ``refined`` marks entries whose h already
     # includes the cycle bound, which is evaluated only when an entry reaches the front.
     nbuf0 = sum(1 for st in start if st >= B0)
-    open_heap = [(h0, 0, nbuf0, next(tie), start, False)]
-    best_g = {start: 0}
-    counts_of = {start: tuple(counts0)}
-    parent: dict = {start: None}
+    open_heap = [(w * h0, 0, nbuf0, next(tie), root, False)]
+    best_g = {root: 0}
+    counts_of = {root: tuple(counts0)}
+    parent: dict = {root: None}
     expanded = generated = 0
+    limit = math.inf if below is None else below  # paths must have g < limit
     while open_heap:
-        f, neg_g, nbuf, _, state, refined = heapq.heappop(open_heap)
+        f, neg_g, nbuf, _, key, refined = heapq.heappop(open_heap)
         g = -neg_g
-        if g > best_g[state]:
+        if g > best_g[key]:
             continue  # a stale entry: the state was reached more cheaply since
+        state = key[:n] if room is not None else key
         if cycle_bound and not refined and state != goal:
-            h_ref = h_counts(*counts_of[state], extra=cycle_bound(state))
-            if g + h_ref > f:
-                heapq.heappush(open_heap, (g + h_ref, neg_g, nbuf, next(tie), state, True))
+            h_ref = h_counts(*counts_of[key], extra=cycle_bound(state))
+            if g + h_ref >= limit:
+                continue
+            if g + w * h_ref > f:
+                heapq.heappush(open_heap, (g + w * h_ref, neg_g, nbuf, next(tie), key, True))
                 continue
         if state == goal:
             steps = []
-            while parent[state] is not None:
-                prev, step = parent[state]
+            while parent[key] is not None:
+                prev, step = parent[key]
                 steps.append(step)
-                state = prev
+                key = prev
             steps.reverse()
-            return steps, {"expanded": expanded, "generated": generated, "h_start": h0}
+            bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
+            return steps, {"expanded": expanded, "generated": generated, "h_start": h0, "lower_bound": bound}
         budget.tick()
         expanded += 1
-        c = counts_of[state]
+        c = counts_of[key]
         g1 = g + 1
         later = math.inf  # the least f of the successors left out at this f (partial expansion)
         for step, nxt in successors(prob, state):
             generated += 1
-            old = best_g.get(nxt)
-            if old is not None and old <= g1:
+            if forbid and any((m.object, m.dst) in forbid for m in step):
                 continue
             c0, c1, cs = c
             nb = nbuf
@@ -126,18 +155,28 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
                 c0 += b[0] - a[0]
                 c1 += b[1] - a[1]
                 cs += b[2] - a[2]
-            f1 = g1 + h_counts(c0, c1, cs)
+            h1 = h_counts(c0, c1, cs)
+            if g1 + h1 >= limit:
+                continue
+            f1 = g1 + w * h1
             if partial and f1 > f:
                 if f1 < later:
                     later = f1
                 continue
+            if room is not None:
+                nxt = room.step(key, step, nxt)
+                if nxt is None:
+                    continue  # a buffered object would have no pose left for its stay
+            old = best_g.get(nxt)
+            if old is not None and old <= g1:
+                continue
             best_g[nxt] = g1
             counts_of[nxt] = (c0, c1, cs)
-            parent[nxt] = (state, step)
+            parent[nxt] = (key, step)
             heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, False))
         if later < math.inf:  # come back for the left-out successors if the search reaches their f
-            heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), state, True))
+            heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, True))
         if len(best_g) > max_states:
             raise BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached "
                                           f"after {expanded} expansions")
-    raise BudgetExceeded(FAILURE, "search space exhausted without reaching the goal (no plan in the action model)")
+    raise NoPlanExists("search space exhausted without reaching the goal (no plan in the action model)")

@@ -1,6 +1,6 @@
 """The single-arm optimum: one arm, fewest actions (the baseline of the paper's Fig. 11).
 
-:func:`single_schedule` runs the same A* as MCHS with one arm in use (arm 0):
+:func:`single_scheduler` runs the same A* as MCHS with one arm in use (arm 0):
 every step is one action, g counts actions and h counts the objects not at
 their goals plus one buffer move per dependency cycle that needs one
 (:class:`~cdar.planners.heuristic.BufferBound`; with one arm no cycle is free).
@@ -20,18 +20,11 @@ Example
 
 from __future__ import annotations
 
-from typing import Optional
-
-import numpy as np
-
 from cdar.errors import PlannerError
 from cdar.model import Instance
-from cdar.planners.actions import Problem
-from cdar.planners.base import Planner, register
-from cdar.planners.buffers import steps_to_timed
-from cdar.planners.heuristic import BufferBound
-from cdar.planners.lazy import plan_lazily
-from cdar.planners.search import astar
+from cdar.planners.base import register
+from cdar.planners.lazy import LazyPlanner
+from cdar.planners.mchs import StepScheduler
 
 
 def _single_arm_h(c0: int, c1: int, shared: int, extra: int = 0) -> int:
@@ -52,32 +45,25 @@ def full_reach_copy(instance: Instance) -> Instance:
                     dict(instance.meta))
 
 
-def single_schedule(instance: Instance, budget, max_states: int = 2_000_000) -> tuple:
-    """An action-optimal one-arm schedule (arm 0): ``(timed_moves, stats)``."""
-    prob = Problem.from_instance(instance, arms=(0,))
-    steps, stats = astar(prob, budget, h_counts=_single_arm_h, max_states=max_states,
-                         cycle_bound=BufferBound(prob))
-    return steps_to_timed(steps), {**stats, "schedule_steps": len(steps)}
+def single_scheduler(weight: float = 1.0, max_states: int = 2_000_000) -> StepScheduler:
+    """The action-optimal one-arm scheduler (arm 0 alone), bounded-suboptimal for ``weight`` > 1."""
+    return StepScheduler(arms=(0,), h_counts=_single_arm_h, weight=weight, max_states=max_states)
 
 
 @register
-class SinglePlanner(Planner):
-    """Single-arm MCHS: arm 0 does everything, minimizing the number of actions."""
+class SinglePlanner(LazyPlanner):
+    """Single-arm MCHS: arm 0 does everything, minimizing the number of actions.
+
+    Every path uses arm 0 alone, the fall-back's perturbations included.
+    """
 
     name = "single"
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True):
-        super().__init__(time_limit, max_nodes)
-        self.max_states = int(max_states)
-        self.buffer_samples = int(buffer_samples)
-        self.seed = int(seed)
-        self.fallback = bool(fallback)
+    def scheduler(self, instance, weight: float) -> StepScheduler:
+        return single_scheduler(weight, self.max_states)
 
     def _plan(self, instance, budget):
         if not covers_table(instance, 0):
             raise PlannerError(f"planner 'single' needs an instance where one arm reaches the whole table "
                                f"(rho = 1); this one has rho = {instance.overlap:g}")
-        rng = np.random.default_rng(self.seed)
-        return plan_lazily(instance, lambda inst, b: single_schedule(inst, b, self.max_states), budget, rng,
-                           samples=self.buffer_samples, fallback=self.fallback)
+        return super()._plan(instance, budget)

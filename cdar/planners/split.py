@@ -1,7 +1,7 @@
 """Single-MCHS-Split: the single-arm optimum shared between two arms (the paper's baseline 1, Sec. VI).
 
 1. Plan the action-optimal single-arm sequence on a *full-reach copy* of the
-   instance (:func:`cdar.planners.single.single_schedule` through the lazy
+   instance (:func:`cdar.planners.single.single_scheduler` through the lazy
    pipeline), which fixes every buffer pose.
 2. Assign each action, in sequence order, to an arm "as evenly as reach
    allows": an arm that reaches both its ``from`` and ``to`` may take it; of
@@ -32,14 +32,12 @@ Example
 
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 from cdar.plan import Action, Plan
-from cdar.planners.base import SUCCESS, Outcome, Planner, register
-from cdar.planners.lazy import plan_lazily
-from cdar.planners.single import full_reach_copy, single_schedule
+from cdar.planners.base import SUCCESS, Outcome, register
+from cdar.planners.lazy import LazyPlanner
+from cdar.planners.single import full_reach_copy, single_scheduler
 
 
 def assign_arms(instance, actions: list) -> list:
@@ -82,27 +80,23 @@ def compact(instance, actions: list, arms: list) -> list:
 
 
 @register
-class SplitPlanner(Planner):
-    """Single-MCHS-Split: single-arm optimal sequence, split between the arms and compacted."""
+class SplitPlanner(LazyPlanner):
+    """Single-MCHS-Split: single-arm optimal sequence, split between the arms and compacted.
+
+    Its plan is not the schedule's (the compaction re-times it), so it claims
+    no optimality: ``model_optimal`` is False and ``bound_factor`` None.
+    """
 
     name = "split"
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True):
-        super().__init__(time_limit, max_nodes)
-        self.max_states = int(max_states)
-        self.buffer_samples = int(buffer_samples)
-        self.seed = int(seed)
-        self.fallback = bool(fallback)
+    def scheduler(self, instance, weight: float):
+        return single_scheduler(weight, self.max_states)
 
     def _plan(self, instance, budget):
-        rng = np.random.default_rng(self.seed)
-        full = full_reach_copy(instance)
-        single = plan_lazily(full, lambda inst, b: single_schedule(inst, b, self.max_states), budget, rng,
-                             samples=self.buffer_samples, fallback=self.fallback)
+        single = super()._plan(full_reach_copy(instance), budget)
         if single.status != SUCCESS or single.plan is None:
             return single
         seq = sorted(single.plan.actions, key=lambda a: (a.start, a.object))
         actions = compact(instance, seq, assign_arms(instance, seq))
-        stats = {**single.stats, "single_actions": len(seq)}
+        stats = {**single.stats, "single_actions": len(seq), "model_optimal": False, "bound_factor": None}
         return Outcome(Plan("steps", tuple(actions)), SUCCESS, "", stats)

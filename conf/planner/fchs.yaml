@@ -10,5 +10,7 @@ max_states: 2000000
 buffer_samples: 400
 seed: 0
 fallback: true
+weight: 1.0
+anytime: false
 fc: ${fc}
 stay_weights: [0.01, 0.1, 1.0]

@@ -8,3 +8,5 @@ max_states: 2000000
 buffer_samples: 400
 seed: 0
 fallback: true
+weight: 1.0
+anytime: false

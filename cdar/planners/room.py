@@ -1,0 +1,415 @@
+"""Buffer room: which grid poses a buffered object can still take, known while the schedule is searched.
+
+A scheduler over arrangement states (:mod:`cdar.planners.actions`) decides
+*when* an object sits in a buffer of class ``B0``, ``B1`` or ``BS``; this
+module tells it *whether a pose exists* for that whole stay. Poses are the
+points of a fixed grid (:class:`RoomGrid`) over the table, of pitch
+``max(ROOM_PITCH * r, sqrt(W H / ROOM_POINTS))``; a set of poses is a Python
+``int`` used as a bitmask over the grid (bit ``k`` = grid point ``k``), so
+sets are intersected with one ``&``.
+
+A buffer of object ``i`` occupies its pose over the closed interval
+``[a, b]`` (set down at ``a``, lifted at ``b``; :mod:`cdar.planners.buffers`).
+Over that interval it must keep ``2r + min_gap`` from
+
+* the start of every object still at its start at ``a`` (objects only leave
+  their starts, so these are exactly the starts occupied during the stay),
+* the goal of every object at its goal by ``b`` (goals only fill),
+
+and lie in its class's region: the reach of arm 0, of arm 1, or of both (the
+shared strip), inside the table. So the free set of a stay is::
+
+    region(class) - starts occupied at a - goals filled by b
+
+which a search carries per buffered object and shrinks when a goal fills
+(:meth:`BufferRoom.step`); a successor in which some buffered object's set
+becomes empty has no pose for that stay on the grid and is not generated.
+Buffers resting at the same time exclude one another too: a successor whose
+buffered objects' sets admit no choice of poses that keep the clearance
+from each other (:meth:`BufferRoom.packable`) is not generated either. Both
+prunings are sound: a schedule whose buffers can all be placed on the grid
+is never pruned. They are not complete (a stay's pose must also suit the
+buffers that come and go during it), so poses are chosen for all stays
+together afterwards (:func:`place_stays`).
+
+Example
+-------
+>>> from cdar.catalog import load_instance_file
+>>> from cdar.planners.actions import Problem, S, B0, Move
+>>> inst = load_instance_file("fig2_right")
+>>> prob = Problem.from_instance(inst)
+>>> room = BufferRoom(inst)
+>>> start = prob.start_state()
+>>> key = room.step(start, (Move(2, (0,), S, B0),), start[:2] + (B0,) + start[3:])
+>>> key is not None and key[inst.n] > 0     # object 2's free poses in arm 0's reach
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from cdar.planners.actions import B0, B1, BS, G, S
+
+#: Grid pitch as a fraction of the radius; the pitch grows when the table would need more points.
+ROOM_PITCH = 0.25
+#: Most grid points over the table (a bitmask of this many bits is still cheap to intersect).
+ROOM_POINTS = 6000
+
+
+def mask_of(flags: np.ndarray) -> int:
+    """The bitmask of a boolean array (bit ``k`` set where ``flags[k]``).
+
+    >>> mask_of(np.array([True, False, True]))
+    5
+    """
+    flags = np.asarray(flags, dtype=bool)
+    return int.from_bytes(np.packbits(flags, bitorder="little").tobytes(), "little")
+
+
+def indices_of(mask: int, size: int) -> np.ndarray:
+    """The set bits of ``mask`` (below ``size``), ascending.
+
+    >>> indices_of(5, 3).tolist()
+    [0, 2]
+    """
+    nbytes = (size + 7) // 8
+    raw = np.frombuffer(mask.to_bytes(nbytes, "little"), dtype=np.uint8)
+    return np.flatnonzero(np.unpackbits(raw, bitorder="little")[:size])
+
+
+class RoomGrid:
+    """The candidate buffer poses of an instance's table and their disc-clearance masks.
+
+    ``points[k]`` is grid point ``k`` (centres keep ``r`` from the table's
+    edges); ``clearance`` is ``2r + min_gap``, the least distance between two
+    discs' centres that lazy allocation keeps.
+    """
+
+    def __init__(self, instance):
+        r = instance.radius
+        self.instance = instance
+        self.clearance = 2.0 * r + instance.min_gap
+        lo_x, hi_x, lo_y, hi_y = r, instance.width - r, r, instance.height - r
+        self.pitch = max(ROOM_PITCH * r, math.sqrt(max(hi_x - lo_x, 0) * max(hi_y - lo_y, 0) / ROOM_POINTS))
+        xs = lo_x + self.pitch * np.arange(int(np.floor((hi_x - lo_x) / self.pitch + 1e-9)) + 1)
+        ys = lo_y + self.pitch * np.arange(int(np.floor((hi_y - lo_y) / self.pitch + 1e-9)) + 1)
+        # Centre the lattice in the free rectangle, so both edges get the same margin.
+        xs += (hi_x - xs[-1]) / 2 if len(xs) else 0.0
+        ys += (hi_y - ys[-1]) / 2 if len(ys) else 0.0
+        gx, gy = np.meshgrid(xs, ys)
+        self.points = np.column_stack([gx.ravel(), gy.ravel()])
+        self.size = len(self.points)
+
+    def near(self, centres: np.ndarray) -> list:
+        """For each centre, the mask of grid points closer than ``clearance`` to it."""
+        centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+        out = []
+        for c in centres:
+            d = np.hypot(self.points[:, 0] - c[0], self.points[:, 1] - c[1])
+            out.append(mask_of(d < self.clearance))
+        return out
+
+    def in_reach(self, arms: Sequence[int]) -> int:
+        """The mask of grid points every arm of ``arms`` reaches."""
+        ok = np.ones(self.size, dtype=bool)
+        for arm in arms:
+            a, b = self.instance.reach[arm]
+            ok &= (self.points[:, 0] >= a) & (self.points[:, 0] <= b)
+        return mask_of(ok)
+
+
+class BufferRoom:
+    """Per-object start and goal covers and per-class regions of one (sub-)instance on its grid.
+
+    Search keys: the state's statuses followed by one free-pose mask per
+    buffered object, in object order (:meth:`step` builds them). Two keys
+    with the same statuses but different masks are different search states:
+    a stay that began while more starts were occupied has fewer poses.
+    """
+
+    def __init__(self, instance, grid: Optional[RoomGrid] = None):
+        self.grid = grid or RoomGrid(instance)
+        self.n = instance.n
+        self.start_cover = tuple(self.grid.near(instance.start))
+        self.goal_cover = tuple(self.grid.near(instance.goal))
+        region = {B0: self.grid.in_reach((0,)), B1: self.grid.in_reach((1,)), BS: self.grid.in_reach((0, 1))}
+        self.region = (0, 0, region[B0], region[B1], region[BS])  # indexed by status
+        self._near: dict = {}
+        self._packable: dict = {}
+
+    def near_point(self, k: int) -> int:
+        """The mask of grid points closer than the clearance to grid point ``k`` (cached)."""
+        hit = self._near.get(k)
+        if hit is None:
+            hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
+        return hit
+
+    def packable(self, masks: Sequence[int], max_nodes: int = 400) -> bool:
+        """Whether one grid point can be chosen in each of ``masks``, all at least the clearance apart.
+
+        Depth-first from the smallest set. It answers True when it finds such
+        a choice, False when it proves none exists, and True when it gives up
+        after ``max_nodes`` choices: the search uses it to prune, and only a
+        proof may prune. Cached by the sets.
+
+        >>> from cdar.catalog import load_instance_file
+        >>> room = BufferRoom(load_instance_file("fig2_right"))
+        >>> k = 0
+        >>> room.packable([1 << k, 1 << k]), room.packable([1 << k])
+        (False, True)
+        """
+        key = tuple(sorted(masks))
+        hit = self._packable.get(key)
+        if hit is not None:
+            return hit
+        budget = [max_nodes]
+        near = self.near_point
+
+        def dfs(rest) -> bool:
+            if len(rest) <= 1:
+                return True
+            rest = sorted(rest, key=int.bit_count)
+            first, others = rest[0], rest[1:]
+            m = first
+            while m:
+                low = m & -m
+                m ^= low
+                budget[0] -= 1
+                if budget[0] < 0:
+                    return True  # undecided: do not prune
+                cut = ~near(low.bit_length() - 1)
+                nxt = [o & cut for o in others]
+                if all(nxt) and dfs(nxt):
+                    return True
+            return False
+
+        ok = all(masks) and dfs(list(masks))
+        if len(self._packable) < 200_000:
+            self._packable[key] = ok
+        return ok
+
+    def occupied(self, statuses: tuple) -> int:
+        """Grid points too close to a start still occupied or a goal already filled in ``statuses``."""
+        occ = 0
+        sc, gc = self.start_cover, self.goal_cover
+        for k, st in enumerate(statuses):
+            if st == S:
+                occ |= sc[k]
+            elif st == G:
+                occ |= gc[k]
+        return occ
+
+    def masks(self, key: tuple) -> dict:
+        """``{object: free-pose mask}`` of the buffered objects of a search key."""
+        n = self.n
+        buffered = [i for i in range(n) if key[i] >= B0]
+        return dict(zip(buffered, key[n:]))
+
+    def root(self, statuses: tuple) -> Optional[tuple]:
+        """The key of a state whose buffered objects (if any) have just been set down, or None without room."""
+        occ = None
+        masks = []
+        for i, st in enumerate(statuses):
+            if st >= B0:
+                occ = self.occupied(statuses) if occ is None else occ
+                m = self.region[st] & ~occ
+                if not m:
+                    return None
+                masks.append(m)
+        return tuple(statuses) + tuple(masks)
+
+    def step(self, key: tuple, step, nxt: tuple) -> Optional[tuple]:
+        """The key after ``step`` leads from ``key``'s statuses to ``nxt``; None if a stay loses its last pose.
+
+        Objects leaving a buffer drop their masks; every object staying in a
+        buffer loses the poses near each goal the step fills (set down at the
+        step's end, while the buffer is still occupied); an object entering a
+        buffer gets its region minus every start still occupied and every goal
+        filled after the step (objects lifted in the step have left their
+        starts before it is set down).
+        """
+        n = self.n
+        old = self.masks(key) if len(key) > n else {}
+        filled = 0
+        entering = []
+        moved = set()
+        for m in step:
+            moved.add(m.object)
+            if m.dst == G:
+                filled |= self.goal_cover[m.object]
+            elif m.dst >= B0:
+                entering.append(m)
+        out = {}
+        changed = bool(entering)
+        for i, mask in old.items():
+            if i in moved:
+                continue
+            if filled and mask & filled:
+                mask &= ~filled
+                if not mask:
+                    return None
+                changed = True
+            out[i] = mask
+        if entering:
+            occ = self.occupied(nxt)
+            for m in entering:
+                mask = self.region[m.dst] & ~occ
+                if not mask:
+                    return None
+                out[m.object] = mask
+        if not out:
+            return nxt
+        # Buffers resting together need poses apart: if their free sets admit none, no later
+        # choice can help (the sets only shrink while they stay).
+        if changed and len(out) >= 2 and not self.packable(list(out.values())):
+            return None
+        return nxt + tuple(out[i] for i in sorted(out))
+
+
+@dataclass(frozen=True)
+class Stay:
+    """One buffer stay of a timed schedule: ``object`` rests in class ``cls`` over ``[t_in, t_out]``.
+
+    ``free`` is its free-pose mask on the grid (region minus the starts and
+    goals occupied during the stay); ``frm`` and ``to`` are where it comes from
+    and goes next (for the detour it costs).
+    """
+
+    object: int
+    cls: int
+    t_in: float
+    t_out: float
+    free: int
+    frm: tuple
+    to: tuple
+
+
+def schedule_stays(instance, room: BufferRoom, moves) -> list:
+    """The buffer stays of timed primitive ``moves`` (:class:`~cdar.planners.buffers.TimedMove`) with free masks.
+
+    A stay's mask is its region minus every start whose object is lifted at
+    or after the set-down instant and every goal set down at or before the
+    lift instant (the closed-interval rule of lazy allocation).
+    """
+    moves = sorted(moves, key=lambda m: (m.start, m.end, m.object))
+    n = instance.n
+    lift = [math.inf] * n
+    fill = [math.inf] * n
+    home = np.hypot(*(instance.start - instance.goal).T) <= instance.tol
+    for m in moves:
+        if m.src == S:
+            lift[m.object] = min(lift[m.object], m.start)
+        if m.dst == G:
+            fill[m.object] = min(fill[m.object], m.end)
+    touched = {m.object for m in moves}
+    for i in range(n):
+        if i not in touched and home[i]:
+            fill[i] = -math.inf
+    stays = []
+    for idx, m in enumerate(moves):
+        if m.dst < B0:
+            continue
+        nxt = next((x for x in moves[idx + 1:] if x.object == m.object), None)
+        t_in, t_out = m.end, (math.inf if nxt is None else nxt.start)
+        occ = 0
+        for k in range(n):
+            if k == m.object:
+                continue
+            if lift[k] >= t_in:
+                occ |= room.start_cover[k]
+            if fill[k] <= t_out:
+                occ |= room.goal_cover[k]
+        frm = tuple(instance.start[m.object]) if m.src == S else None
+        to = tuple(instance.goal[m.object])
+        stays.append(Stay(m.object, m.dst, t_in, t_out, room.region[m.dst] & ~occ, frm, to))
+    return stays
+
+
+class Placement(dict):
+    """``{(object, t_in): pose}`` for every stay placed; ``failed`` is the stay that found no pose (or None)."""
+
+    failed: Optional[Stay] = None
+
+
+def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 2000, width: int = 6) -> Placement:
+    """Grid poses for all ``stays`` at once: each in its free set, apart from every stay it overlaps in time.
+
+    Depth-first over the stays in order of set-down, each trying its
+    ``width`` best free points (least detour from where it comes from to
+    where it goes), each at least ``2r + min_gap`` from the poses already
+    chosen for the stays whose closed intervals meet its own; backtracks at
+    most ``max_nodes`` times. On failure, ``failed`` names the stay whose
+    candidates ran out most often (the one a repair should avoid).
+
+    >>> from cdar.catalog import load_instance_file
+    >>> inst = load_instance_file("fig2_right")
+    >>> room = BufferRoom(inst)
+    >>> s = Stay(2, B0, 1, 2, room.region[B0] & ~room.occupied((S,) * 5), tuple(inst.start[2]), tuple(inst.goal[2]))
+    >>> placed = place_stays(room, [s])
+    >>> placed.failed is None and len(placed) == 1
+    True
+    """
+    grid = room.grid
+    pts = grid.points
+    order = sorted(range(len(stays)), key=lambda k: (stays[k].t_in, stays[k].object))
+    cand = []
+    for k in order:
+        s = stays[k]
+        idx = indices_of(s.free, grid.size)
+        if len(idx):
+            cost = np.hypot(*(pts[idx] - np.asarray(s.to)).T)
+            if s.frm is not None:
+                cost = cost + np.hypot(*(pts[idx] - np.asarray(s.frm)).T)
+            idx = idx[np.argsort(cost, kind="stable")]
+        cand.append(idx)
+    stays_o = [stays[k] for k in order]
+    overlaps = [[j for j in range(i) if stays_o[j].t_in <= stays_o[i].t_out and stays_o[i].t_in <= stays_o[j].t_out]
+                for i in range(len(stays_o))]
+    chosen: list = [None] * len(stays_o)
+    misses = [0] * len(stays_o)
+    nodes = 0
+    c2 = grid.clearance ** 2
+
+    def options(i):
+        idx = cand[i]
+        if not len(idx):
+            return idx
+        ok = np.ones(len(idx), dtype=bool)
+        for j in overlaps[i]:
+            p = pts[chosen[j]]
+            ok &= (pts[idx, 0] - p[0]) ** 2 + (pts[idx, 1] - p[1]) ** 2 >= c2
+        good = idx[ok]
+        if len(good) <= width:
+            return good
+        # The best few by detour, and a spread of the rest so that backtracking tries different places.
+        picks = np.unique(np.concatenate([np.arange(width // 2), np.linspace(width // 2, len(good) - 1,
+                                                                              width - width // 2).astype(int)]))
+        return good[picks]
+
+    def dfs(i) -> bool:
+        nonlocal nodes
+        if i == len(stays_o):
+            return True
+        for p in options(i):
+            nodes += 1
+            chosen[i] = int(p)
+            if dfs(i + 1):
+                return True
+            if nodes > max_nodes:
+                break
+        chosen[i] = None
+        misses[i] += 1
+        return False
+
+    out = Placement()
+    if dfs(0):
+        for s, p in zip(stays_o, chosen):
+            out[(s.object, s.t_in)] = (float(pts[p][0]), float(pts[p][1]))
+    else:
+        out.failed = stays_o[int(np.argmax(misses))]
+    return out
