@@ -40,6 +40,20 @@ PLAN_FORMAT = "cdar-plan/1"
 PathLike = Union[str, os.PathLike]
 
 
+def _is_json_integer(checker: Any, value: Any) -> bool:
+    """An integer literal of the JSON text (``2``), which Python's json reads as an ``int``."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+# JSON Schema (draft 6 on) counts 2.0 as an integer. The formats' indices (object,
+# arms) are integers, and a float there would be refused by cdar.validate anyway:
+# refusing it here, with the place named, keeps the schema and the validator agreeing.
+_Validator = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("integer", _is_json_integer),
+)
+
+
 @lru_cache(maxsize=None)
 def schema(fmt: str) -> dict:
     """The packaged JSON Schema of ``fmt`` (``"cdar-instance/1"`` or ``"cdar-plan/1"``)."""
@@ -48,8 +62,11 @@ def schema(fmt: str) -> dict:
 
 
 def check_schema(doc: Any, fmt: str, source: str = "document") -> None:
-    """Raise :class:`FormatError` naming the first place where ``doc`` breaks ``fmt``'s schema."""
-    validator = jsonschema.Draft202012Validator(schema(fmt))
+    """Raise :class:`FormatError` naming the first place where ``doc`` breaks ``fmt``'s schema.
+
+    The schema's ``integer`` admits only integer literals: ``2.0`` is refused.
+    """
+    validator = _Validator(schema(fmt))
     errors = sorted(validator.iter_errors(doc), key=lambda e: (len(e.path), list(map(str, e.path))))
     if errors:
         err = errors[0]

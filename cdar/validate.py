@@ -7,7 +7,8 @@ planners, so a planner bug cannot hide behind a shared helper.
 
 The checks, each with a stable rule id (:data:`RULES`):
 
-* per action: clock and integer times, ``start < end``, the exchange span,
+* per action: finite, non-negative times (integers on the step clock),
+  ``start < end``, the exchange span,
   the arm list, the object index, the arms' reach of ``from`` and ``to``;
 * per arm: busy intervals (:meth:`cdar.plan.Action.busy_interval`, half-open)
   must not overlap;
@@ -45,6 +46,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import numbers
 import operator
 import sys
 from dataclasses import dataclass
@@ -62,7 +64,9 @@ RULES: dict[str, str] = {
     "instance": "The instance is valid: start and goal are feasible arrangements reached by an arm, "
                 "and every point of [r, W - r] is reached by at least one arm.",
     "clock": 'The plan\'s clock is "steps" (the MC metric) or "seconds" (the FC metric).',
-    "times-integer": 'clock: "steps" (the MC metric): all times are integers.',
+    "times-finite": "Every time, `exchange` included, is a finite number.",
+    "times-non-negative": "Every time, `exchange` included, is non-negative: time 0 is the moment the plan begins.",
+    "times-integer": 'clock: "steps" (the MC metric): all times, `exchange` included, are integers.',
     "start-before-end": "The object is lifted at time `start` and set down at time `end` (start < end).",
     "exchange-span": "`exchange: [a, b]` (start <= a <= b <= end) is optional, handoffs only.",
     "arms": "`arms: [k]` is a pick-n-place by arm k; `arms: [g, q]` (g != q) is a handoff (arms are 0 and 1).",
@@ -194,19 +198,31 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
     for i, a in enumerate(plan.actions):
         obj = _index(a.object)
         indexed = obj is not None and 0 <= obj < n
-        t0 = _float(a.start)
+        t0, t1 = _time(a.start), _time(a.end)
 
-        def report(rule: str, detail: str, t: Optional[float] = t0) -> None:
+        def report(rule: str, detail: str, t: Optional[float] = _finite_or_none(t0)) -> None:
             found.append(Violation(rule, i, t, detail, obj))
 
-        times = [a.start, a.end] + (list(a.exchange) if a.exchange is not None else [])
+        times = [("start", a.start), ("end", a.end)]
+        if a.exchange is not None:
+            times += [(f"exchange[{k}]", t) for k, t in enumerate(a.exchange)]
+        # Each later check reads only finite times, so a NaN or inf is reported once, here.
+        bad = [(name, t) for name, t in times if not math.isfinite(_time(t))]
+        if bad:
+            report("times-finite", "times must be finite numbers, got " + _fmt_fields(bad), None)
+        finite = [(name, _time(t)) for name, t in times if math.isfinite(_time(t))]
+        negative = [(name, t) for name, t in finite if t < 0]
+        if negative:
+            report("times-non-negative", "times must be >= 0 (time 0 is the moment the plan begins), got "
+                   + _fmt_fields(negative), min(t for _, t in negative))
         if steps:
-            odd = [t for t in times if not _float(t).is_integer()]
+            odd = [(name, t) for name, t in finite if not t.is_integer()]
             if odd:
-                report("times-integer", f"step-clock times must be integers, got {', '.join(_fmt_num(_float(t)) for t in odd)}")
-        timed = math.isfinite(t0) and math.isfinite(_float(a.end)) and t0 < _float(a.end)
-        if not timed:
-            report("start-before-end", f"start {_fmt_num(t0)} must be before end {_fmt_num(_float(a.end))} (both finite)")
+                report("times-integer", "step-clock times must be integers, got " + _fmt_fields(odd))
+        ends_finite = math.isfinite(t0) and math.isfinite(t1)
+        timed = ends_finite and t0 < t1
+        if ends_finite and not timed:
+            report("start-before-end", f"start {_fmt_num(t0)} must be before end {_fmt_num(t1)}")
 
         arms = tuple(_index(k) for k in a.arms)
         arms_ok = (len(arms) == 1 and arms[0] in (0, 1)) or (len(arms) == 2 and set(arms) == {0, 1})
@@ -219,10 +235,12 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
             if len(arms) != 2:
                 exchange_ok = False
                 report("exchange-span", f"exchange {_fmt_list(ex)} given on a pick-n-place (arms {list(a.arms)}): handoffs only")
-            elif len(ex) != 2 or not (t0 <= _float(ex[0]) <= _float(ex[1]) <= _float(a.end)):
+            elif not all(math.isfinite(_time(t)) for t in [a.start, a.end, *ex]):
+                exchange_ok = False  # reported as times-finite
+            elif len(ex) != 2 or not (t0 <= _time(ex[0]) <= _time(ex[1]) <= t1):
                 exchange_ok = False
                 report("exchange-span", f"exchange {_fmt_list(ex)} must satisfy start <= a <= b <= end "
-                                        f"with start {_fmt_num(t0)}, end {_fmt_num(_float(a.end))}")
+                                        f"with start {_fmt_num(t0)}, end {_fmt_num(t1)}")
 
         if not indexed:
             report("object-index", f"object {a.object} is not an index of the instance's {n} objects")
@@ -234,7 +252,7 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
                                      f"x in {_fmt_list(instance.reach[lifter])}")
             if not instance.reaches(placer, a.to):
                 report("reach-to", f"arm {placer} sets down at {_fmt_point(a.to)} but reaches only "
-                                   f"x in {_fmt_list(instance.reach[placer])}", _float(a.end))
+                                   f"x in {_fmt_list(instance.reach[placer])}", _finite_or_none(t1))
         shape.timed.append(timed)
         shape.indexed.append(indexed)
         shape.arms_ok.append(arms_ok)
@@ -374,6 +392,15 @@ def _float(v: Any) -> float:
         return math.nan
 
 
+def _time(v: Any) -> float:
+    """``v`` as a float if it is a real number (not a bool, not a string), else NaN."""
+    return float(v) if isinstance(v, numbers.Real) and not isinstance(v, bool) else math.nan
+
+
+def _finite_or_none(t: float) -> Optional[float]:
+    return t if math.isfinite(t) else None
+
+
 def _plain(v: float) -> Any:
     f = float(v)
     return int(f) if f.is_integer() and abs(f) < 2**53 else f
@@ -382,6 +409,12 @@ def _plain(v: float) -> Any:
 def _fmt_num(v: float) -> str:
     f = _float(v)
     return str(int(f)) if math.isfinite(f) and f.is_integer() and abs(f) < 1e15 else f"{f:.6g}"
+
+
+def _fmt_fields(fields: Sequence[tuple[str, Any]]) -> str:
+    """``start -1, exchange[0] nan``: each named time with its value (non-numbers as their repr)."""
+    return ", ".join(f"{name} {_fmt_num(t) if isinstance(t, numbers.Real) and not isinstance(t, bool) else repr(t)}"
+                     for name, t in fields)
 
 
 def _fmt_point(p: Sequence[float]) -> str:

@@ -119,6 +119,44 @@ def test_schema_failures_are_one_line_format_errors(doc, match):
     assert "\n" not in str(info.value)
 
 
+def _plan_doc(**action):
+    a = {"object": 0, "arms": [0], "from": [0.2, 0.5], "to": [0.4, 0.5], "start": 0, "end": 1}
+    a.update(action)
+    return {"format": "cdar-plan/1", "clock": "steps", "actions": [a]}
+
+
+@pytest.mark.parametrize("action, where, message", [
+    ({"object": 2.0}, "actions/0/object", "2.0 is not of type 'integer'"),
+    ({"object": 1.5}, "actions/0/object", "1.5 is not of type 'integer'"),
+    ({"object": True}, "actions/0/object", "True is not of type 'integer'"),
+    ({"object": -1}, "actions/0/object", "-1 is less than the minimum of 0"),
+    ({"arms": [0.0]}, "actions/0/arms/0", "0.0 is not of type 'integer'"),
+    ({"start": "0"}, "actions/0/start", "'0' is not of type 'number'"),
+])
+def test_plan_indices_are_integer_literals(action, where, message):
+    # JSON Schema counts 2.0 as an integer; the plan format's indices are integer literals.
+    with pytest.raises(FormatError) as info:
+        plan_from_dict(_plan_doc(**action), source="p.json")
+    assert str(info.value) == f"p.json is not a valid cdar-plan/1 file: at {where}: {message}"
+
+
+def test_plan_schema_leaves_time_values_to_the_validator():
+    # Negative and fractional step times are well-formed documents: cdar.validate judges them
+    # (rules times-non-negative and times-integer), so they are not schema errors.
+    plan = plan_from_dict(_plan_doc(object=3, arms=[0, 1], start=-2, end=0.5, exchange=[-1, 0.25]))
+    assert plan.actions[0].object == 3 and type(plan.actions[0].object) is int
+    assert (plan.actions[0].start, plan.actions[0].end, plan.actions[0].exchange) == (-2, 0.5, (-1, 0.25))
+
+
+@pytest.mark.parametrize("field", ["start", "end"])
+@pytest.mark.parametrize("text", ["NaN", "Infinity", "-Infinity"])
+def test_plan_file_with_non_finite_time_is_a_format_error(tmp_path, field, text):
+    doc = json.dumps(_plan_doc(**{field: 12345})).replace("12345", text)
+    (tmp_path / "p.json").write_text(doc)
+    with pytest.raises(FormatError, match=f"at actions/0/{field}: .* is not a finite number$"):
+        load_plan(tmp_path / "p.json")
+
+
 def test_loaded_instance_geometry_is_checked(tmp_path):
     doc = instance_to_dict(make([[0.2, 0.5], [0.25, 0.5]], [[0.2, 0.2], [0.5, 0.2]]))
     (tmp_path / "bad.json").write_text(json.dumps(doc))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 import time
@@ -95,6 +96,9 @@ BAD_PLANS = {
     # rule: () -> (instance, plan, action index expected on the first violation)
     "instance": _bad_instance,
     "clock": lambda: (BASE, replace(GOOD, clock="minutes"), None),
+    "times-finite": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1, math.nan))), 2),
+    # The whole of GOOD two steps earlier: otherwise valid, but it begins before time 0.
+    "times-non-negative": lambda: (BASE, Plan("steps", tuple(a.with_times(a.start - 2, a.end - 2) for a in GOOD.actions)), 0),
     "times-integer": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1.5, 2))), 2),
     "start-before-end": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(2, 2))), 2),
     "exchange-span": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1, 2, exchange=(1, 2)))), 2),
@@ -191,7 +195,78 @@ def test_non_integer_exchange_on_step_clock():
     i = inst([[0.15, 0.5]], [[0.85, 0.5]])
     plan = Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1, exchange=(0.5, 0.5)),))
     v = first(validate_plan(i, plan))
-    assert (v.rule, v.action) == ("times-integer", 0) and "0.5" in v.message
+    assert (v.rule, v.action) == ("times-integer", 0) and "exchange[0] 0.5, exchange[1] 0.5" in v.message
+
+
+def test_fractional_exchange_alone_on_step_clock():
+    # start and end are whole steps; only the exchange point b = 0.5 is not.
+    i = inst([[0.15, 0.5]], [[0.85, 0.5]])
+    plan = Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1, exchange=(0, 0.5)),))
+    assert [str(v) for v in validate_plan(i, plan).violations] == [
+        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[1] 0.5"]
+    assert validate_plan(i, replace(plan, clock="seconds")).ok
+
+
+# -- finite, non-negative times ----------------------------------------------------------------
+def test_plan_shifted_before_time_zero_is_rejected_action_by_action():
+    shifted = Plan("steps", tuple(a.with_times(a.start - 2, a.end - 2) for a in GOOD.actions))
+    report = validate_plan(BASE, shifted)
+    assert report.metrics is None
+    assert [(v.rule, v.action, v.time) for v in report.violations] == [
+        ("times-non-negative", 0, -2), ("times-non-negative", 1, -2), ("times-non-negative", 2, -1)]
+    assert str(report.violations[0]) == ("rule times-non-negative at action 0 (object 0, t=-2): times must be >= 0 "
+                                         "(time 0 is the moment the plan begins), got start -2, end -1")
+    assert str(report.violations[2]).endswith("got start -1")  # action 2 runs from -1 to 0: its end is fine
+
+
+def test_negative_start_alone_is_rejected():
+    # A0 held from t=-1 to t=1: nothing else is wrong with the plan.
+    plan = Plan("steps", (A0.with_times(-1, 1), A1, A2.with_times(1, 2)))
+    assert [str(v) for v in validate_plan(BASE, plan).violations] == [
+        "rule times-non-negative at action 0 (object 0, t=-1): times must be >= 0 "
+        "(time 0 is the moment the plan begins), got start -1"]
+    assert validate_plan(BASE, Plan("steps", (A0.with_times(0, 1), A1, A2))).ok  # t=0 itself is allowed
+
+
+def test_negative_exchange_is_rejected():
+    i = inst([[0.15, 0.5]], [[0.85, 0.5]])
+    inside = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), -1.0, 1.0, exchange=(-0.5, 0.5)),))
+    v = first(validate_plan(i, inside))
+    assert (v.rule, v.action, v.time) == ("times-non-negative", 0, -1.0)
+    assert v.message.endswith("got start -1, exchange[0] -0.5") and len(validate_plan(i, inside).violations) == 1
+    # Start at 0 and an exchange before it: negative and outside the action's span.
+    early = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 1.0, exchange=(-0.5, 0.5)),))
+    assert [(v.rule, v.time) for v in validate_plan(i, early).violations] == [
+        ("times-non-negative", -0.5), ("exchange-span", 0.0)]
+    assert "got exchange[0] -0.5" in first(validate_plan(i, early)).message
+
+
+@pytest.mark.parametrize("field", ["start", "end", "exchange"])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, np.float64("nan")])
+def test_non_finite_times_of_python_plans_are_rejected(field, bad):
+    # JSON cannot hold NaN or infinity, a Plan built in Python can.
+    i = inst([[0.15, 0.5]], [[0.85, 0.5]])
+    times = {"start": 0.0, "end": 2.0, "exchange": (1.0, 1.0)}
+    times[field] = (bad, 1.0) if field == "exchange" else bad
+    name = "exchange[0]" if field == "exchange" else field
+    for clock in ("steps", "seconds"):
+        plan = Plan(clock, (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), times["start"], times["end"], times["exchange"]),))
+        report = validate_plan(i, plan)
+        v = first(report)
+        assert (v.rule, v.action, v.time) == ("times-finite", 0, None), str(v)
+        assert v.message == f"rule times-finite at action 0 (object 0): times must be finite numbers, got {name} {float(bad)}"
+        # Reported once: no other per-action rule repeats the non-finite time.
+        rules = [w.rule for w in report.violations]
+        assert rules.count("times-finite") == 1 and not {"times-integer", "start-before-end", "exchange-span"} & set(rules)
+        assert "nan" not in "".join(w.message for w in report.violations[1:])
+        assert json.dumps(report.as_dict(), allow_nan=False)
+
+
+@pytest.mark.parametrize("bad, shown", [("1", "'1'"), (None, "None"), (True, "True")])
+def test_non_numeric_time_is_named_with_its_repr(bad, shown):
+    # As in the schema, a time is a number: neither a numeric string nor a bool.
+    v = first(validate_plan(BASE, Plan("steps", (A0.with_times(0, bad), A1, A2))))
+    assert (v.rule, v.action) == ("times-finite", 0) and v.message.endswith(f"got end {shown}")
 
 
 def test_violation_str_format():
@@ -407,3 +482,51 @@ def test_cli_module_entry_point_exit_codes(files, tmp_path):
     assert missing.returncode == 2 and missing.stderr.startswith("error: ")
     for proc in (ok, invalid, missing):
         assert "Traceback" not in proc.stdout + proc.stderr
+
+
+def test_cli_step_plan_shifted_before_time_zero_exits_1(files, tmp_path):
+    # The file is well-formed (the schema admits negative numbers); the validator refuses it.
+    ip, _ = files()
+    shifted = tmp_path / "shifted.json"
+    save_plan(Plan("steps", tuple(a.with_times(a.start - 3, a.end - 3) for a in GOOD.actions)), shifted)
+    assert json.loads(shifted.read_text())["actions"][0]["start"] == -3
+    proc = _run(ip, str(shifted))
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert proc.stdout.splitlines() == [
+        "rule times-non-negative at action 0 (object 0, t=-3): times must be >= 0 "
+        "(time 0 is the moment the plan begins), got start -3, end -2 ... and 2 more violations"]
+    assert proc.stderr == "" and "Traceback" not in proc.stdout
+
+
+def test_cli_fractional_exchange_in_step_plan_file_exits_1(tmp_path, capsys):
+    i = inst([[0.15, 0.5]], [[0.85, 0.5]])
+    ip, pp = tmp_path / "i.json", tmp_path / "p.json"
+    save_instance(i, ip)
+    save_plan(Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1, exchange=(0.25, 1)),)), pp)
+    assert main([str(ip), str(pp)]) == 1
+    assert capsys.readouterr().out.strip() == (
+        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[0] 0.25")
+
+
+def test_file_planner_refuses_a_plan_before_time_zero_with_the_validators_message(tmp_path):
+    from cdar.planners.file import FilePlanner, PlanFileError
+
+    path = tmp_path / "shifted.json"
+    shifted = Plan("steps", tuple(a.with_times(a.start - 2, a.end - 2) for a in GOOD.actions))
+    save_plan(shifted, path)
+    with pytest.raises(PlanFileError) as info:
+        FilePlanner(str(path)).solve(BASE)
+    assert str(info.value) == f"{path}: plan refused: {validate_plan(BASE, shifted).summary()}"
+    assert "rule times-non-negative at action 0" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_file_planner_refuses_a_float_object_index_with_the_schema_message(tmp_path):
+    from cdar.formats import plan_to_dict, write_json
+    from cdar.planners.file import FilePlanner, PlanFileError
+
+    doc = plan_to_dict(GOOD)
+    doc["actions"][1]["object"] = 2.0
+    path = tmp_path / "float.json"
+    write_json(path, doc)
+    with pytest.raises(PlanFileError, match=r"at actions/1/object: 2\.0 is not of type 'integer'$"):
+        FilePlanner(str(path)).solve(BASE)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-from cdar.errors import PlannerError
+from cdar.errors import FormatError, PlannerError
 from cdar.formats import load_plan
 from cdar.planners.base import Outcome, Planner, register
 
@@ -48,7 +48,10 @@ class FilePlanner(Planner):
     def _plan(self, instance, budget) -> Outcome:
         from cdar.validate import validate_plan
 
-        plan = load_plan(self.path)
+        try:
+            plan = load_plan(self.path)
+        except FormatError as exc:
+            raise PlanFileError(str(exc)) from None
         report = validate_plan(instance, plan)
         if not report.ok:
             raise PlanFileError(f"{self.path}: plan refused: {report.summary()}")
