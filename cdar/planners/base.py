@@ -46,34 +46,79 @@ class Budget:
 
     The node limit makes a result reproduce from a seed on any machine; the
     time limit keeps a run from hanging. Call :meth:`tick` once per expanded
-    node (or step); it raises :class:`BudgetExceeded` when either runs out.
+    node (or step) and :meth:`check_time` between batches of any other long
+    work; both read ``clock`` every time and raise :class:`BudgetExceeded`
+    (status ``"timeout"``) as soon as the limit is passed, so a run overshoots
+    its limit by at most the work between two checks. ``clock`` returns
+    seconds (default :func:`time.perf_counter`); ``started`` is its reading
+    when the budget was made.
+
+    >>> readings = iter([0.0, 0.5, 1.5])          # a clock read three times
+    >>> budget = Budget(time_limit=1.0, clock=lambda: next(readings))
+    >>> budget.tick()                               # 0.5 s elapsed: within the limit
+    >>> budget.tick()
+    Traceback (most recent call last):
+    ...
+    cdar.planners.base.BudgetExceeded: time limit of 1 s exceeded
     """
 
     time_limit: float = 300.0
     max_nodes: Optional[int] = None
     nodes: int = 0
-    started: float = field(default_factory=time.perf_counter)
+    started: Optional[float] = None
+    clock: Callable[[], float] = time.perf_counter
 
     def __post_init__(self) -> None:
         if not self.time_limit > 0:
             raise PlannerError(f"time limit {self.time_limit} must be > 0 seconds")
         if self.max_nodes is not None and self.max_nodes < 1:
             raise PlannerError(f"node budget {self.max_nodes} must be >= 1")
+        if self.started is None:
+            self.started = self.clock()
 
     @property
     def elapsed(self) -> float:
-        return time.perf_counter() - self.started
+        """Seconds since the budget was made, by its clock.
+
+        >>> Budget(10.0, started=2.0, clock=lambda: 3.5).elapsed
+        1.5
+        """
+        return self.clock() - self.started
+
+    @property
+    def remaining(self) -> float:
+        """Seconds left before the time limit (0 once it has passed).
+
+        >>> Budget(10.0, started=2.0, clock=lambda: 3.5).remaining
+        8.5
+        """
+        return max(0.0, self.time_limit - self.elapsed)
 
     def tick(self, count: int = 1) -> None:
+        """Count ``count`` nodes, then check both limits.
+
+        >>> budget = Budget(60.0, max_nodes=2)
+        >>> budget.tick(2); budget.nodes
+        2
+        >>> budget.tick()
+        Traceback (most recent call last):
+        ...
+        cdar.planners.base.BudgetExceeded: node budget of 2 exhausted
+        """
         self.nodes += count
         if self.max_nodes is not None and self.nodes > self.max_nodes:
             raise BudgetExceeded(TIMEOUT, f"node budget of {self.max_nodes} exhausted")
-        # Reading the clock is cheap next to a node expansion, but not free: check every 64 ticks.
-        if self.nodes & 63 == 0 and self.elapsed > self.time_limit:
-            raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
+        self.check_time()
 
     def check_time(self) -> None:
-        if self.elapsed > self.time_limit:
+        """Raise :class:`BudgetExceeded` (``"timeout"``) if the time limit has passed; nodes are not counted.
+
+        >>> Budget(1.0, started=0.0, clock=lambda: 1.25).check_time()
+        Traceback (most recent call last):
+        ...
+        cdar.planners.base.BudgetExceeded: time limit of 1 s exceeded
+        """
+        if self.clock() - self.started > self.time_limit:
             raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
 
 
@@ -118,11 +163,25 @@ class Planner:
     def _plan(self, instance, budget: Budget) -> Outcome:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def solve(self, instance) -> PlanResult:
-        """Plan for ``instance`` within the budget; the plan is validated before success is reported."""
+    def solve(self, instance, budget: Optional[Budget] = None) -> PlanResult:
+        """Plan for ``instance`` within the budget; the plan is validated before success is reported.
+
+        ``budget`` is a fresh :class:`Budget` to plan under instead of the one
+        built from ``time_limit`` and ``max_nodes``, e.g. one with another
+        clock; ``plan_time`` is read from its clock.
+
+        >>> from cdar.generators import random_instance
+        >>> from cdar.planners import get_planner
+        >>> inst = random_instance(n=6, density=0.2, overlap=0.5, seed=1)
+        >>> frozen = Budget(time_limit=5.0, clock=lambda: 0.0)    # time stands still
+        >>> result = get_planner("greedy")().solve(inst, budget=frozen)
+        >>> result.status, result.plan_time
+        ('success', 0.0)
+        """
         from cdar.validate import validate_plan
 
-        budget = Budget(self.time_limit, self.max_nodes)
+        if budget is None:
+            budget = Budget(self.time_limit, self.max_nodes)
         try:
             outcome = self._plan(instance, budget)
         except BudgetExceeded as exc:

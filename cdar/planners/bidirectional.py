@@ -42,8 +42,8 @@ each shifted to follow the previous (:func:`join`). It is checked with
 :func:`cdar.validate.validate_plan` before it is returned.
 
 The search shares the planner's :class:`~cdar.planners.base.Budget` (a tick
-per planning attempt, the clock every round; its ``BudgetExceeded`` passes
-through) and draws all randomness from one ``numpy`` generator, so a seed
+per planning attempt, a time check every round and before each candidate of
+a perturbation; its ``BudgetExceeded`` passes through) and draws all randomness from one ``numpy`` generator, so a seed
 fixes the result. It stops with ``BudgetExceeded(FAILURE, ...)`` after
 ``max_rounds`` rounds without a connection.
 
@@ -164,7 +164,7 @@ def join(segments: Sequence[Sequence[Action]]) -> list:
 
 # -- perturbation ------------------------------------------------------------------------
 def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.random.Generator,
-                 samples: int = 400, prefer: Sequence[int] = ()) -> Optional[Action]:
+                 samples: int = 400, prefer: Sequence[int] = (), budget=None) -> Optional[Action]:
     """One pick-n-place that moves a goal blocker of ``positions`` to a random free pose, or None.
 
     ``targets`` is where the search is heading (the goal for the start tree,
@@ -179,7 +179,9 @@ def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.r
     wins; ties go to the objects of ``prefer`` (the search passes the object
     whose buffer found no pose in the last attempt: the scheduler wanted it
     out of the way), then to a random order. If no move unblocks anything,
-    the first free pose found is used. The action spans ``[0, 1]``.
+    the first free pose found is used. The action spans ``[0, 1]``. With a
+    ``budget`` (:class:`~cdar.planners.base.Budget`), its time is checked
+    before each candidate object.
 
     >>> from cdar.model import Instance, strip_reach
     >>> inst = Instance(1.0, 0.4, 0.1, strip_reach(1.0, 1.0), [[0.3, 0.2], [0.5, 0.2]], [[0.5, 0.2], [0.3, 0.2]])
@@ -203,6 +205,8 @@ def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.r
     fallback = None
     best, best_gain = None, 0
     for o in first + [int(o) for o in rng.permutation(candidates) if int(o) not in first]:
+        if budget is not None:
+            budget.check_time()  # one perturbation samples for every candidate: 2.4 s in all at n = 300
         arms = [k for k in (0, 1) if instance.reaches(k, pos[o])]
         for arm in rng.permutation(arms):
             found = _free_pose(instance, pos, tgt, away, o, int(arm), rng, samples)
@@ -367,7 +371,7 @@ class _Search:
         """A child of stuck node ``i`` by a perturbation: ``(link, child)``, ``child`` None if none is found."""
         node = self.trees[side].nodes[i]
         action = perturbation(self.instance, node.positions, self.targets[side], self.rng, self.samples,
-                              prefer=[node.hint])
+                              prefer=[node.hint], budget=self.budget)
         if action is None:
             return None, None
         self.perturbations += 1

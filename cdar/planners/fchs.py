@@ -107,7 +107,7 @@ from __future__ import annotations
 import heapq
 import math
 from itertools import count
-from typing import NamedTuple, Optional
+from typing import Callable, NamedTuple, Optional
 
 import networkx as nx
 import numpy as np
@@ -115,7 +115,7 @@ import numpy as np
 from cdar.model import Instance
 from cdar.planners.actions import (ARM_BIT, B0, BUFFER_OF_ARM, BS, G, S, Move, Problem, arm_options, coordinated,
                                    handoffs)
-from cdar.planners.base import FAILURE, SUCCESS, BudgetExceeded, Outcome, Planner, register
+from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, Planner, register
 from cdar.planners.buffers import TimedMove
 from cdar.planners.lazy import plan_lazily
 from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
@@ -215,12 +215,18 @@ def _rect_gap(a, b) -> float:
     return math.hypot(dx, dy)
 
 
+def _no_check() -> None:
+    """What :class:`FcModel` calls between rows of its set-up when it has no budget: nothing."""
+
+
 class FcModel:
     """The FC search model of one instance: pose geometry, commits with exact times, and the bound h.
 
     Pose ids: ``i`` is object i's start, ``n + i`` its goal, ``2n`` the
     handoff point, ``2n + 1 + k`` arm k's rest point, ``2n + 3 + k`` the buffer
     region of arm k (its reach on the table) and ``2n + 5`` the shared strip.
+    With a ``budget``, the set-up checks its time between rows of its tables
+    and raises :class:`~cdar.planners.base.BudgetExceeded` when it runs out.
 
     >>> from cdar.catalog import load_instance_file
     >>> inst = load_instance_file("fig2_left")
@@ -231,7 +237,10 @@ class FcModel:
     """
 
     def __init__(self, instance: Instance, fc: ResolvedFC, prob: Optional[Problem] = None,
-                 stay_weight: float = 0.0):
+                 stay_weight: float = 0.0, budget: Optional[Budget] = None):
+        # The travel table has (6n + 6)^2 entries, about 2 s of Python at n = 300: longer than a
+        # short time limit on its own, so the budget's time is checked before every row.
+        check = budget.check_time if budget is not None else _no_check
         self.instance = instance
         self.fc = fc
         self.stay_weight = float(stay_weight)
@@ -264,7 +273,10 @@ class FcModel:
                     rects.append(pt(p))
         self.rects = rects
         speed = fc.speed
-        self.D = [[_rect_gap(p, q) / speed for q in rects] for p in rects]
+        self.D = []
+        for p in rects:
+            check()
+            self.D.append([_rect_gap(p, q) / speed for q in rects])
         self.blockers = self.prob.blockers
         self.blocking = self.prob.blocking
         self.crossing = tuple(not (self.prob.start_mask[i] & self.prob.goal_mask[i]) for i in range(n))
@@ -276,7 +288,7 @@ class FcModel:
         self._graph.add_edges_from((i, j) for i in range(n) for j in self.blockers[i])
         full = [self.prob.start_mask[i] & self.prob.goal_mask[i] for i in range(n)]
         self._swappable = lambda a, b: bool((full[a] & 1 and full[b] & 2) or (full[a] & 2 and full[b] & 1))
-        self._init_entries()
+        self._init_entries(check)
 
     # -- poses -----------------------------------------------------------------------
     def region(self, o: int, arm: int, dst: int) -> int:
@@ -422,7 +434,7 @@ class FcModel:
         return out
 
     # -- the bound -------------------------------------------------------------------
-    def _init_entries(self) -> None:
+    def _init_entries(self, check: Callable[[], None] = _no_check) -> None:
         """Candidates for the least empty travel to each pick target from where a *future* action leaves an arm.
 
         A future action leaves its arm at the goal of another object not yet
@@ -434,7 +446,8 @@ class FcModel:
         and each buffer set-down is counted with ``lend`` less (see
         :meth:`lower_bound`); ``lend`` is the largest travel from a goal or
         the handoff point, so a buffer set-down rarely lowers the bound on the
-        travel after it.
+        travel after it. ``check`` is called once per arm and object (a budget's
+        time check).
         """
         n, D, gmask = self.n, self.D, self.prob.goal_mask
         targets = [self.HAND, self.RB[0], self.RB[1], self.RS]
@@ -442,6 +455,7 @@ class FcModel:
         for arm in (0, 1):
             goals = [j for j in range(n) if gmask[j] & ARM_BIT[arm]]
             for o in range(n):
+                check()
                 for tgt in targets + [o] + [self.NOMINAL0 + 4 * o + slot for slot in range(4)]:
                     near = [(D[n + j][tgt], j) for j in goals if j != o]
                     if self.any_crossing:
@@ -730,7 +744,8 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
     the state's times, so the dominated node's completions are no faster);
     a node that waited is only dropped by an unrestricted one or its exact
     equal. One budget tick per expansion; more than ``max_states`` stored
-    nodes raise :class:`BudgetExceeded` (FAILURE). With f admissible the
+    nodes raise :class:`BudgetExceeded` (FAILURE); the time is also checked
+    before each successor is evaluated. With f admissible the
     first goal popped has the least FC makespan of the repertoire (buffer
     travel charged its lower bound).
     """
@@ -764,6 +779,9 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
         budget.tick()
         expanded += 1
         for nxt, commit in model.successors(state):
+            # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
+            # successors, so one expansion can outlast a short time limit.
+            budget.check_time()
             generated += 1
             key = (nxt.statuses, nxt.where, nxt.pos)
             vec = _times_key(nxt)
@@ -826,7 +844,7 @@ def fchs_schedule(instance: Instance, budget, fc: FCParams = FCParams(), max_sta
     ``schedule_fc`` (the schedule's FC makespan, buffer travel at its lower
     bound), ``schedule_moves``, ``schedule_buffer_moves``.
     """
-    model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight)
+    model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget)
     commits, stats = fchs_search(model, budget, max_states)
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))

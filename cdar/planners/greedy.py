@@ -157,7 +157,8 @@ class GreedyPlanner(Planner):
     ``max_steps`` caps the plan length (default ``20 n + 20``); ``buffer_samples``
     is the size of one batch of sampled buffer poses; ``seed`` seeds that
     sampling, so the same seed gives the same plan; ``rest_margin`` places the
-    arms' rest points beside the table edges. The node budget counts steps.
+    arms' rest points beside the table edges. The node budget counts steps; the
+    time limit is checked every step and between batches of buffer samples.
     """
 
     name = "greedy"
@@ -197,7 +198,7 @@ class GreedyPlanner(Planner):
             if t >= max_steps:
                 return Outcome(None, FAILURE, f"step cap of {max_steps} reached with {int((~done).sum())} objects not at goal", stats)
             budget.tick()
-            moves = self._step(instance, t, pos, done, buffered, ee, rng)
+            moves = self._step(instance, t, pos, done, buffered, ee, rng, budget)
             if not moves:
                 left = np.flatnonzero(~done)
                 shown = ", ".join(map(str, left[:8].tolist())) + (", ..." if len(left) > 8 else "")
@@ -219,7 +220,7 @@ class GreedyPlanner(Planner):
             stats["steps"] = t
         return Outcome(Plan("steps", tuple(actions), {"seed": self.seed}), SUCCESS, "", stats)
 
-    def _step(self, instance, t, pos, done, buffered, ee, rng) -> list[tuple[int, tuple[int, ...], Point]]:
+    def _step(self, instance, t, pos, done, buffered, ee, rng, budget: Budget) -> list[tuple[int, tuple[int, ...], Point]]:
         """The moves of step ``t``: ``(object, arms, to)`` triples, arms choosing in turn."""
         lifted = np.zeros(instance.n, dtype=bool)
         setdowns: list[Point] = []
@@ -229,7 +230,7 @@ class GreedyPlanner(Planner):
             if not free[arm]:
                 continue
             view = _Turn(instance, pos, done, lifted, setdowns)
-            chosen = self._choose(instance, arm, free[1 - arm], view, pos, done, buffered, ee[arm], rng)
+            chosen = self._choose(instance, arm, free[1 - arm], view, pos, done, buffered, ee[arm], rng, budget)
             for obj, arms, to in chosen:
                 lifted[obj] = True
                 setdowns.append(to)
@@ -238,8 +239,11 @@ class GreedyPlanner(Planner):
             moves += chosen
         return moves
 
-    def _choose(self, instance, arm, other_free, view: _Turn, pos, done, buffered, ee, rng):
-        """One arm's choice by rules 1-5 (module docstring): a list of ``(object, arms, to)``."""
+    def _choose(self, instance, arm, other_free, view: _Turn, pos, done, buffered, ee, rng, budget: Budget):
+        """One arm's choice by rules 1-5 (module docstring): a list of ``(object, arms, to)``.
+
+        Between two batches of buffer samples it checks ``budget``'s time.
+        """
         goal = instance.goal
         bit, other = 1 << arm, 1 - arm
         dist = np.hypot(*(pos - ee).T)
@@ -271,7 +275,9 @@ class GreedyPlanner(Planner):
                 return [(b, (arm,), tuple(goal[b])), (a, (other,), tuple(goal[a]))]
         # Dense tables leave little free space: a batch with no free sample for any blocker
         # is redrawn, a bounded number of times, before the arm idles.
-        for _ in range(SAMPLE_BATCHES):
+        for batch in range(SAMPLE_BATCHES):
+            if batch:
+                budget.check_time()  # redrawn batches are the longest part of a turn (tens of ms at n = 300)
             samples = _BufferSamples(instance, arm, self.buffer_samples, pos, done, view, rng)
             for a, b in pairs:
                 follow = self._can_follow(arm, other_free, view, a, b)

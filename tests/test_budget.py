@@ -1,0 +1,167 @@
+"""The planning budget (cdar.planners.base.Budget) on fake clocks: no test here reads the real time.
+
+Two fake clocks: :class:`StepClock` advances by a fixed amount on every read,
+so it counts reads; :class:`WorkClock` stands still until a test advances it,
+which the planner tests do after each unit of a planner's work (a greedy step,
+one successor's bound in FCHS), so the time a planner sees is the work it did.
+"""
+
+import time
+
+import numpy as np
+import pytest
+
+from cdar.generators import random_instance
+from cdar.planners import TIMEOUT, Budget, BudgetExceeded
+from cdar.planners.bidirectional import perturbation
+from cdar.planners.fchs import FchsPlanner, FcModel
+from cdar.planners.greedy import GreedyPlanner
+from cdar.timing import FCParams
+
+
+class StepClock:
+    """Reads ``0, step, 2 step, ...``: each read advances the time by ``step``."""
+
+    def __init__(self, step: float):
+        self.step, self.now, self.reads = step, 0.0, 0
+
+    def __call__(self) -> float:
+        t = self.now
+        self.now += self.step
+        self.reads += 1
+        return t
+
+
+class WorkClock:
+    """A clock that stands still until :meth:`advance` is called."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+    def advance(self, seconds: float) -> None:
+        self.now += seconds
+
+
+def expired_budget() -> Budget:
+    """A budget whose time limit has already passed."""
+    clock = WorkClock()
+    budget = Budget(1.0, clock=clock)
+    clock.advance(2.0)
+    return budget
+
+
+# -- the budget --------------------------------------------------------------------------
+def test_the_first_tick_after_the_limit_raises():
+    clock = StepClock(0.25)  # binary fractions: the readings are exact
+    budget = Budget(1.0, clock=clock)  # started at 0
+    for _ in range(4):  # readings 0.25 .. 1.0: not past the limit
+        budget.tick()
+    with pytest.raises(BudgetExceeded, match="time limit of 1 s exceeded") as info:
+        budget.tick()  # reading 1.25
+    assert info.value.status == TIMEOUT
+    assert budget.nodes == 5  # not 64: the clock is read on every tick
+    assert clock.reads == 6  # the start and one read per tick
+
+
+def test_check_time_reads_the_clock_and_counts_no_node():
+    clock = StepClock(0.5)
+    budget = Budget(1.0, clock=clock)
+    budget.check_time()
+    budget.check_time()
+    with pytest.raises(BudgetExceeded) as info:
+        budget.check_time()
+    assert info.value.status == TIMEOUT and budget.nodes == 0
+
+
+def test_the_node_budget_stays_deterministic():
+    budget = Budget(1.0, max_nodes=3, clock=lambda: 0.0)
+    budget.tick(3)
+    with pytest.raises(BudgetExceeded, match="node budget of 3 exhausted") as info:
+        budget.tick()
+    assert info.value.status == TIMEOUT
+
+
+def test_elapsed_and_remaining_follow_the_clock():
+    clock = WorkClock()
+    budget = Budget(2.0, clock=clock)
+    clock.advance(0.5)
+    assert (budget.elapsed, budget.remaining) == (0.5, 1.5)
+    clock.advance(5.0)
+    assert (budget.elapsed, budget.remaining) == (5.5, 0.0)
+
+
+def test_the_default_clock_is_perf_counter():
+    assert Budget().clock is time.perf_counter
+    assert Budget(started=5.0, clock=lambda: 7.0).elapsed == 2.0
+
+
+# -- planners under a budget ---------------------------------------------------------------
+def test_solve_plans_under_the_budget_it_is_given():
+    inst = random_instance(n=6, density=0.2, overlap=0.5, seed=1)
+    clock = WorkClock()
+    result = GreedyPlanner().solve(inst, budget=Budget(5.0, clock=clock))
+    assert result.status == "success" and result.plan_time == 0.0 and result.nodes == result.stats["steps"]
+    # An expired budget stops the planner at its first tick.
+    result = GreedyPlanner().solve(inst, budget=expired_budget())
+    assert result.status == TIMEOUT and result.nodes == 1 and result.plan_time == 2.0
+
+
+def test_greedy_stops_within_one_step_of_the_limit():
+    inst = random_instance(n=30, density=0.3, overlap=0.5, seed=0)  # needs about 30 steps
+    planner = GreedyPlanner()
+    clock = WorkClock()
+    step_time, steps = 0.25, []
+    inner = planner._step
+
+    def timed_step(*args):
+        out = inner(*args)
+        steps.append(len(out))
+        clock.advance(step_time)  # each step takes 0.25 s
+        return out
+
+    planner._step = timed_step
+    result = planner.solve(inst, budget=Budget(2.0, clock=clock))
+    assert result.status == TIMEOUT and "time limit" in result.message
+    # 8 steps reach the limit exactly, the 9th passes it, the next tick stops the run.
+    assert len(steps) == 9 and result.nodes == 10
+    assert result.plan_time == 2.25
+
+
+def test_fchs_stops_within_one_successor_of_the_limit(monkeypatch):
+    inst = random_instance(n=8, density=0.4, overlap=0.5, seed=0)
+    clock = WorkClock()
+    bounds = []
+    inner = FcModel.priority
+
+    def timed_priority(self, state):
+        out = inner(self, state)
+        bounds.append(out)
+        clock.advance(0.25)  # each successor's bound takes 0.25 s
+        return out
+
+    monkeypatch.setattr(FcModel, "priority", timed_priority)
+    result = FchsPlanner().solve(inst, budget=Budget(2.0, clock=clock))
+    assert result.status == TIMEOUT and "time limit" in result.message
+    # The root's bound and 7 successors' reach the limit, the 8th successor's passes it, and the
+    # check before the next successor stops the search inside its first expansion.
+    assert len(bounds) == 9 and result.nodes == 1
+    assert result.plan_time == 2.25
+
+
+def test_fchs_set_up_checks_the_time():
+    inst = random_instance(n=8, density=0.4, overlap=0.5, seed=0)
+    with pytest.raises(BudgetExceeded) as info:
+        FcModel(inst, FCParams().resolve(inst), budget=expired_budget())
+    assert info.value.status == TIMEOUT
+    FcModel(inst, FCParams().resolve(inst))  # without a budget nothing is checked
+
+
+def test_perturbation_checks_the_time():
+    inst = random_instance(n=8, density=0.4, overlap=0.5, seed=0)
+    with pytest.raises(BudgetExceeded) as info:
+        perturbation(inst, inst.start, inst.goal, np.random.default_rng(0), budget=expired_budget())
+    assert info.value.status == TIMEOUT
+    assert perturbation(inst, inst.start, inst.goal, np.random.default_rng(0)) is not None
