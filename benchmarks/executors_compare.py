@@ -66,7 +66,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import platform
 import statistics
 import sys
 import time
@@ -78,6 +77,7 @@ from cdar.formats import atomic_write_bytes
 from cdar.generators import random_instance
 from cdar.run import CONF_DIR, build
 from cdar.timing import fc_makespan
+from runlog import machine_line
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "benchmarks" / "README.md"
@@ -131,12 +131,6 @@ def pybullet_own_fixed(op_log) -> tuple[float, float]:
             elif label == "exchange" and j > 0:
                 out[k] += t1 - log[j - 1][3]
     return out[0], out[1]
-
-
-def machine_line(load0, load1) -> str:
-    return (f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs), "
-            f"{platform.python_implementation()} {platform.python_version()}; load average at start "
-            f"{' '.join(f'{x:.1f}' for x in load0)}, at end {' '.join(f'{x:.1f}' for x in load1)}")
 
 
 def run(cells, seeds, log=sys.stderr) -> list[dict]:

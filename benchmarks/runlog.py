@@ -11,6 +11,7 @@ import argparse
 import hashlib
 import json
 import os
+import platform
 import sys
 import time
 from concurrent.futures import as_completed
@@ -79,6 +80,17 @@ def pct(values, q: float) -> float:
 def fmt(x, spec: str = ".2f") -> str:
     """A table cell: ``x`` formatted, or a dash for None and NaN."""
     return "—" if x is None or x != x else format(x, spec)
+
+
+def machine_line(load0, load1) -> str:
+    """The machine a benchmark ran on and its load averages (1, 5, 15 min) at start and at end.
+
+    >>> machine_line((0.5, 0.25, 0.0), (1.0, 0.5, 0.25)).endswith("at start 0.5 0.2 0.0, at end 1.0 0.5 0.2")
+    True
+    """
+    return (f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs), "
+            f"{platform.python_implementation()} {platform.python_version()}; load average at start "
+            f"{' '.join(f'{x:.1f}' for x in load0)}, at end {' '.join(f'{x:.1f}' for x in load1)}")
 
 
 def main(doc: str, out: Path, run: Callable[[int], None], report: Callable[[], str]) -> None:
