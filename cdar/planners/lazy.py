@@ -141,6 +141,7 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
     room = BufferRoom(sub)
     first = scheduler(sub, budget, room, frozenset(), below)
     generated = first.stats.get("generated", 0)
+    budget.check_time()
     alloc, failed = place(sub, room, first.moves, rng, samples)
     if alloc.complete or not scheduler.repairable:
         return Attempt(alloc, first, first, 0, generated)
@@ -154,6 +155,7 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         except NoPlanExists:
             break  # forbidding these stays leaves no schedule: fall back from the first one
         generated += sched.stats.get("generated", 0)
+        budget.check_time()
         fixed, failed = place(sub, room, sched.moves, rng, samples)
         if fixed.complete:
             return Attempt(fixed, first, sched, repairs, generated)

@@ -145,6 +145,8 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
         later = math.inf  # the least f of the successors left out at this f (partial expansion)
         for step, nxt in successors(prob, state):
             generated += 1
+            if not generated & 255:
+                budget.check_time()  # one expansion has ~50,000 successors at n = 300
             if forbid and any((m.object, m.dst) in forbid for m in step):
                 continue
             c0, c1, cs = c
