@@ -63,8 +63,7 @@ def make_instance(suite: str, D: float, n: int, rho: float, idx: int):
 def lower_bound(instance, single: bool) -> int:
     """Algorithm 1 plus the cycle bound at the start (one arm: objects plus cycle buffers)."""
     from cdar.planners.actions import Problem
-    from cdar.planners.heuristic import BufferBound, cost_counts
-    from cdar.planners.search import h_of_counts
+    from cdar.planners.heuristic import BufferBound, cost_counts, h_of_counts
 
     prob = Problem.from_instance(instance, arms=(0,) if single else (0, 1))
     counts = cost_counts(prob, prob.start_state())

@@ -1,7 +1,5 @@
 """MCHS: optimality against exhaustive search, the heuristic's properties, the paper's examples."""
 
-from collections import deque
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -12,36 +10,11 @@ from cdar.dependency import cyclic_components, dependency_graph
 from cdar.generators import random_instance
 from cdar.planners.actions import BS, G, S, Problem, successors
 from cdar.planners.base import Budget
-from cdar.planners.heuristic import BufferBound, mc_heuristic
+from cdar.planners.heuristic import BufferBound, cost_counts, h_of_counts, mc_heuristic
 from cdar.planners.mchs import MchsPlanner
 from cdar.planners.search import astar
 from cdar.validate import validate_plan
-
-
-def bfs_optimum(prob: Problem) -> dict:
-    """Exact remaining step counts to the goal for every state reachable from the start (BFS)."""
-    start, goal = prob.start_state(), prob.goal_state()
-    depth, order, edges = {start: 0}, [start], {}
-    queue = deque([start])
-    while queue:
-        s = queue.popleft()
-        edges[s] = [nxt for _, nxt in successors(prob, s)]
-        for nxt in edges[s]:
-            if nxt not in depth:
-                depth[nxt] = depth[s] + 1
-                order.append(nxt)
-                queue.append(nxt)
-    # Distances to the goal by value iteration over the reachable graph (unit costs).
-    to_goal = {goal: 0} if goal in depth else {}
-    changed = True
-    while changed:
-        changed = False
-        for s in reversed(order):
-            best = min((to_goal[t] + 1 for t in edges[s] if t in to_goal), default=None)
-            if best is not None and (s not in to_goal or best < to_goal[s]):
-                to_goal[s] = best
-                changed = True
-    return to_goal
+from exhaustive import bfs_optimum
 
 
 def interesting_instances():
@@ -80,8 +53,6 @@ def test_mchs_step_count_equals_breadth_first_optimum(idx):
     for state, d in exact.items():
         counts_h = mc_heuristic(prob, state)
         assert counts_h <= d
-        from cdar.planners.search import h_of_counts
-        from cdar.planners.heuristic import cost_counts
         assert h_of_counts(*cost_counts(prob, state), extra=bound(state)) <= d
 
 

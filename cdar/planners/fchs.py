@@ -109,7 +109,6 @@ import math
 from itertools import count
 from typing import NamedTuple, Optional
 
-import networkx as nx
 import numpy as np
 
 from cdar.model import Instance
@@ -117,6 +116,7 @@ from cdar.planners.actions import (ARM_BIT, B0, BUFFER_OF_ARM, BS, G, S, Move, P
                                    handoffs)
 from cdar.planners.base import FAILURE, SUCCESS, BudgetExceeded, Outcome, Planner, register
 from cdar.planners.buffers import TimedMove
+from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import plan_lazily
 from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
@@ -271,11 +271,6 @@ class FcModel:
         self.any_crossing = any(self.crossing)
         self._paths: dict = {}
         self._cycles: dict = {}
-        self._graph = nx.DiGraph()
-        self._graph.add_nodes_from(range(n))
-        self._graph.add_edges_from((i, j) for i in range(n) for j in self.blockers[i])
-        full = [self.prob.start_mask[i] & self.prob.goal_mask[i] for i in range(n)]
-        self._swappable = lambda a, b: bool((full[a] & 1 and full[b] & 2) or (full[a] & 2 and full[b] & 1))
         self._init_entries()
 
     # -- poses -----------------------------------------------------------------------
@@ -525,22 +520,20 @@ class FcModel:
     def _cycles_needing_buffers(self, statuses: tuple) -> tuple:
         """Strongly connected components of the dependency graph among the objects at their starts that need a buffer.
 
-        As in :class:`~cdar.planners.heuristic.BufferBound`: a component of
+        :func:`~cdar.planners.heuristic.buffer_components`: a component of
         three or more objects, or a 2-cycle that no coordinated swap can
-        break (one arm reaching start and goal of one object, the other arm
-        those of the other). The argument holds for commits too: the first
-        object of such a component to leave its start by a move to its goal
-        needs all its blockers lifted, or all but the one lifted with it, so
-        some object of the component goes to a buffer first.
+        break. Components with a crossing object count too
+        (``crossing_free=False``): their relay is a path through a buffer,
+        whose cost the ``V[o] - W[o]`` slack of :meth:`lower_bound` measures.
+        The argument holds for commits: the first object of such a component
+        to leave its start by a move to its goal needs all its blockers
+        lifted, or all but the one lifted with it, so some object of the
+        component goes to a buffer first.
         """
         key = tuple(i for i, st in enumerate(statuses) if st == S)
         hit = self._cycles.get(key)
         if hit is None:
-            comps = []
-            for c in nx.strongly_connected_components(self._graph.subgraph(key)):
-                if len(c) >= 3 or (len(c) == 2 and not self._swappable(*c)):
-                    comps.append(tuple(sorted(c)))
-            hit = self._cycles[key] = tuple(comps)
+            hit = self._cycles[key] = tuple(buffer_components(self.prob, key, crossing_free=False))
         return hit
 
     def lower_bound(self, state: FcState) -> float:

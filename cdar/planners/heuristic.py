@@ -1,17 +1,85 @@
-"""Algorithm 1 of the paper: the manipulation-cost heuristic of MCHS.
+"""Algorithm 1 of the paper (the manipulation-cost heuristic of MCHS) and the cycle bounds added to it.
 
-For every object not at its goal, ``ReachableArms`` (the arms reaching both
-its current pose, read from its status, and its goal) decides who must pay one
-action: both arms -> a shared cost; one arm -> that arm's exclusive cost; no
-arm -> a handoff or relay, one action of each arm. Then
+Algorithm 1
+    For every object not at its goal, the arms reaching both its current pose
+    (read from its status) and its goal decide who must pay one action
+    (:func:`contribution`): both arms -> a shared cost; one arm -> that arm's
+    exclusive cost; no arm -> a handoff or relay, one action of each arm. Then
 
-    h = (c0 + c1 + shared) / 2   if |c0 - c1| <= shared   (the shared cost balances the arms)
-    h = max(c0, c1)              otherwise                 (the busier arm bounds the rest)
+        h = (c0 + c1 + shared) / 2   if |c0 - c1| <= shared   (the shared cost balances the arms)
+        h = max(c0, c1)              otherwise                 (the busier arm bounds the rest)
 
-which equals ``max(c0, c1, (c0 + c1 + shared) / 2)``. Each arm does at most one
-action per step and every counted action is unavoidable, so h is admissible;
-one step lowers any arm's count by at most one and the sum by at most two, so
-h is consistent (Prop. IV.1). Step counts are integers, so ``ceil(h)`` is too.
+    which equals ``max(c0, c1, (c0 + c1 + shared) / 2)``; :func:`h_of_counts`
+    computes its ceiling, with ``extra`` actions that either arm may take
+    added to the sum. One step lowers any arm's count by at most one and the
+    sum by at most two, so h is consistent (Prop. IV.1).
+
+Cycle bounds
+    A set of objects at their starts that is strongly connected in the
+    dependency graph (arc i -> j: j's start overlaps i's goal) and is *costly*
+    (:func:`forces_buffer`) costs one action beyond Algorithm 1's count.
+    :class:`BufferBound` adds one per costly strongly connected component;
+    :class:`CyclePackingBound` adds one per cycle of a packing of
+    vertex-disjoint costly cycles, which is never less. :func:`mc_lower_bound`
+    is Algorithm 1 plus the packing at the start of an instance.
+
+Why the bounds hold, for every step plan of the format
+    Take a plan from a state (time 0) in which every arm of every action is
+    busy for at least one step (a handoff's exchange span ``[a, b]`` has
+    ``b > start`` and ``a < end``; always so without one). An *arm-step* is a
+    pair (arm, unit interval ``[t, t+1)``) in which the arm is busy; busy
+    intervals of one arm are disjoint, so each arm-step belongs to one action
+    and one object, and a plan of makespan T has at most T arm-steps per arm.
+
+    1. Each object o not at its goal gets at least the arm-steps Algorithm 1
+       charges it. Its last action sets it down at its goal by an arm reaching
+       the goal; its first lifts it from its pose by an arm reaching that pose.
+       If only arm k reaches both, one of these two arms is k (``(1, 0, 0)``
+       for k = 0). If no arm reaches both, the lifter is one arm and the
+       setter the other: one arm-step of each (``(1, 1, 0)``). Otherwise some
+       action and some arm (``(0, 0, 1)``).
+    2. Let Z be a costly cycle of objects at their starts (or any costly
+       strongly connected set). Let t* be the first instant at which an object
+       of Z is set down at its goal and X the objects of Z set down at their
+       goals at t*. Every blocker y in Z of an x in X must be lifted before
+       t*: set-downs at an instant precede its lifts, so a blocker lifted at
+       t* would still rest on x's goal, and one set back at its start by t*
+       would rest there or collide with x at the same instant. If X held every
+       Z-blocker of its members, X would be closed under Z's arcs, so X = Z.
+       An arm sets down at most one object per instant (its busy intervals
+       ending at t* would overlap), so ``|X| <= 2``: impossible for
+       ``|Z| >= 3``. For ``|Z| = 2``, X = Z means both objects set down at
+       t*, lifted before t*, by the two arms; if both actions are single
+       steps neither is a handoff (it would hold both arms in
+       ``[t* - 1, t*)``), so they are two pick-n-places, each arm reaching its
+       object's start and goal: a coordinated swap, which a costly 2-cycle
+       does not allow; otherwise one of them spans two steps or is not its
+       object's first action, and that object takes the extra below. So some
+       y in Z, lifted before t*, is not at its goal at t*. Either y rests at
+       t* at a pose other than its start and its goal, and needs a second
+       action (two arm-steps where Algorithm 1 charges one), or y is held
+       across t* by an action spanning at least two steps (a pick-n-place: two
+       arm-steps of its arm; a handoff on ``[s, e)`` with exchange ``[a, b]``:
+       ``(b - s) + (e - a) >= e - s >= 2`` arm-steps). Either way y has one
+       arm-step more than Algorithm 1 charges, provided Algorithm 1 charges y
+       a single one, i.e. y does not have to cross between the arms. A
+       crossing y is charged two, and a relay through a pose both arms reach,
+       or a handoff held across t* and passed over mid-air (giver busy
+       ``[s, t*)``, receiver ``[t*, e)``), uses exactly two; so cycles with a
+       crossing object are not counted.
+    3. Disjoint cycles give distinct objects y, so with ``extra`` cycles the
+       two arms have at least ``c0 + c1 + shared + extra`` arm-steps, arm k
+       at least ``c_k``; with ``T >= arm-steps of either arm`` and
+       ``2T >= their sum``, ``T >= max(c0, c1, ceil((c0 + c1 + shared + extra) / 2))``.
+
+    The search's repertoire (:mod:`cdar.planners.actions`) has one-step
+    actions only, and a relay only through the shared strip ``BS``, so there a
+    crossing object in a cycle costs an extra action unless a shared strip
+    exists: :class:`BufferBound` and :class:`CyclePackingBound` count such
+    cycles when ``prob.shared`` is false (valid for the search's optimum),
+    ``CyclePackingBound(prob, every_plan=True)`` and :func:`mc_lower_bound`
+    never do. Both hypotheses matter: a handoff with exchange ``[start,
+    start]`` keeps its giver busy for no time, and the format accepts it.
 
 Example
 -------
@@ -26,115 +94,134 @@ Example
 from __future__ import annotations
 
 from cdar.model import ARM0, ARM1, BOTH
-from cdar.planners.actions import G
+from cdar.planners.actions import G, S, Problem
+
+_SHARE = {BOTH: (0, 0, 1), ARM0: (1, 0, 0), ARM1: (0, 1, 0)}
+
+
+# -- Algorithm 1 -------------------------------------------------------------------------
+def contribution(prob, i: int, status: int) -> tuple:
+    """Object ``i``'s ``(c0, c1, shared)`` share of Algorithm 1's costs in ``status``.
+
+    >>> from cdar.planners.actions import Problem, B1
+    >>> prob = Problem(n=1, start_mask=(ARM0,), goal_mask=(BOTH,), blockers=((),), blocking=((),), shared=True)
+    >>> contribution(prob, 0, S), contribution(prob, 0, B1), contribution(prob, 0, G)
+    ((1, 0, 0), (0, 1, 0), (0, 0, 0))
+    """
+    if status == G:
+        return (0, 0, 0)
+    return _SHARE.get(prob.status_mask(i, status) & prob.goal_mask[i], (1, 1, 0))
+
+
+def contribution_table(prob) -> tuple:
+    """``table[i][status]`` = :func:`contribution` of object i in each of the five statuses.
+
+    The search keeps the counts of a state and updates them by the moved
+    objects' rows, so a step costs a few additions.
+    """
+    return tuple(tuple(contribution(prob, i, st) for st in range(5)) for i in range(prob.n))
+
+
+def h_of_counts(c0: int, c1: int, shared: int, extra: int = 0) -> int:
+    """``ceil`` of Algorithm 1's value for the counts, plus ``extra`` actions either arm may take.
+
+    ``max(c0, c1, ceil((c0 + c1 + shared + extra) / 2))``; with ``extra = 0``
+    this is exactly Algorithm 1 (its two branches are the two sides of the max).
+
+    >>> h_of_counts(3, 1, 1), h_of_counts(2, 1, 2), h_of_counts(2, 1, 2, extra=2)
+    (3, 3, 4)
+    """
+    return max(c0, c1, (c0 + c1 + shared + extra + 1) // 2)
 
 
 def cost_counts(prob, state: tuple) -> tuple:
-    """``(c0, c1, shared)`` of Algorithm 1 for ``state``."""
+    """``(c0, c1, shared)`` of Algorithm 1 for ``state``: the sum of its objects' :func:`contribution`."""
     c0 = c1 = shared = 0
     for i, st in enumerate(state):
-        if st == G:
-            continue
-        arms = prob.status_mask(i, st) & prob.goal_mask[i]
-        if arms == BOTH:
-            shared += 1
-        elif arms == ARM0:
-            c0 += 1
-        elif arms == ARM1:
-            c1 += 1
-        else:
-            c0 += 1
-            c1 += 1
+        a, b, s = contribution(prob, i, st)
+        c0 += a
+        c1 += b
+        shared += s
     return c0, c1, shared
 
 
 def mc_heuristic(prob, state: tuple) -> int:
-    """``ceil(h(state))`` of Algorithm 1: a lower bound on the remaining action steps."""
-    c0, c1, shared = cost_counts(prob, state)
-    if abs(c0 - c1) <= shared:
-        return (c0 + c1 + shared + 1) // 2
-    return max(c0, c1)
+    """``ceil(h(state))`` of Algorithm 1: ``h_of_counts(*cost_counts(prob, state))``."""
+    return h_of_counts(*cost_counts(prob, state))
 
 
-def single_arm_heuristic(prob, state: tuple) -> int:
-    """Objects not at their goal: each needs one more action of the single arm."""
-    return sum(1 for st in state if st != G)
+# -- the buffer-forcing rule ---------------------------------------------------------------
+def crossing_objects(prob) -> tuple:
+    """``out[i]``: whether no arm reaches both object i's start and goal (it must cross between the arms)."""
+    return tuple(not (prob.start_mask[i] & prob.goal_mask[i]) for i in range(prob.n))
 
 
-class BufferBound:
-    """A lower bound on the buffer moves a state still needs, from its dependency cycles.
+def swappable(prob, a: int, b: int) -> bool:
+    """Whether a coordinated swap can exchange objects ``a`` and ``b``: one arm reaches start and goal of each.
 
-    Take the dependency graph among the objects still at their starts. The
-    first object of a strongly connected component C to reach its goal needs
-    all its blockers in C lifted by then; if only it and one partner have left
-    C's starts (the two arms' lifts of that step), both must block only each
-    other inside C, which contradicts strong connectivity once ``|C| >= 3``.
-    So some object of C went to a buffer first: one action beyond the one per
-    object that Algorithm 1 counts. A 2-cycle costs nothing extra only if a
-    coordinated swap can do it (one arm per object, each reaching its object's
-    start and goal); otherwise it too needs a buffer. Components with an object
-    that must cross between the arms are skipped when a shared strip exists: a
-    relay through it is a buffer move that Algorithm 1 already pays for.
-    Components are vertex-disjoint, so their counts add up.
-
-    Only the cyclic components of the whole dependency graph are examined,
-    each restricted to its objects still at their starts; results are cached
-    by that set, which is all a component's count depends on.
+    >>> from cdar.planners.actions import Problem
+    >>> p = Problem(n=2, start_mask=(ARM0, BOTH), goal_mask=(BOTH, ARM0), blockers=((1,), (0,)),
+    ...             blocking=((1,), (0,)), shared=True)
+    >>> swappable(p, 0, 1)   # both need arm 0
+    False
     """
-
-    def __init__(self, prob):
-        from cdar.planners.actions import S
-
-        self.prob = prob
-        self.S = S
-        self.cache: dict = {}
-        full = [prob.start_mask[i] & prob.goal_mask[i] for i in range(prob.n)]
-        self.crossing = [f == 0 for f in full]
-        self.full = full
-        # A component of a subgraph lies inside one component of the whole graph, so only the
-        # whole graph's cyclic components need looking at, each on its own (cached by the part
-        # of it still at its starts): most objects of a scene are in no cycle.
-        everyone = list(range(prob.n))
-        comps = _sccs(everyone, {i: list(prob.blockers[i]) for i in everyone})
-        self.components = [sum(1 << i for i in c) for c in comps if len(c) >= 2]
-
-    def __call__(self, state: tuple) -> int:
-        S = self.S
-        key = 0
-        for i, st in enumerate(state):
-            if st == S:
-                key |= 1 << i
-        extra = 0
-        cache = self.cache
-        for mask in self.components:
-            sub = key & mask
-            hit = cache.get(sub)
-            if hit is None:
-                hit = cache[sub] = self._count(sub)
-            extra += hit
-        return extra
-
-    def _count(self, key: int) -> int:
-        prob, n = self.prob, self.prob.n
-        nodes = [i for i in range(n) if key >> i & 1]
-        adj = {i: [j for j in prob.blockers[i] if key >> j & 1] for i in nodes}
-        extra = 0
-        for comp in _sccs(nodes, adj):
-            if len(comp) < 2:
-                continue
-            if prob.shared and any(self.crossing[i] for i in comp):
-                continue
-            if len(comp) == 2:
-                a, b = comp
-                fa, fb = self.full[a], self.full[b]
-                if len(prob.arms) == 2 and ((fa & 1 and fb & 2) or (fa & 2 and fb & 1)):
-                    continue  # a coordinated swap breaks it for free
-            extra += 1
-        return extra
+    if len(prob.arms) < 2:
+        return False
+    fa = prob.start_mask[a] & prob.goal_mask[a]
+    fb = prob.start_mask[b] & prob.goal_mask[b]
+    return bool((fa & ARM0 and fb & ARM1) or (fa & ARM1 and fb & ARM0))
 
 
-def _sccs(nodes, adj):
-    """Strongly connected components (iterative Tarjan) of the graph ``adj`` on ``nodes``."""
+def forces_buffer(prob, objects, crossing_free: bool, crossing=None) -> bool:
+    """The rule: whether a strongly connected set of objects at their starts costs an extra action.
+
+    Three or more objects do, and a 2-cycle does unless a coordinated swap
+    breaks it (:func:`swappable`); with ``crossing_free`` a set with an object
+    that must cross between the arms does not (its relay is the extra action,
+    and Algorithm 1 already pays for it). ``crossing`` is
+    :func:`crossing_objects`, if the caller has it. See the module docstring
+    for why.
+
+    >>> from cdar.planners.actions import Problem
+    >>> p = Problem(n=3, start_mask=(ARM0, ARM1, ARM0), goal_mask=(ARM0, ARM1, ARM1),
+    ...             blockers=((1,), (0,), ()), blocking=((1,), (0,), ()), shared=True)
+    >>> forces_buffer(p, (0, 1), True), forces_buffer(p, (0, 1, 2), True), forces_buffer(p, (0, 1, 2), False)
+    (False, False, True)
+    """
+    if len(objects) < 2:
+        return False
+    if crossing_free:
+        crossing = crossing_objects(prob) if crossing is None else crossing
+        if any(crossing[i] for i in objects):
+            return False
+    if len(objects) == 2:
+        return not swappable(prob, *objects)
+    return True
+
+
+def buffer_components(prob, nodes, crossing_free: bool, crossing=None) -> list:
+    """The strongly connected components among ``nodes`` (objects at their starts) that :func:`forces_buffer`.
+
+    Each as a sorted tuple.
+
+    >>> from cdar.planners.actions import Problem
+    >>> p = Problem(n=4, start_mask=(ARM0,) * 4, goal_mask=(ARM0,) * 4,
+    ...             blockers=((1,), (2,), (0,), ()), blocking=((2,), (0,), (1,), ()), shared=False)
+    >>> buffer_components(p, [0, 1, 2, 3], crossing_free=False), buffer_components(p, [0, 1, 3], crossing_free=False)
+    ([(0, 1, 2)], [])
+    """
+    live = set(nodes)
+    adj = {i: [j for j in prob.blockers[i] if j in live] for i in live}
+    return [tuple(sorted(c)) for c in strongly_connected(sorted(live), adj)
+            if forces_buffer(prob, c, crossing_free, crossing)]
+
+
+def strongly_connected(nodes, adj) -> list:
+    """Strongly connected components (iterative Tarjan) of the graph ``adj`` on ``nodes``.
+
+    >>> sorted(map(sorted, strongly_connected([0, 1, 2, 3], {0: [1], 1: [0, 2], 2: [3], 3: [2]})))
+    [[0, 1], [2, 3]]
+    """
     index, low, on_stack, stack, out = {}, {}, set(), [], []
     counter = 0
     for root in nodes:
@@ -174,3 +261,230 @@ def _sccs(nodes, adj):
                 u = work[-1][0]
                 low[u] = min(low[u], low[v])
     return out
+
+
+def _bits(mask: int) -> list:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
+def _state_key(state: tuple) -> int:
+    key = 0
+    for i, st in enumerate(state):
+        if st == S:
+            key |= 1 << i
+    return key
+
+
+# -- the bounds ----------------------------------------------------------------------------
+class BufferBound:
+    """Extra actions a state still needs: one per costly strongly connected component of objects at S.
+
+    The components of the dependency graph among the objects still at their
+    starts that :func:`forces_buffer` (crossing objects are free when a shared
+    strip exists); components are vertex-disjoint, so their counts add up.
+    Only the cyclic components of the whole dependency graph are examined,
+    each restricted to its objects still at their starts; results are cached
+    by that set, which is all a component's count depends on.
+
+    >>> from cdar.catalog import load_instance_file
+    >>> from cdar.planners.actions import Problem
+    >>> prob = Problem.from_instance(load_instance_file("fig2_right"))
+    >>> BufferBound(prob)(prob.start_state())   # a swappable 2-cycle and a 3-cycle
+    1
+    """
+
+    def __init__(self, prob):
+        self.prob = prob
+        self.cache: dict = {}
+        self.crossing = crossing_objects(prob)
+        everyone = list(range(prob.n))
+        comps = strongly_connected(everyone, {i: list(prob.blockers[i]) for i in everyone})
+        # A component of a subgraph lies inside one component of the whole graph, and most
+        # objects of a scene are in no cycle: only the whole graph's cyclic components matter.
+        self.components = [sum(1 << i for i in c) for c in comps if len(c) >= 2]
+
+    def __call__(self, state: tuple) -> int:
+        key = _state_key(state)
+        extra = 0
+        cache = self.cache
+        for mask in self.components:
+            sub = key & mask
+            hit = cache.get(sub)
+            if hit is None:
+                hit = cache[sub] = len(buffer_components(self.prob, _bits(sub), self.prob.shared, self.crossing))
+            extra += hit
+        return extra
+
+
+class CyclePackingBound:
+    """Extra actions a state still needs: a packing of vertex-disjoint costly cycles among the objects at S.
+
+    ``bound(state)`` counts, inside each strongly connected component of the
+    objects still at their starts, vertex-disjoint *costly* cycles (length
+    >= 3, or a 2-cycle no coordinated swap breaks; none through a crossing
+    object when a shared strip exists, or at all with ``every_plan``), plus
+    one for each costly component of what the packing leaves: each is a
+    disjoint costly strongly connected set, and each costs one action beyond
+    Algorithm 1 (module docstring). Every costly component of the state
+    either holds a packed cycle or is left whole, so the value is at least
+    :class:`BufferBound`'s. Use it as ``h_of_counts(c0, c1, cs, extra=bound(state))``.
+
+    ``every_plan``: count only cycles without crossing objects, so that the
+    bound holds for every plan of the format (objects held across steps,
+    handoffs passed over mid-air), not only for the search's repertoire.
+
+    How: objects never return to their starts, so every cycle of a state is a
+    cycle of the start's graph. At construction a pool of short costly cycles
+    of each cyclic component is listed (every costly 2-cycle, the simple
+    cycles of length 3 and 4 up to a cap, and a shortest cycle of length >= 3
+    through every arc); a state packs greedily, shortest first, the pool's
+    cycles whose objects are all still at S (bit tests), then counts the costly
+    components of the rest (one Tarjan pass, as :class:`BufferBound`). The
+    result is cached per component by its set of objects at S.
+
+    >>> from cdar.generators import random_instance
+    >>> prob = Problem.from_instance(random_instance(7, 0.5, 0.0, seed=4, goal="random"))
+    >>> bound = CyclePackingBound(prob)
+    >>> bound.packing(prob.start_state()), BufferBound(prob)(prob.start_state()), bound(prob.start_state())
+    ([(2, 3), (1, 4), (5, 6)], 1, 3)
+    """
+
+    MAX_SHORT = 4  # longest simple cycles listed exhaustively
+    MAX_POOL = 4000  # cap on listed cycles per component, so construction stays fast on dense graphs
+
+    def __init__(self, prob, every_plan: bool = False):
+        self.prob = prob
+        self.every_plan = every_plan
+        self.crossing_free = every_plan or prob.shared
+        self.crossing = crossing_objects(prob)
+        # Cycles through a crossing object never count then: drop those objects from the graph.
+        allowed = [i for i in range(prob.n) if not (self.crossing_free and self.crossing[i])]
+        ok = set(allowed)
+        self.adj = [tuple(j for j in prob.blockers[i] if j in ok) if i in ok else () for i in range(prob.n)]
+        comps = strongly_connected(allowed, {i: list(self.adj[i]) for i in allowed})
+        self.components = []
+        for c in comps:
+            if len(c) >= 2:
+                mask = sum(1 << i for i in c)
+                self.components.append((mask, self._pool(sorted(c), mask)))
+        self.cache: dict = {}
+
+    def __call__(self, state: tuple) -> int:
+        key = _state_key(state)
+        extra = 0
+        cache = self.cache
+        for mask, pool in self.components:
+            sub = key & mask
+            hit = cache.get(sub)
+            if hit is None:
+                hit = cache[sub] = self._count(sub, pool)
+            extra += hit
+        return extra
+
+    def packing(self, state: tuple) -> list:
+        """The packed cycles of ``state`` (each a sorted tuple of objects), then the costly leftover components."""
+        key = _state_key(state)
+        out = []
+        for mask, pool in self.components:
+            sub = key & mask
+            used, cycles = self._pack(sub, pool)
+            out += [tuple(_bits(c)) for c in cycles]
+            out += self._leftover(sub & ~used)
+        return out
+
+    def _count(self, sub: int, pool: tuple) -> int:
+        used, cycles = self._pack(sub, pool)
+        return len(cycles) + len(self._leftover(sub & ~used))
+
+    @staticmethod
+    def _pack(sub: int, pool: tuple) -> tuple:
+        used, cycles = 0, []
+        for c in pool:
+            if c & sub == c and not c & used:
+                used |= c
+                cycles.append(c)
+        return used, cycles
+
+    def _leftover(self, rest: int) -> list:
+        if rest & (rest - 1) == 0:
+            return []  # fewer than two objects
+        nodes = _bits(rest)
+        adj = {i: [j for j in self.adj[i] if rest >> j & 1] for i in nodes}
+        return [tuple(sorted(c)) for c in strongly_connected(nodes, adj)
+                if forces_buffer(self.prob, c, self.crossing_free, self.crossing)]
+
+    def _pool(self, comp: list, mask: int) -> tuple:
+        """Costly cycles (as bit masks) of one component, shortest first."""
+        adj, prob = self.adj, self.prob
+        found = set()
+        for v in comp:
+            for u in adj[v]:
+                if u > v and mask >> u & 1 and v in adj[u] and not swappable(prob, v, u):
+                    found.add(1 << v | 1 << u)
+        # Simple cycles of length 3..MAX_SHORT, each listed from its least vertex.
+        for s in comp:
+            stack = [(s, 1 << s, 1)]
+            while stack and len(found) < self.MAX_POOL:
+                v, seen, length = stack.pop()
+                for w in adj[v]:
+                    if w == s and length >= 3:
+                        found.add(seen)
+                    elif w > s and mask >> w & 1 and not seen >> w & 1 and length < self.MAX_SHORT:
+                        stack.append((w, seen | 1 << w, length + 1))
+        # A shortest cycle of length >= 3 through each arc v -> u: v, u, then a shortest path from
+        # u back to v that does not return to v at once (longer cycles the listing above misses).
+        for v in comp:
+            for u in adj[v]:
+                if not mask >> u & 1 or u == v:
+                    continue
+                prev = {u: None}
+                frontier = [u]
+                hit = None
+                while frontier and hit is None:
+                    nxt = []
+                    for x in frontier:
+                        for y in adj[x]:
+                            if y == v and x != u:
+                                hit = x
+                                break
+                            if y != v and y not in prev and mask >> y & 1:
+                                prev[y] = x
+                                nxt.append(y)
+                        if hit is not None:
+                            break
+                    frontier = nxt
+                if hit is not None:
+                    cyc = 1 << v
+                    x = hit
+                    while x is not None:
+                        cyc |= 1 << x
+                        x = prev[x]
+                    found.add(cyc)
+        return tuple(sorted(found, key=lambda c: (bin(c).count("1"), c)))
+
+
+def mc_lower_bound(instance) -> int:
+    """A lower bound on the MC makespan of every plan of ``instance`` that :func:`cdar.validate.validate_plan` accepts.
+
+    Algorithm 1 at the start state (two arms) plus
+    ``CyclePackingBound(prob, every_plan=True)`` there:
+    ``max(c0, c1, ceil((c0 + c1 + shared + cycles) / 2))``. It holds for plans
+    in which every arm of every action is busy for at least one step (always
+    so without an ``exchange`` span; the format also accepts a handoff whose
+    exchange span ``[start, start]`` keeps its giver busy for no time, and
+    such a plan can be shorter). See the module docstring for the argument.
+
+    >>> from cdar.generators import random_instance
+    >>> inst = random_instance(7, 0.5, 0.5, seed=6, goal="random")   # MCHS needs 5 steps
+    >>> prob = Problem.from_instance(inst)
+    >>> mc_heuristic(prob, prob.start_state()), mc_lower_bound(inst)
+    (4, 5)
+    """
+    prob = Problem.from_instance(instance)
+    start = prob.start_state()
+    return h_of_counts(*cost_counts(prob, start), extra=CyclePackingBound(prob, every_plan=True)(start))

@@ -17,33 +17,9 @@ import math
 from itertools import count
 from typing import Callable, Optional
 
-from cdar.model import ARM0, ARM1, BOTH
-from cdar.planners.actions import B0, G, Problem, successors
+from cdar.planners.actions import B0, Problem, successors
 from cdar.planners.base import FAILURE, BudgetExceeded
-
-
-def contribution_table(prob: Problem) -> tuple:
-    """``table[i][status]`` = object i's ``(c0, c1, shared)`` share of Algorithm 1's costs."""
-    table = []
-    for i in range(prob.n):
-        row = []
-        for st in range(5):
-            if st == G:
-                row.append((0, 0, 0))
-                continue
-            arms = prob.status_mask(i, st) & prob.goal_mask[i]
-            row.append({BOTH: (0, 0, 1), ARM0: (1, 0, 0), ARM1: (0, 1, 0)}.get(arms, (1, 1, 0)))
-        table.append(tuple(row))
-    return tuple(table)
-
-
-def h_of_counts(c0: int, c1: int, shared: int, extra: int = 0) -> int:
-    """``ceil`` of Algorithm 1's value for the counts, plus ``extra`` actions either arm may take.
-
-    ``max(c0, c1, ceil((c0 + c1 + shared + extra) / 2))``; with ``extra = 0``
-    this is exactly Algorithm 1 (its two branches are the two sides of the max).
-    """
-    return max(c0, c1, (c0 + c1 + shared + extra + 1) // 2)
+from cdar.planners.heuristic import contribution_table, h_of_counts
 
 
 def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[tuple] = None,
