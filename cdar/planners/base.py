@@ -197,6 +197,9 @@ class Planner:
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
+        from cdar.planners.heuristic import mc_lower_bound
+
+        outcome.stats["mc_lower_bound"] = mc_lower_bound(instance)
         plan, status, message = outcome.plan, outcome.status, outcome.message
         metrics: dict[str, Any] = {}
         if status == SUCCESS:

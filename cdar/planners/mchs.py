@@ -33,10 +33,10 @@ from typing import Callable, Optional
 from cdar.planners.actions import Problem
 from cdar.planners.base import register
 from cdar.planners.buffers import steps_to_timed
-from cdar.planners.heuristic import BufferBound
+from cdar.planners.heuristic import CyclePackingBound, h_of_counts
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule
 from cdar.planners.room import BufferRoom
-from cdar.planners.search import astar, h_of_counts
+from cdar.planners.search import astar
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ class StepScheduler:
                  below: Optional[int] = None) -> Schedule:
         prob = Problem.from_instance(instance, arms=self.arms)
         steps, stats = astar(prob, budget, h_counts=self.h_counts, max_states=self.max_states,
-                             cycle_bound=BufferBound(prob), room=room, forbid=forbid, weight=self.weight,
+                             cycle_bound=CyclePackingBound(prob), room=room, forbid=forbid, weight=self.weight,
                              below=below)
         return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
 
