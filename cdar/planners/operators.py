@@ -52,6 +52,28 @@ def _code(d0: int, d1: int, ds: int) -> int:
     return 25 * d0 + 5 * d1 + ds
 
 
+_AT_S = bytes.maketrans(bytes(range(5)), b"10000")  # status -> whether it is S, as a binary digit
+_NOT_G = bytes.maketrans(bytes(range(5)), b"10111")
+_MISS = object()
+
+
+def _bits(state: tuple, digits: bytes) -> int:
+    """The set of objects whose status maps to 1 under ``digits``, as a bit mask (bit i: object i)."""
+    return int(bytes(state).translate(digits)[::-1], 2)
+
+
+def _classes(opts: list) -> dict:
+    """``{delta code: [indices into opts]}``, indices ascending."""
+    out: dict = {}
+    for j, e in enumerate(opts):
+        idx = out.get(e[3])
+        if idx is None:
+            out[e[3]] = [j]
+        else:
+            idx.append(j)
+    return out
+
+
 class OperatorTable:
     """Per-problem data for :meth:`select`: build once per search, reuse for every expansion.
 
@@ -64,75 +86,71 @@ class OperatorTable:
     def __init__(self, prob: Problem, table: tuple):
         self.prob, self.table = prob, table
         n, arms = prob.n, tuple(prob.arms)
-        self.two = len(arms) == 2
-        self.arms = arms
+        self.n, self.arms, self.two = n, arms, len(arms) == 2
         relay = prob.shared and self.two
-        decode = {}
-        for d0 in range(-2, 3):
-            for d1 in range(-2, 3):
-                for ds in range(-2, 3):
-                    decode[_code(d0, d1, ds)] = (d0, d1, ds)
-        self.decode = decode
+        self.decode = {_code(d0, d1, ds): (d0, d1, ds)
+                       for d0 in range(-2, 3) for d1 in range(-2, 3) for ds in range(-2, 3)}
 
         def entry(i, arms_, src, dst):
             a, b = table[i][src], table[i][dst]
-            return (Move(i, arms_, src, dst), i, i * 5 + dst, _code(b[0] - a[0], b[1] - a[1], b[2] - a[2]), dst)
+            move = Move(i, arms_, src, dst)
+            return (move, i, i * 5 + dst, _code(b[0] - a[0], b[1] - a[1], b[2] - a[2]), dst, (move,))
 
-        # opt[k][i][st] = (to_goal, to_buffer): arm k's single-move entries for object i at status st,
-        # None where the arm does not reach i there (``to_goal`` still needs the goal free,
-        # ``to_buffer`` at S needs i to block a goal or to cross; see actions.arm_options).
-        self.opt = []
-        for k in range(2):
+        # Everything a state decides about object i is its status st and two flags: whether its
+        # goal is free (no blocker at S) and, at S, whether it blocks the goal of an object not at
+        # G. Rows are indexed by st * 4 + 2 * free + vacate and hold the entries to emit, in the
+        # order of actions.arm_options (per arm) and actions.handoffs.
+        def arm_row(i, k, st, free, vacate):
             bit = _ARM_BIT[k]
-            per_obj = []
-            for i in range(n):
-                row = []
-                for st in range(5):
-                    if st == G or not prob.status_mask(i, st) & bit:
-                        row.append(None)
-                        continue
-                    to_goal = entry(i, (k,), st, G) if prob.goal_mask[i] & bit else None
-                    vacate = cross = None
-                    if st == S:
-                        vacate = entry(i, (k,), S, prob.buffer_class(i, k))
-                        if not (prob.start_mask[i] & prob.goal_mask[i]) and relay:
-                            cross = entry(i, (k,), S, BS)
-                    row.append((to_goal, vacate, cross))
-                per_obj.append(tuple(row))
-            self.opt.append(tuple(per_obj))
-        # hand[i][st] = (to_goal, to_buffer) handoff entries, None when one arm can do it alone.
-        hand = []
-        for i in range(n):
-            row = []
-            for st in range(5):
-                smask = prob.status_mask(i, st)
-                if st == G or smask & prob.goal_mask[i] or not self.two:
-                    row.append(None)
-                    continue
-                giver = 0 if smask & ARM0 else 1
-                pair = (giver, 1 - giver)
-                row.append((entry(i, pair, st, G), entry(i, pair, S, _BUFFER[1 - giver]) if st == S else None))
-            hand.append(tuple(row))
-        self.hand = tuple(hand)
-        # clear[b][k] = (to_goal or None, to_buffer): arm k clearing blocker b from its start.
+            if st == G or not prob.status_mask(i, st) & bit:
+                return ()
+            out = []
+            if prob.goal_mask[i] & bit and free:
+                out.append(entry(i, (k,), st, G))
+            if st == S:
+                if vacate:
+                    out.append(entry(i, (k,), S, prob.buffer_class(i, k)))
+                elif not (prob.start_mask[i] & prob.goal_mask[i]) and relay:
+                    out.append(entry(i, (k,), S, BS))
+            return tuple(out)
+
+        def hand_row(i, st, free):
+            smask = prob.status_mask(i, st)
+            if st == G or not self.two or smask & prob.goal_mask[i]:
+                return ()
+            giver = 0 if smask & ARM0 else 1
+            if free:
+                return (entry(i, (giver, 1 - giver), st, G),)
+            return (entry(i, (giver, 1 - giver), S, _BUFFER[1 - giver]),) if st == S else ()
+
+        flags = [(st, free, vacate) for st in range(5) for free in (0, 1) for vacate in (0, 1)]
+        self.rows = {k: tuple(tuple(arm_row(i, k, *f) for f in flags) for i in range(n)) for k in (0, 1)}
+        self.hand = tuple(tuple(hand_row(i, st, free) for st, free, _ in flags) for i in range(n))
+        # fill[k][i][st]: arm k takes i to its goal in a coordinated step (None if it cannot);
+        # clear[b][k]: arm k clears blocker b from its start to its goal (None if out of reach)
+        # or to a buffer.
+        self.fill = tuple(tuple(tuple(entry(i, (k,), st, G) if st != G and prob.status_mask(i, st) & bit
+                                      and prob.goal_mask[i] & bit else None for st in range(5))
+                                for i in range(n))
+                          for k, bit in enumerate(_ARM_BIT))
         self.clear = tuple(tuple((entry(b, (k,), S, G) if prob.goal_mask[b] & _ARM_BIT[k] else None,
                                   entry(b, (k,), S, prob.buffer_class(b, k))) for k in range(2))
                            for b in range(n))
-        self.smask = tuple(tuple(prob.status_mask(i, st) for st in range(5)) for i in range(n))
-        self.blockers, self.blocking = prob.blockers, prob.blocking
-        self.goal_mask, self.start_mask = prob.goal_mask, prob.start_mask
+        self.start_mask = prob.start_mask
+        self.blocker_bits = tuple(sum(1 << j for j in prob.blockers[i]) for i in range(n))
+        self.blocking_bits = tuple(sum(1 << i for i in prob.blocking[j]) for j in range(n))
         self.key_base = 5 * n  # pair keys (1 + a) * key_base + b never collide with single keys
 
     def select(self, state: tuple, counts: Counts, keep: Callable[[int, int, int], bool],
                f_of: Callable[[int, int, int], float]) -> tuple:
         """``(kept, later)``: see :func:`selected_successors`."""
+        later = math.inf
+        kept: list = []
+        if not state:
+            return kept, later
         c0, c1, cs = counts
         decode = self.decode
-        verdict = {}  # delta code -> child counts if kept, else None
-        later = math.inf
-        kept = []
-        seen = set()
-        n_state = len(state)
+        verdict: dict = {}  # delta code -> child counts if kept, else None
 
         def judge(code):
             nonlocal later
@@ -147,56 +165,63 @@ class OperatorTable:
             verdict[code] = None
             return None
 
-        # One pass over the state: the blockers of each goal still at their start. They decide
-        # goal availability (none), the coordinated moves (exactly one) and vacating.
-        blockers = self.blockers
-        n_at_start = [0] * n_state
-        last_at_start = [-1] * n_state
-        active = []
+        # One pass over the objects collects each arm's options, the handoffs and the goals with
+        # exactly one blocker at S (the coordinated candidates), in index order.
+        at_s, not_g = _bits(state, _AT_S), _bits(state, _NOT_G)
+        blocker_bits, blocking_bits = self.blocker_bits, self.blocking_bits
+        two = self.two
+        if two:
+            rows0, rows1 = self.rows[0], self.rows[1]
+        else:
+            rows0 = self.rows[self.arms[0]]
+        hand = self.hand
+        opts0: list = []
+        opts1: list = []
+        hands: list = []
+        coord = []
         for i, st in enumerate(state):
             if st == G:
                 continue
-            active.append(i)
-            m = 0
-            for j in blockers[i]:
-                if state[j] == S:
-                    m += 1
-                    last_at_start[i] = j
-            n_at_start[i] = m
+            x = blocker_bits[i] & at_s
+            idx = 4 * st + (0 if x else 2)
+            if st == S and blocking_bits[i] & not_g:
+                idx += 1
+            r = rows0[i][idx]
+            if r:
+                opts0 += r
+            if two:
+                r = rows1[i][idx]
+                if r:
+                    opts1 += r
+                r = hand[i][idx]
+                if r:
+                    hands += r
+                if x and not x & (x - 1):
+                    coord.append((i, st, x))
 
-        # Single-move options of each arm in use, in arm_options' order.
-        opts = {}
-        blocking = self.blocking
-        for k in self.arms:
-            out = []
-            table_k = self.opt[k]
-            for i in active:
-                st = state[i]
-                row = table_k[i][st]
-                if row is None:
-                    continue
-                to_goal, vacate, cross = row
-                if to_goal is not None and n_at_start[i] == 0:
-                    out.append(to_goal)
-                if st == S:
-                    if any(state[j] != G for j in blocking[i]):
-                        out.append(vacate)
-                    elif cross is not None:
-                        out.append(cross)
-            opts[k] = out
-
-        def single(e):
-            code = e[3]
-            c = verdict[code] if code in verdict else judge(code)
-            if c is not None and e[2] not in seen:
-                seen.add(e[2])
-                o = e[1]
-                kept.append(((e[0],), state[:o] + (e[4],) + state[o + 1:], c))
-
-        for k in self.arms:
-            for e in opts[k]:
-                single(e)
-        if not self.two:
+        # Group each arm's options by delta class: one verdict per class, and the kept singles are
+        # the kept classes' indices merged back into emission order.
+        get = verdict.get
+        classes0 = _classes(opts0)
+        classes1 = _classes(opts1) if two else {}
+        seen = set()
+        for opts, classes in ((opts0, classes0), (opts1, classes1)):
+            lists = []
+            for code, idx in classes.items():
+                c = get(code, _MISS)
+                if c is _MISS:
+                    c = judge(code)
+                if c is not None:
+                    lists.append(idx)
+            if not lists:
+                continue
+            for j in (sorted(j for idx in lists for j in idx) if len(lists) > 1 else lists[0]):
+                e = opts[j]
+                if e[2] not in seen:
+                    seen.add(e[2])
+                    o = e[1]
+                    kept.append((e[5], state[:o] + (e[4],) + state[o + 1:], verdict[e[3]]))
+        if not two:
             return kept, later
 
         base = self.key_base
@@ -213,80 +238,59 @@ class OperatorTable:
             kept.append(((ea[0], eb[0]), tuple(s), c))
 
         # Coordinated pick-n-places, in actions.coordinated's order.
-        smask, gmask, start_mask, clear = self.smask, self.goal_mask, self.start_mask, self.clear
-        for i in active:
-            if n_at_start[i] != 1:
-                continue
-            b = last_at_start[i]
-            st = state[i]
-            si, gi = smask[i][st], gmask[i]
+        fill, clear, start_mask = self.fill, self.clear, self.start_mask
+        for i, st, x in coord:
+            b = x.bit_length() - 1
             for k in (0, 1):
-                bit, other = _ARM_BIT[k], 1 - k
-                if not (si & bit and gi & bit and start_mask[b] & _ARM_BIT[other]):
+                e_fill = fill[k][i][st]
+                if e_fill is None or not start_mask[b] & _ARM_BIT[1 - k]:
                     continue
-                fill = self.opt[k][i][st][0]
-                to_goal, to_buffer = clear[b][other]
-                # b's goal is free after the step if its only blocker at start is i, leaving now
-                if to_goal is not None and (n_at_start[b] == 0 or (n_at_start[b] == 1 and st == S
-                                                                   and last_at_start[b] == i)):
-                    e = to_goal
-                else:
-                    e = to_buffer
-                code = fill[3] + e[3]
-                c = verdict[code] if code in verdict else judge(code)
+                to_goal, to_buffer = clear[b][1 - k]
+                xb = blocker_bits[b] & at_s
+                # b's goal is free after the step if no blocker is at S but i, which leaves it now
+                e = to_goal if to_goal is not None and (not xb or (st == S and xb == 1 << i)) else to_buffer
+                code = e_fill[3] + e[3]
+                c = get(code, _MISS)
+                if c is _MISS:
+                    c = judge(code)
                 if c is None:
                     continue
                 if b == i:  # both moves on one object: the later move decides the state
-                    key = e[2]
-                    if key not in seen:
-                        seen.add(key)
-                        step = (fill[0], e[0]) if k == 0 else (e[0], fill[0])
+                    step = (e_fill[0], e[0]) if k == 0 else (e[0], e_fill[0])
+                    if step[1].dst + 5 * b not in seen:
+                        seen.add(step[1].dst + 5 * b)
                         kept.append((step, state[:b] + (step[1].dst,) + state[b + 1:], c))
-                    continue
-                if k == 0:
-                    double(fill, e, c)
+                elif k == 0:
+                    double(e_fill, e, c)
                 else:
-                    double(e, fill, c)  # arm 0's move first, as in actions.coordinated
+                    double(e, e_fill, c)  # arm 0's move first, as in actions.coordinated
 
-        # Handoffs.
-        hand = self.hand
-        for i in active:
-            st = state[i]
-            row = hand[i][st]
-            if row is None:
-                continue
-            if n_at_start[i] == 0:
-                single(row[0])
-            elif row[1] is not None:
-                single(row[1])
+        for e in hands:
+            c = get(e[3], _MISS)
+            if c is _MISS:
+                c = judge(e[3])
+            if c is not None and e[2] not in seen:
+                seen.add(e[2])
+                o = e[1]
+                kept.append((e[5], state[:o] + (e[4],) + state[o + 1:], c))
 
         # Pairs of arm 0's and arm 1's options on different objects, m0-major. Decide per pair of
         # delta classes; build states only in the kept class pairs.
-        opts0, opts1 = opts[0], opts[1]
-        if not opts0 or not opts1:
-            return kept, later
-        classes1 = {}  # code -> [indices into opts1], objects
-        for j, e in enumerate(opts1):
-            cl = classes1.get(e[3])
-            if cl is None:
-                classes1[e[3]] = ([j], {e[1]})
-            else:
-                cl[0].append(j)
-                cl[1].add(e[1])
-        allowed = {}  # arm 0 code -> sorted indices into opts1 of the kept class pairs
-        objs0 = {}
-        for e in opts0:
-            objs0.setdefault(e[3], set()).add(e[1])
-        for code0, o0 in objs0.items():
+        allowed = {}  # arm 0 code -> sorted indices into opts1 of its kept class pairs
+        for code0, idx0 in classes0.items():
             lists = []
-            for code1, (idx, o1) in classes1.items():
-                # a class pair has a child unless both classes hold one and the same object
-                if len(o0) == 1 and len(o1) == 1 and o0 == o1:
+            for code1, idx1 in classes1.items():
+                # a class pair has a child unless both classes hold one and the same object (an
+                # arm's options on one object are adjacent, at most two of them)
+                if (len(idx0) <= 2 and len(idx1) <= 2 and opts0[idx0[0]][1] == opts0[idx0[-1]][1]
+                        == opts1[idx1[0]][1] == opts1[idx1[-1]][1]):
                     continue
                 code = code0 + code1
-                c = verdict[code] if code in verdict else judge(code)
+                c = get(code, _MISS)
+                if c is _MISS:
+                    c = judge(code)
                 if c is not None:
-                    lists.append(idx)
+                    lists.append(idx1)
             if lists:
                 allowed[code0] = sorted(j for idx in lists for j in idx) if len(lists) > 1 else lists[0]
         if not allowed:
@@ -298,9 +302,8 @@ class OperatorTable:
             o0, code0 = e0[1], e0[3]
             for j in idx:
                 e1 = opts1[j]
-                if e1[1] == o0:
-                    continue
-                double(e0, e1, verdict[code0 + e1[3]])
+                if e1[1] != o0:
+                    double(e0, e1, verdict[code0 + e1[3]])
         return kept, later
 
 
