@@ -55,15 +55,20 @@ def walk_states(prob, length, rng):
 
 
 def criteria(g, h, f):
-    """(keep, f_of) pairs: partial-expansion thresholds around f, weighted f, and odd predicates."""
+    """(keep, f_of, predicate): partial-expansion thresholds around f (as predicates and as numbers),
+    weighted f, and predicates that are not thresholds."""
     plain = lambda c0, c1, cs: g + 1 + h(c0, c1, cs)  # noqa: E731
     weighted = lambda c0, c1, cs: g + 1 + 1.5 * h(c0, c1, cs)  # noqa: E731
-    out = [((lambda *c, t=t: plain(*c) <= t), plain) for t in (f - 1, f, f + 1, f + 2, f + 4)]
-    out += [((lambda *c, t=t: weighted(*c) <= t), weighted) for t in (g + 1.5 * (f - g), g + 1.5 * (f - g) + 1.5)]
-    out.append(((lambda *c: True), plain))
-    out.append(((lambda *c: False), plain))
-    # not monotone in f: kept classes scattered among left-out ones
-    out.append(((lambda c0, c1, cs: (3 * c0 + c1 + 2 * cs) % 3 == 0), plain))
+    out = []
+    for f_of, bounds in ((plain, (f - 1, f, f + 1, f + 2, f + 4)),
+                         (weighted, (g + 1.5 * (f - g), g + 1.5 * (f - g) + 1.5))):
+        for t in bounds:
+            pred = lambda *c, t=t, f_of=f_of: f_of(*c) <= t  # noqa: E731
+            out += [(pred, f_of, pred), (t, f_of, pred)]
+    for pred in ((lambda *c: True), (lambda *c: False),
+                 # not monotone in f: kept classes scattered among left-out ones
+                 (lambda c0, c1, cs: (3 * c0 + c1 + 2 * cs) % 3 == 0)):
+        out.append((pred, plain, pred))
     return out
 
 
@@ -89,8 +94,8 @@ def test_matches_filtered_successors(n, density, rho, goal, arms):
         for step, nxt, c in every:
             assert c == counts_of(table, nxt)  # a child's counts depend on its state alone
         f = depth + h(*counts)
-        for keep, f_of in criteria(depth, h, f):
-            expected = reference(every, keep, f_of)
+        for keep, f_of, pred in criteria(depth, h, f):
+            expected = reference(every, pred, f_of)
             assert ops.select(state, counts, keep, f_of) == expected
             assert selected_successors(prob, state, table, counts, keep, f_of) == expected
             checked += 1
@@ -147,3 +152,19 @@ def test_cache_follows_the_problem():
         counts = counts_of(table, state)
         got = selected_successors(prob, state, table, counts, lambda *c: True, lambda *c: 0)
         assert got == reference(children(prob, table, state, counts), lambda *c: True, lambda *c: 0)
+
+
+def test_object_blocking_its_own_goal():
+    # Not produced by from_instance (no self-dependency), but a Problem may be built by hand:
+    # then a coordinated step moves one object twice and the later move decides the state.
+    prob = Problem(n=2, start_mask=(3, 3), goal_mask=(3, 3), blockers=((0,), (0,)),
+                   blocking=((0, 1), ()), shared=True)
+    table = contribution_table(prob)
+    for state in [(S, S), (S, G)]:
+        counts = counts_of(table, state)
+        every = children(prob, table, state, counts)
+        assert any(step[0].object == step[1].object for step, _, _ in every if len(step) == 2)
+        for t in range(0, 4):
+            f_of = lambda *c: 1 + h_of_counts(*c)  # noqa: E731
+            assert selected_successors(prob, state, table, counts, t, f_of) == reference(
+                every, lambda *c, t=t: f_of(*c) <= t, f_of)

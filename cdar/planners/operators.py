@@ -35,7 +35,7 @@ Example
 from __future__ import annotations
 
 import math
-from typing import Callable, Optional
+from typing import Callable, Optional, Union
 
 from cdar.model import ARM0, ARM1
 from cdar.planners.actions import B0, B1, BS, G, S, Move, Problem
@@ -124,24 +124,51 @@ class OperatorTable:
             return (entry(i, (giver, 1 - giver), S, _BUFFER[1 - giver]),) if st == S else ()
 
         flags = [(st, free, vacate) for st in range(5) for free in (0, 1) for vacate in (0, 1)]
-        self.rows = {k: tuple(tuple(arm_row(i, k, *f) for f in flags) for i in range(n)) for k in (0, 1)}
-        self.hand = tuple(tuple(hand_row(i, st, free) for st, free, _ in flags) for i in range(n))
-        # fill[k][i][st]: arm k takes i to its goal in a coordinated step (None if it cannot);
-        # clear[b][k]: arm k clears blocker b from its start to its goal (None if out of reach)
-        # or to a buffer.
-        self.fill = tuple(tuple(tuple(entry(i, (k,), st, G) if st != G and prob.status_mask(i, st) & bit
-                                      and prob.goal_mask[i] & bit else None for st in range(5))
-                                for i in range(n))
-                          for k, bit in enumerate(_ARM_BIT))
-        self.clear = tuple(tuple((entry(b, (k,), S, G) if prob.goal_mask[b] & _ARM_BIT[k] else None,
-                                  entry(b, (k,), S, prob.buffer_class(b, k))) for k in range(2))
-                           for b in range(n))
-        self.start_mask = prob.start_mask
+        base = self.key_base = 5 * n  # pair keys (1 + a) * key_base + b never collide with single keys
+
+        def pair_key(ka, kb):
+            if ka // 5 == kb // 5:  # both moves on one object: the later one decides the state
+                return kb
+            return (1 + ka) * base + kb if ka < kb else (1 + kb) * base + ka
+
+        def coord_row(i, st):
+            # {1 << b: (b, steps if b's goal is blocked after the step, steps if it is free)} over
+            # the blockers b of i, each step as (moves, code, key, o_a, dst_a, o_b, dst_b) in
+            # actions.coordinated's order; None if there is none.
+            if st == G or not self.two:
+                return None
+            out = {}
+            for b in prob.blockers[i]:
+                variants = []
+                for b_free in (False, True):
+                    steps = []
+                    for k, other in ((0, 1), (1, 0)):
+                        bit, other_bit = _ARM_BIT[k], _ARM_BIT[other]
+                        if not (prob.status_mask(i, st) & bit and prob.goal_mask[i] & bit
+                                and prob.start_mask[b] & other_bit):
+                            continue
+                        fill = entry(i, (k,), st, G)
+                        if b_free and prob.goal_mask[b] & other_bit:
+                            clear = entry(b, (other,), S, G)
+                        else:
+                            clear = entry(b, (other,), S, prob.buffer_class(b, other))
+                        ea, eb = (fill, clear) if k == 0 else (clear, fill)
+                        steps.append(((ea[0], eb[0]), ea[3] + eb[3], pair_key(ea[2], eb[2]),
+                                      ea[1], ea[4], eb[1], eb[4]))
+                    variants.append(tuple(steps))
+                if any(variants):
+                    out[1 << b] = (b, *variants)
+            return out or None
+
+        # rows[i][st * 4 + 2 * free + vacate] = (arm 0's entries, arm 1's entries, handoffs,
+        # coordinated steps) when both arms are in use, else (the arm's entries,)
+        coord = [[coord_row(i, st) for st in range(5)] for i in range(n)]
+        self.rows = tuple(tuple((arm_row(i, 0, *f), arm_row(i, 1, *f), hand_row(i, f[0], f[1]), coord[i][f[0]])
+                                if self.two else (arm_row(i, arms[0], *f),) for f in flags) for i in range(n))
         self.blocker_bits = tuple(sum(1 << j for j in prob.blockers[i]) for i in range(n))
         self.blocking_bits = tuple(sum(1 << i for i in prob.blocking[j]) for j in range(n))
-        self.key_base = 5 * n  # pair keys (1 + a) * key_base + b never collide with single keys
 
-    def select(self, state: tuple, counts: Counts, keep: Callable[[int, int, int], bool],
+    def select(self, state: tuple, counts: Counts, keep: Union[Callable[[int, int, int], bool], float],
                f_of: Callable[[int, int, int], float]) -> tuple:
         """``(kept, later)``: see :func:`selected_successors`."""
         later = math.inf
@@ -152,14 +179,22 @@ class OperatorTable:
         decode = self.decode
         verdict: dict = {}  # delta code -> child counts if kept, else None
 
+        bound = None if callable(keep) else keep
+
         def judge(code):
             nonlocal later
             d0, d1, ds = decode[code]
             c = (c0 + d0, c1 + d1, cs + ds)
-            if keep(*c):
-                verdict[code] = c
-                return c
-            f = f_of(*c)
+            if bound is None:
+                if keep(*c):
+                    verdict[code] = c
+                    return c
+                f = f_of(*c)
+            else:
+                f = f_of(*c)
+                if f <= bound:
+                    verdict[code] = c
+                    return c
             if f < later:
                 later = f
             verdict[code] = None
@@ -169,35 +204,41 @@ class OperatorTable:
         # exactly one blocker at S (the coordinated candidates), in index order.
         at_s, not_g = _bits(state, _AT_S), _bits(state, _NOT_G)
         blocker_bits, blocking_bits = self.blocker_bits, self.blocking_bits
-        two = self.two
-        if two:
-            rows0, rows1 = self.rows[0], self.rows[1]
-        else:
-            rows0 = self.rows[self.arms[0]]
-        hand = self.hand
+        two, rows = self.two, self.rows
         opts0: list = []
         opts1: list = []
         hands: list = []
         coord = []
-        for i, st in enumerate(state):
-            if st == G:
-                continue
-            x = blocker_bits[i] & at_s
-            idx = 4 * st + (0 if x else 2)
-            if st == S and blocking_bits[i] & not_g:
-                idx += 1
-            r = rows0[i][idx]
-            if r:
-                opts0 += r
-            if two:
-                r = rows1[i][idx]
-                if r:
-                    opts1 += r
-                r = hand[i][idx]
-                if r:
-                    hands += r
-                if x and not x & (x - 1):
-                    coord.append((i, st, x))
+        if two:
+            for i, st in enumerate(state):
+                if st == G:
+                    continue
+                x = blocker_bits[i] & at_s
+                if st == S:
+                    r0, r1, rh, co = rows[i][(0 if x else 2) + (1 if blocking_bits[i] & not_g else 0)]
+                else:
+                    r0, r1, rh, co = rows[i][4 * st + (0 if x else 2)]
+                if r0:
+                    opts0 += r0
+                if r1:
+                    opts1 += r1
+                if rh:
+                    hands += rh
+                if co is not None and x and not x & (x - 1):
+                    co = co.get(x)
+                    if co is not None:
+                        coord.append((i, st, co))
+        else:
+            for i, st in enumerate(state):
+                if st == G:
+                    continue
+                x = blocker_bits[i] & at_s
+                if st == S:
+                    r0, = rows[i][(0 if x else 2) + (1 if blocking_bits[i] & not_g else 0)]
+                else:
+                    r0, = rows[i][4 * st + (0 if x else 2)]
+                if r0:
+                    opts0 += r0
 
         # Group each arm's options by delta class: one verdict per class, and the kept singles are
         # the kept classes' indices merged back into emission order.
@@ -237,33 +278,20 @@ class OperatorTable:
             s[eb[1]] = eb[4]
             kept.append(((ea[0], eb[0]), tuple(s), c))
 
-        # Coordinated pick-n-places, in actions.coordinated's order.
-        fill, clear, start_mask = self.fill, self.clear, self.start_mask
-        for i, st, x in coord:
-            b = x.bit_length() - 1
-            for k in (0, 1):
-                e_fill = fill[k][i][st]
-                if e_fill is None or not start_mask[b] & _ARM_BIT[1 - k]:
-                    continue
-                to_goal, to_buffer = clear[b][1 - k]
-                xb = blocker_bits[b] & at_s
-                # b's goal is free after the step if no blocker is at S but i, which leaves it now
-                e = to_goal if to_goal is not None and (not xb or (st == S and xb == 1 << i)) else to_buffer
-                code = e_fill[3] + e[3]
+        # Coordinated pick-n-places (i to its goal, its one blocker b at S cleared), in index order.
+        for i, st, (b, blocked, free) in coord:
+            xb = blocker_bits[b] & at_s
+            # b's goal is free after the step if no blocker is at S but i, which leaves it now
+            for moves, code, key, oa, da, ob, db in free if not xb or (st == S and xb == 1 << i) else blocked:
                 c = get(code, _MISS)
                 if c is _MISS:
                     c = judge(code)
-                if c is None:
-                    continue
-                if b == i:  # both moves on one object: the later move decides the state
-                    step = (e_fill[0], e[0]) if k == 0 else (e[0], e_fill[0])
-                    if step[1].dst + 5 * b not in seen:
-                        seen.add(step[1].dst + 5 * b)
-                        kept.append((step, state[:b] + (step[1].dst,) + state[b + 1:], c))
-                elif k == 0:
-                    double(e_fill, e, c)
-                else:
-                    double(e, e_fill, c)  # arm 0's move first, as in actions.coordinated
+                if c is not None and key not in seen:
+                    seen.add(key)
+                    s = list(state)
+                    s[oa] = da
+                    s[ob] = db
+                    kept.append((moves, tuple(s), c))
 
         for e in hands:
             c = get(e[3], _MISS)
@@ -311,7 +339,7 @@ _cache: list = [None]  # the last (prob, table, OperatorTable), held so the iden
 
 
 def selected_successors(prob: Problem, state: tuple, table: tuple, counts: Counts,
-                        keep: Callable[[int, int, int], bool], f_of: Callable[[int, int, int], float],
+                        keep: Union[Callable[[int, int, int], bool], float], f_of: Callable[[int, int, int], float],
                         ops: Optional[OperatorTable] = None) -> tuple:
     """The children of ``state`` whose counts pass ``keep``, and the least ``f_of`` of the others.
 
@@ -321,7 +349,8 @@ def selected_successors(prob: Problem, state: tuple, table: tuple, counts: Count
     ``c = (c0, c1, shared)`` (``counts`` of ``state`` plus the step's
     differences in ``table``) satisfy ``keep(*c)``. ``later`` is the least
     ``f_of(*c)`` over the children not kept (``math.inf`` if none). Next states
-    of children not kept are never built.
+    of children not kept are never built. ``keep`` may also be a number t,
+    for ``f_of(*c) <= t`` (one call of ``f_of`` per delta class instead of two).
 
     ``counts`` must be the counts of ``state`` under ``table``
     (:func:`cdar.planners.search.contribution_table`). ``ops``: an
