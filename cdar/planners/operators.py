@@ -30,6 +30,8 @@ Example
 ...                                   keep=lambda *c: f_of(*c) <= 1, f_of=f_of)
 >>> [state for step, state, counts in kept], later
 ([(1, 1)], 2)
+>>> selected_successors(prob, prob.start_state(), table, (0, 0, 2), 1, f_of) == (kept, later)
+True
 """
 
 from __future__ import annotations
@@ -78,12 +80,15 @@ class OperatorTable:
     """Per-problem data for :meth:`select`: build once per search, reuse for every expansion.
 
     ``table`` is :func:`cdar.planners.search.contribution_table` of ``prob``
-    (or any table of the same shape: ``table[i][status]`` is a count triple).
-    Every :class:`~cdar.planners.actions.Move` the repertoire can use is made
-    here once, with its delta code and its next-state key ``object * 5 + dst``.
+    (or any table of the same shape: ``table[i][status]`` is a count triple
+    of 0s and 1s). Every :class:`~cdar.planners.actions.Move` the repertoire
+    can use is made here once, with its delta code and its next-state key
+    ``object * 5 + dst``.
     """
 
     def __init__(self, prob: Problem, table: tuple):
+        if any(v not in (0, 1) for row in table for triple in row for v in triple):
+            raise ValueError("table entries must be 0 or 1: two-move deltas must fit the delta codes")
         self.prob, self.table = prob, table
         n, arms = prob.n, tuple(prob.arms)
         self.n, self.arms, self.two = n, arms, len(arms) == 2
@@ -91,6 +96,7 @@ class OperatorTable:
         self.decode = {_code(d0, d1, ds): (d0, d1, ds)
                        for d0 in range(-2, 3) for d1 in range(-2, 3) for ds in range(-2, 3)}
 
+        # An entry is (move, object, next-state key, delta code, dst, (move,) as a one-move step).
         def entry(i, arms_, src, dst):
             a, b = table[i][src], table[i][dst]
             move = Move(i, arms_, src, dst)
