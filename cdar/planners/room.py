@@ -24,9 +24,9 @@ shared strip), inside the table. So the free set of a stay is::
 which a search carries per buffered object and shrinks when a goal fills
 (:meth:`BufferRoom.step`); a successor in which some buffered object's set
 becomes empty has no pose for that stay on the grid and is not generated.
-Buffers resting at the same time exclude one another too: a successor whose
-buffered objects' sets admit no choice of poses that keep the clearance
-from each other (:meth:`BufferRoom.packable`) is not generated either. Both
+Buffers resting at the same time exclude one another too: a successor in
+which two buffered objects' sets admit no pair of poses that keep the
+clearance (:meth:`BufferRoom.pair_packable`) is not generated either. Both
 prunings are sound: a schedule whose buffers can all be placed on the grid
 is never pruned. They are not complete (a stay's pose must also suit the
 buffers that come and go during it), so poses are chosen for all stays
@@ -149,6 +149,34 @@ class BufferRoom:
             hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
         return hit
 
+    def pair_packable(self, a: int, b: int) -> bool:
+        """Whether a point of ``a`` and a point of ``b`` lie at least the clearance apart (cached).
+
+        >>> from cdar.catalog import load_instance_file
+        >>> room = BufferRoom(load_instance_file("fig2_right"))
+        >>> room.pair_packable(1, 1), room.pair_packable(1, 1 << (room.grid.size - 1))
+        (False, True)
+        """
+        if a > b:
+            a, b = b, a
+        key = (a, b)
+        hit = self._packable.get(key)
+        if hit is not None:
+            return hit
+        small, other = (a, b) if a.bit_count() <= b.bit_count() else (b, a)
+        near = self.near_point
+        ok = False
+        m = small
+        while m:
+            low = m & -m
+            m ^= low
+            if other & ~near(low.bit_length() - 1):
+                ok = True
+                break
+        if len(self._packable) < 500_000:
+            self._packable[key] = ok
+        return ok
+
     def packable(self, masks: Sequence[int], max_nodes: int = 400) -> bool:
         """Whether one grid point can be chosen in each of ``masks``, all at least the clearance apart.
 
@@ -245,7 +273,7 @@ class BufferRoom:
             elif m.dst >= B0:
                 entering.append(m)
         out = {}
-        changed = bool(entering)
+        changed = []
         for i, mask in old.items():
             if i in moved:
                 continue
@@ -253,7 +281,7 @@ class BufferRoom:
                 mask &= ~filled
                 if not mask:
                     return None
-                changed = True
+                changed.append(i)
             out[i] = mask
         if entering:
             occ = self.occupied(nxt)
@@ -262,12 +290,22 @@ class BufferRoom:
                 if not mask:
                     return None
                 out[m.object] = mask
+                changed.append(m.object)
         if not out:
             return nxt
-        # Buffers resting together need poses apart: if their free sets admit none, no later
-        # choice can help (the sets only shrink while they stay).
-        if changed and len(out) >= 2 and not self.packable(list(out.values())):
-            return None
+        # Buffers resting together need poses apart: if two of their free sets admit no such pair,
+        # no later choice can help (the sets only shrink while they stay). Only pairs with a set
+        # that changed in this step can have lost that; the joint test of every set is left to
+        # placement, it costs too much per successor.
+        if changed and len(out) >= 2:
+            pair = self.pair_packable
+            done = set()
+            for i in changed:
+                done.add(i)
+                a = out[i]
+                for j, b in out.items():
+                    if j not in done and not pair(a, b):
+                        return None
         return nxt + tuple(out[i] for i in sorted(out))
 
 

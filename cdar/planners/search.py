@@ -21,13 +21,14 @@ from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem, successors
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 from cdar.planners.heuristic import contribution_table, h_of_counts
+from cdar.planners.operators import OperatorTable
 
 
 def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[tuple] = None,
           h_counts: Callable[..., int] = h_of_counts, max_states: int = 2_000_000,
           cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True,
           room=None, forbid: frozenset = frozenset(), weight: float = 1.0,
-          below: Optional[int] = None):
+          below: Optional[int] = None, select: bool = True):
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
     Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
@@ -65,11 +66,22 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     them have a larger f; they are what filled the memory bound. The result is
     the same optimum: every successor is still stored before any state of its
     f is expanded past the parent's re-insertion.
+
+    ``select`` (default): the successors at f are enumerated by operator
+    selection (:class:`~cdar.planners.operators.OperatorTable`), which builds
+    only the kept next states; ``select=False`` filters
+    :func:`~cdar.planners.actions.successors` instead. Both expand the same
+    states in the same order and return the same path (the tests check it);
+    ``generated`` counts the next states built.
+
+    Ties on f (most pops happen on the last level, f = T*) go to the deeper
+    g, then to fewer objects in buffers: shorter stays are easier to place.
     """
     n = prob.n
     start = prob.start_state() if start is None else start
     goal = prob.goal_state() if goal is None else goal
     table = contribution_table(prob)
+    ops = OperatorTable(prob, table) if select else None
     counts0 = [0, 0, 0]
     for i, st in enumerate(start):
         for k in range(3):
@@ -90,6 +102,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     best_g = {root: 0}
     counts_of = {root: tuple(counts0)}
     parent: dict = {root: None}
+    front: dict = {}  # statuses -> [(g, free-pose masks)] of the stored states with buffered objects
     expanded = generated = 0
     limit = math.inf if below is None else below  # paths must have g < limit
     while open_heap:
@@ -118,28 +131,38 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
         expanded += 1
         c = counts_of[key]
         g1 = g + 1
-        later = math.inf  # the least f of the successors left out at this f (partial expansion)
-        for step, nxt in successors(prob, state):
-            generated += 1
-            if not generated & 255:
-                budget.check_time()  # one expansion has ~50,000 successors at n = 300
+
+        def f_of(c0, c1, cs, g1=g1):
+            h1 = h_counts(c0, c1, cs)
+            return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
+
+        if select:
+            kept, later = ops.select(state, c, f if partial else math.inf, f_of)
+            generated += len(kept)
+        else:
+            kept, later = [], math.inf
+            for step, nxt in successors(prob, state):
+                generated += 1
+                if not generated & 255:
+                    budget.check_time()  # one expansion has ~50,000 successors at n = 300
+                c0, c1, cs = c
+                for m in step:
+                    a, b = table[m.object][m.src], table[m.object][m.dst]
+                    c0 += b[0] - a[0]
+                    c1 += b[1] - a[1]
+                    cs += b[2] - a[2]
+                f1 = f_of(c0, c1, cs)
+                if partial and f1 > f:
+                    if f1 < later:
+                        later = f1
+                    continue
+                if f1 < math.inf:
+                    kept.append((step, nxt, (c0, c1, cs)))
+        for step, nxt, cn in kept:
             if forbid and any((m.object, m.dst) in forbid for m in step):
                 continue
-            c0, c1, cs = c
-            nb = nbuf
-            for m in step:
-                nb += (m.dst >= B0) - (m.src >= B0)
-                a, b = table[m.object][m.src], table[m.object][m.dst]
-                c0 += b[0] - a[0]
-                c1 += b[1] - a[1]
-                cs += b[2] - a[2]
-            h1 = h_counts(c0, c1, cs)
-            if g1 + h1 >= limit:
-                continue
-            f1 = g1 + w * h1
-            if partial and f1 > f:
-                if f1 < later:
-                    later = f1
+            f1 = f_of(*cn)
+            if f1 == math.inf:
                 continue
             if room is not None:
                 nxt = room.step(key, step, nxt)
@@ -148,8 +171,19 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             old = best_g.get(nxt)
             if old is not None and old <= g1:
                 continue
+            if room is not None and len(nxt) > n:
+                # Same statuses, no more steps and every buffered object's free set at least as large:
+                # every continuation of nxt is one of that state too.
+                ms = nxt[n:]
+                entries = front.setdefault(nxt[:n], [])
+                if any(g0 <= g1 and all(a & b == b for a, b in zip(m0, ms)) for g0, m0 in entries):
+                    continue
+                entries.append((g1, ms))
+            nb = nbuf
+            for m in step:
+                nb += (m.dst >= B0) - (m.src >= B0)
             best_g[nxt] = g1
-            counts_of[nxt] = (c0, c1, cs)
+            counts_of[nxt] = cn
             parent[nxt] = (key, step)
             heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, False))
         if later < math.inf:  # come back for the left-out successors if the search reaches their f
