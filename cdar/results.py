@@ -2,7 +2,11 @@
 
 One row per (instance, planner, executor). The column types are fixed by
 :data:`RESULT_SCHEMA` (pyarrow), so rows of failed jobs (all metrics null)
-concatenate with successful ones, and a notebook can rely on them.
+concatenate with successful ones, and a notebook can rely on them. A column
+with a unit carries it as parquet field metadata (``unit``: ``s``, ``m``,
+``steps``; :func:`units`). The planner's certificate (lower bounds, optimality,
+the search's counts) comes from ``PlanResult.stats`` through
+:func:`certificate_columns`.
 
 Example
 -------
@@ -15,6 +19,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import subprocess
 from functools import lru_cache
 from pathlib import Path
@@ -26,58 +31,99 @@ import pyarrow.parquet as pq
 import cdar
 from cdar.formats import atomic_write_bytes
 
+UNIT = "unit"  #: the key of a column's unit in its parquet field metadata
+
+
+def unit_field(name: str, type_: pa.DataType, unit: Optional[str] = None) -> pa.Field:
+    """A schema field, with ``unit`` (``s``, ``m``, ``steps``...) as its parquet field metadata.
+
+    >>> unit_field("plan_time", pa.float64(), "s").metadata
+    {b'unit': b's'}
+    """
+    return pa.field(name, type_, metadata={UNIT: unit} if unit else None)
+
+
+def units(schema: pa.Schema) -> dict[str, str]:
+    """Column name -> unit, for the columns of ``schema`` that have one.
+
+    >>> units(RESULT_SCHEMA)["mc_makespan"], units(RESULT_SCHEMA)["max_pose_error"], "gap" in units(RESULT_SCHEMA)
+    ('steps', 'm', False)
+    """
+    key = UNIT.encode()
+    return {f.name: f.metadata[key].decode() for f in schema if f.metadata and key in f.metadata}
+
+
+_f = unit_field
 RESULT_SCHEMA = pa.schema([
     # provenance
-    ("created", pa.string()),  # ISO 8601, UTC
-    ("cdar_version", pa.string()),
-    ("git_rev", pa.string()),
-    ("run_dir", pa.string()),
-    ("tag", pa.string()),
+    _f("created", pa.string()),  # ISO 8601, UTC
+    _f("cdar_version", pa.string()),
+    _f("git_rev", pa.string()),
+    _f("run_dir", pa.string()),
+    _f("tag", pa.string()),
     # instance
-    ("instance_kind", pa.string()),  # generated | trlb | file
-    ("instance_source", pa.string()),
-    ("n", pa.int64()),
-    ("density", pa.float64()),  # n pi r^2 / (W H), computed from the instance
-    ("overlap", pa.float64()),  # rho, computed from the reach strips
-    ("seed", pa.int64()),
-    ("goal", pa.string()),
-    ("width", pa.float64()),
-    ("height", pa.float64()),
-    ("radius", pa.float64()),
-    ("monotone", pa.bool_()),
-    ("n_cycles", pa.int64()),  # strongly connected components with a cycle
+    _f("instance_kind", pa.string()),  # generated | trlb | file
+    _f("instance_source", pa.string()),
+    _f("n", pa.int64()),
+    _f("density", pa.float64()),  # n pi r^2 / (W H), computed from the instance
+    _f("overlap", pa.float64()),  # rho, computed from the reach strips
+    _f("seed", pa.int64()),
+    _f("goal", pa.string()),
+    _f("width", pa.float64(), "m"),
+    _f("height", pa.float64(), "m"),
+    _f("radius", pa.float64(), "m"),
+    _f("monotone", pa.bool_()),
+    _f("n_cycles", pa.int64()),  # strongly connected components with a cycle
     # planner and its outcome
-    ("planner", pa.string()),
-    ("executor", pa.string()),
-    ("status", pa.string()),  # success | timeout | failure
-    ("message", pa.string()),
-    ("plan_time", pa.float64()),  # seconds of wall clock
-    ("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)
-    ("valid", pa.bool_()),
-    ("clock", pa.string()),
-    ("mc_makespan", pa.int64()),  # action steps; null for timed plans
-    ("fc_makespan", pa.float64()),  # seconds of the FC model (cdar.timing), any clock
-    ("n_actions", pa.int64()),
-    ("buffer_moves", pa.int64()),
-    ("handoffs", pa.int64()),
+    _f("planner", pa.string()),
+    _f("executor", pa.string()),
+    _f("status", pa.string()),  # success | timeout | failure
+    _f("message", pa.string()),
+    _f("plan_time", pa.float64(), "s"),  # wall clock
+    _f("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)
+    _f("valid", pa.bool_()),
+    _f("clock", pa.string()),
+    _f("mc_makespan", pa.int64(), "steps"),  # action steps; null for timed plans
+    _f("fc_makespan", pa.float64(), "s"),  # the FC model (cdar.timing), any clock
+    _f("n_actions", pa.int64()),
+    _f("buffer_moves", pa.int64()),
+    _f("handoffs", pa.int64()),
+    # the planner's certificate and its search's story (CERTIFICATE_KEYS of PlanResult.stats, and gap)
+    _f("mc_lower_bound", pa.int64(), "steps"),  # lower bound on the MC makespan of every valid plan
+    _f("gap", pa.float64()),  # mc_makespan / mc_lower_bound
+    _f("model_lower_bound", pa.int64(), "steps"),  # lower bound on the optimum of the planner's model
+    _f("model_optimal", pa.bool_()),  # the plan is optimal in the planner's model
+    _f("bound_factor", pa.float64()),  # plan length / model_lower_bound; null after the fall-back
+    _f("schedule_steps", pa.int64(), "steps"),  # length of the first schedule
+    _f("fallback_used", pa.bool_()),
+    _f("repairs", pa.int64()),  # re-searches after a failed buffer placement
+    _f("generated", pa.int64()),  # successors generated by every search of the planner
+    _f("time_to_first", pa.float64(), "s"),  # wall clock until the first plan
+    _f("fc_lower_bound", pa.float64(), "s"),  # lower bound on the FC makespan (cdar.timing)
     # execution (cdar.executors); null with executor=none or without a plan
-    ("exec_success", pa.bool_()),
-    ("exec_message", pa.string()),
-    ("exec_time", pa.float64()),  # simulated seconds until both arms are back at rest
-    ("exec_busy0", pa.float64()),
-    ("exec_busy1", pa.float64()),
-    ("exec_yield0", pa.float64()),
-    ("exec_yield1", pa.float64()),
-    ("exec_idle0", pa.float64()),
-    ("exec_idle1", pa.float64()),
-    ("conflict_proportion", pa.float64()),  # sum of yielding / (2 exec_time)
-    ("max_pose_error", pa.float64()),  # metres
-    ("exec_wall_time", pa.float64()),  # seconds of wall clock
-    ("n_yields", pa.int64()),
-    ("n_detours", pa.int64()),
+    _f("exec_success", pa.bool_()),
+    _f("exec_message", pa.string()),
+    _f("exec_time", pa.float64(), "s"),  # simulated, until both arms are back at rest
+    _f("exec_busy0", pa.float64(), "s"),
+    _f("exec_busy1", pa.float64(), "s"),
+    _f("exec_yield0", pa.float64(), "s"),
+    _f("exec_yield1", pa.float64(), "s"),
+    _f("exec_idle0", pa.float64(), "s"),
+    _f("exec_idle1", pa.float64(), "s"),
+    _f("conflict_proportion", pa.float64()),  # sum of yielding / (2 exec_time)
+    _f("max_pose_error", pa.float64(), "m"),
+    _f("exec_wall_time", pa.float64(), "s"),  # wall clock
+    _f("n_yields", pa.int64()),
+    _f("n_detours", pa.int64()),
     # the whole resolved job config, as JSON
-    ("config", pa.string()),
+    _f("config", pa.string()),
 ])
+del _f
+
+#: The keys of ``PlanResult.stats`` copied into the result column of the same name
+#: (:func:`certificate_columns`); a planner may leave any of them out.
+CERTIFICATE_KEYS = ("mc_lower_bound", "model_lower_bound", "model_optimal", "bound_factor", "schedule_steps",
+                    "fallback_used", "repairs", "generated", "time_to_first", "fc_lower_bound")
 
 
 def empty_row() -> dict[str, Any]:
@@ -93,6 +139,45 @@ def make_row(**values: Any) -> dict[str, Any]:
         raise KeyError(f"not result columns: {sorted(unknown)}")
     row.update(values)
     return row
+
+
+def certificate_columns(result: Any) -> dict[str, Any]:
+    """The certificate columns of a planner's result: its stats under :data:`CERTIFICATE_KEYS`, and ``gap``.
+
+    ``result`` is a :class:`cdar.planners.base.PlanResult` (``stats`` and
+    ``metrics`` are read). A missing, None or NaN statistic is a null column;
+    numpy scalars and whole floats become the column's type, any other value
+    of the wrong kind is a ValueError (it would not fit the column).
+    ``gap`` is ``mc_makespan / mc_lower_bound``, null when either is null or
+    the bound is 0.
+
+    >>> from types import SimpleNamespace
+    >>> cols = certificate_columns(SimpleNamespace(metrics={"mc_makespan": 13},
+    ...                                            stats={"mc_lower_bound": 12, "bound_factor": 1.0, "expanded": 5}))
+    >>> cols["gap"], cols["bound_factor"], cols["model_optimal"], "expanded" in cols
+    (1.0833333333333333, 1.0, None, False)
+    """
+    stats = result.stats or {}
+    cols = {key: _cell(stats.get(key), RESULT_SCHEMA.field(key).type, key) for key in CERTIFICATE_KEYS}
+    makespan, bound = (result.metrics or {}).get("mc_makespan"), cols["mc_lower_bound"]
+    cols["gap"] = float(makespan) / bound if makespan is not None and bound else None
+    return cols
+
+
+def _cell(value: Any, type_: pa.DataType, key: str) -> Any:
+    """``value`` as the plain Python value of a column of type ``type_`` (None for missing or NaN)."""
+    if hasattr(value, "item"):
+        value = value.item()  # a numpy scalar
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return None
+    if type_ == pa.bool_() and isinstance(value, bool):
+        return value
+    if not isinstance(value, bool) and isinstance(value, (int, float)):
+        if type_ == pa.float64():
+            return float(value)
+        if type_ == pa.int64() and float(value).is_integer():
+            return int(value)
+    raise ValueError(f"planner statistic {key}={value!r} does not fit its {type_} column")
 
 
 def rows_table(rows: list[dict[str, Any]]) -> pa.Table:

@@ -120,6 +120,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         valid=result.plan is not None, clock=result.plan.clock if result.plan else None, fc_makespan=fc_makespan,
         config=results.config_json(OmegaConf.to_container(cfg, resolve=True)),
         **{k: result.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
+        **results.certificate_columns(result),
         **execution,
     )
 
@@ -176,11 +177,20 @@ def _source(source: Any) -> Any:
 
 
 def summary_line(row: dict[str, Any]) -> str:
-    """The one-line summary printed after a job."""
+    """The one-line summary printed after a job (``gap``: makespan over its lower bound; ``fallback`` when used).
+
+    >>> from cdar.results import make_row
+    >>> print(summary_line(make_row(planner="mchs", status="success", n=10, density=0.3, overlap=0.5, plan_time=0.25,
+    ...                             mc_makespan=13, gap=13 / 12, fallback_used=True, n_actions=14, buffer_moves=4,
+    ...                             handoffs=2, run_dir="runs/x")))
+    mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
+    """
     parts = [f"{row['planner']}: {row['status']}",
              f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
     if row["status"] == "success":
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""
+        steps += f"gap={row['gap']:.2f} " if row.get("gap") is not None else ""
+        steps += "fallback " if row.get("fallback_used") else ""
         steps += f"FC={row['fc_makespan']:.1f}s " if row["fc_makespan"] is not None else ""
         parts.append(f"{steps}actions={row['n_actions']} buffers={row['buffer_moves']} handoffs={row['handoffs']}")
     else:

@@ -176,7 +176,7 @@ def prepare(args: Sequence[str]) -> SweepPlan:
     flats = [j.columns for j in jobs]
     types = storelib.config_types(flats)
     schema = storelib.sweep_schema(types)
-    taken = set(results.RESULT_SCHEMA.names) | {n for n, _ in storelib.SWEEP_FIELDS}
+    taken = set(results.RESULT_SCHEMA.names) | {f.name for f in storelib.SWEEP_FIELDS}
     code_hash = gridlib.code_fingerprint()
     for j in jobs:
         cols = {k: v for k, v in storelib.config_columns(j.columns, types).items() if k not in taken}

@@ -7,13 +7,15 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import OmegaConfBaseException
 
 from cdar.formats import load_instance, load_plan
-from cdar.results import RESULT_SCHEMA
+from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA
 from cdar.run import CONF_DIR, build, run_job
 from cdar.validate import validate_plan
 
@@ -163,6 +165,97 @@ def test_fchs_writes_a_valid_timed_plan_and_mchs_rows_carry_an_fc_makespan(tmp_p
     proc, out = cli(tmp_path / "mchs", "planner=mchs", "instance.n=8")
     row = pd.read_parquet(out / "result.parquet").iloc[0]
     assert proc.returncode == 0 and row["fc_makespan"] > 0 and row["mc_makespan"] > 0
+
+
+# -- the planner's certificate in result.parquet ------------------------------------------------
+#: Small real jobs: a certified search, a run out of budget, a model-free planner, a timed plan.
+CERT_JOBS = {
+    "mchs": ["planner=mchs", "instance.n=6", "planner.time_limit=20"],
+    "mchs-timeout": ["planner=mchs", "instance.n=12", "planner.max_nodes=1"],
+    "split": ["planner=split", "instance.n=6", "planner.time_limit=20"],
+    "fchs": ["planner=fchs", "instance.n=4", "planner.time_limit=20"],
+    "greedy": ["planner=greedy", "instance.n=6"],
+}
+UNITS = {"plan_time": "s", "mc_makespan": "steps", "fc_makespan": "s", "width": "m", "height": "m", "radius": "m",
+         "exec_time": "s", "exec_busy0": "s", "exec_busy1": "s", "exec_yield0": "s", "exec_yield1": "s",
+         "exec_idle0": "s", "exec_idle1": "s", "exec_wall_time": "s", "max_pose_error": "m",
+         "mc_lower_bound": "steps", "model_lower_bound": "steps", "schedule_steps": "steps",
+         "time_to_first": "s", "fc_lower_bound": "s"}
+CERT_TYPES = {"mc_lower_bound": pa.int64(), "gap": pa.float64(), "model_lower_bound": pa.int64(),
+              "model_optimal": pa.bool_(), "bound_factor": pa.float64(), "schedule_steps": pa.int64(),
+              "fallback_used": pa.bool_(), "repairs": pa.int64(), "generated": pa.int64(),
+              "time_to_first": pa.float64(), "fc_lower_bound": pa.float64()}
+MODEL_COLUMNS = ["model_lower_bound", "model_optimal", "bound_factor", "schedule_steps", "fallback_used",
+                 "repairs", "generated", "time_to_first"]
+
+
+@pytest.fixture(scope="module")
+def cert_runs(tmp_path_factory):
+    """name -> (stdout of the job, its result.parquet read back with pyarrow) for each of CERT_JOBS."""
+    runs = {}
+    for name, overrides in CERT_JOBS.items():
+        proc, out = cli(tmp_path_factory.mktemp(name), *overrides)
+        assert proc.returncode == 0, proc.stderr
+        runs[name] = proc.stdout, pq.read_table(out / "result.parquet")
+    return runs
+
+
+def test_result_parquet_reads_back_with_its_types_and_units(cert_runs):
+    for name, (_, table) in cert_runs.items():
+        schema = table.schema
+        assert schema.names == RESULT_SCHEMA.names and table.num_rows == 1
+        for field in RESULT_SCHEMA:
+            got = schema.field(field.name)
+            assert got.type == field.type, (name, field.name)
+            unit = (got.metadata or {}).get(b"unit")
+            assert unit == (UNITS[field.name].encode() if field.name in UNITS else None), (name, field.name, unit)
+        assert {k: schema.field(k).type for k in CERT_TYPES} == CERT_TYPES
+
+
+def _cert_row(cert_runs, name):
+    stdout, table = cert_runs[name]
+    return stdout, table.to_pylist()[0]
+
+
+@pytest.mark.parametrize("name", sorted(CERT_JOBS))
+def test_certificate_columns_are_consistent(cert_runs, name):
+    stdout, row = _cert_row(cert_runs, name)
+    lb, makespan, gap = row["mc_lower_bound"], row["mc_makespan"], row["gap"]
+    if lb and makespan is not None:
+        assert gap == pytest.approx(makespan / lb) and gap >= 1  # the bound holds for every valid plan
+    else:
+        assert gap is None
+    assert row["bound_factor"] is None or row["bound_factor"] >= 1
+    if row["model_optimal"]:
+        assert row["bound_factor"] == 1
+    if row["time_to_first"] is not None:
+        assert 0 <= row["time_to_first"] <= row["plan_time"]
+    assert ("gap=" in stdout) == (gap is not None)
+    assert (" fallback " in stdout) == bool(row["fallback_used"])
+
+
+def test_mchs_rows_carry_their_model_certificate(cert_runs):
+    _, row = _cert_row(cert_runs, "mchs")
+    assert row["status"] == "success" and row["nodes"] >= 1
+    assert row["fallback_used"] is not None and row["repairs"] >= 0 and row["generated"] >= 1
+    assert row["schedule_steps"] >= 1 and row["time_to_first"] is not None
+    assert row["model_lower_bound"] is not None and row["model_optimal"] is not None
+    if not row["fallback_used"]:  # the plan is in the model: its length is certified against the model's bound
+        assert row["bound_factor"] == pytest.approx(row["mc_makespan"] / row["model_lower_bound"])
+    if row["mc_lower_bound"] is not None:
+        assert row["mc_lower_bound"] <= row["mc_makespan"] and row["gap"] is not None
+
+
+def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
+    _, greedy = _cert_row(cert_runs, "greedy")
+    assert greedy["status"] == "success" and all(greedy[c] is None for c in MODEL_COLUMNS)
+    _, split = _cert_row(cert_runs, "split")  # a single-arm model: a bound on it, no optimality of the merged plan
+    assert split["model_optimal"] is False and split["bound_factor"] is None and split["model_lower_bound"] >= 1
+    _, timeout = _cert_row(cert_runs, "mchs-timeout")
+    assert timeout["status"] == "timeout" and timeout["gap"] is None
+    assert timeout["model_optimal"] is None and timeout["bound_factor"] is None
+    _, fchs = _cert_row(cert_runs, "fchs")  # a timed plan: no MC makespan, so no gap
+    assert fchs["clock"] == "seconds" and fchs["mc_makespan"] is None and fchs["gap"] is None
 
 
 def test_fchs_uses_the_runs_fc_model(tmp_path):

@@ -9,13 +9,14 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 from cdar import sweep
 from cdar.formats import load_instance, plan_from_dict
 from cdar.validate import validate_plan
-from cdar.results import RESULT_SCHEMA
+from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA, units
 from cdar.sweeps import grid as gridlib
 
 REPO = Path(__file__).resolve().parent.parent
@@ -48,6 +49,10 @@ def test_small_sweep_writes_one_typed_row_per_job_then_resumes(tmp_path, capsys)
     assert df.cdar_version.notna().all() and df.code_hash.eq(gridlib.code_fingerprint()).all()
     schema = pq.read_schema(out / "results.parquet")
     assert str(schema.field("instance.n").type) == "int64" and str(schema.field("wall_time").type) == "double"
+    assert all(schema.field(f.name).equals(f, check_metadata=True) for f in RESULT_SCHEMA)  # types and units
+    assert units(schema) == {**units(RESULT_SCHEMA), "wall_time": "s"}
+    mchs = df[df.planner == "mchs"]
+    assert mchs.model_lower_bound.notna().all() and mchs.fallback_used.notna().all()
     plans = pd.read_parquet(out / "plans.parquet")
     assert set(plans.job_key) == set(df.job_key) and plans.plan.str.contains("cdar-plan/1").all()
     key, text = plans.job_key[0], plans.plan[0]
@@ -80,6 +85,32 @@ def test_other_code_recomputes_and_keeps_the_old_rows_as_stale(tmp_path, monkeyp
     assert (new.code_hash == "0123456789ab").all()
     stale = pd.read_parquet(out / "stale.parquet")
     assert set(stale.job_key) == set(old.job_key)
+
+
+def test_a_table_without_the_certificate_columns_resumes_and_a_clashing_one_fails_clearly(tmp_path, capsys):
+    out = tmp_path / "s"
+    small = args(f"out={out}", "'experiment.grid.planner=[greedy]'", "n_jobs=1")
+    assert sweep.main(small) == 0
+    stored = pq.read_table(out / "results.parquet")
+    new_columns = [*CERTIFICATE_KEYS, "gap"]
+    # the same jobs, stored by a version whose rows had neither these columns nor units
+    old = pa.table({n: stored.column(n) for n in stored.column_names if n not in new_columns})
+    pq.write_table(old, out / "results.parquet")
+    capsys.readouterr()
+    assert sweep.main(small) == 0
+    assert "(0 run, 4 already done)" in capsys.readouterr().out
+    resumed = pq.read_table(out / "results.parquet")
+    assert resumed.num_rows == 4 and set(new_columns) <= set(resumed.column_names)
+    assert all(resumed.schema.field(f.name).equals(f, check_metadata=True) for f in RESULT_SCHEMA)
+    assert resumed.column("created").to_pylist() == stored.column("created").to_pylist()
+    # a stored column whose values cannot take this version's type: refused, the table left alone
+    clash = old.append_column("gap", pa.array(["wide"] * old.num_rows))
+    pq.write_table(clash, out / "results.parquet")
+    data = (out / "results.parquet").read_bytes()
+    assert sweep.main(small) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "column 'gap'" in err and "another out= folder" in err
+    assert (out / "results.parquet").read_bytes() == data
 
 
 def test_a_shrunk_grid_parks_rows_in_stale_and_a_regrown_one_takes_them_back(tmp_path, capsys):
@@ -233,6 +264,7 @@ def test_hydra_multirun_with_joblib_collects_one_table(tmp_path):
     assert (df[df.planner == "single"].status == "error").all() and (df[df.planner == "greedy"].status == "success").all()
     assert df[df.planner == "single"].message.str.contains("rho = 1").all()
     assert set(RESULT_SCHEMA.names) <= set(df.columns)
+    assert units(pq.read_schema(sweep_dir / "results.parquet")) == units(RESULT_SCHEMA)
 
 
 def test_dask_backend_on_a_local_cluster(tmp_path):

@@ -56,7 +56,7 @@ def collect_rows(sweep_dir: str | Path) -> pa.Table:
     types = store.config_types(flats)
     taken = set(results.RESULT_SCHEMA.names) | {"job_num"}
     types = {k: t for k, t in types.items() if k not in taken}
-    schema = pa.schema([("job_num", pa.int64()), *[(f.name, f.type) for f in results.RESULT_SCHEMA], *types.items()])
+    schema = pa.schema([("job_num", pa.int64()), *results.RESULT_SCHEMA, *types.items()])
     for row, flat in zip(rows, flats):
         row.update(store.config_columns(flat, types))
     return pa.Table.from_pylist(rows, schema=schema)

@@ -32,11 +32,11 @@ from cdar.errors import CdarError
 from cdar.formats import atomic_write_bytes
 
 SWEEP_FIELDS = [
-    ("experiment", pa.string()),
-    ("job_key", pa.string()),  # hash of the resolved job config and of the cdar sources
-    ("code_hash", pa.string()),  # cdar.sweeps.grid.code_fingerprint() of the code that ran the job
-    ("job_index", pa.int64()),  # position of the job in the expanded grid
-    ("wall_time", pa.float64()),  # seconds the whole job took (instance, planning, execution, files)
+    results.unit_field("experiment", pa.string()),
+    results.unit_field("job_key", pa.string()),  # hash of the resolved job config and of the cdar sources
+    results.unit_field("code_hash", pa.string()),  # cdar.sweeps.grid.code_fingerprint() of the code that ran the job
+    results.unit_field("job_index", pa.int64()),  # position of the job in the expanded grid
+    results.unit_field("wall_time", pa.float64(), "s"),  # the whole job (instance, planning, execution, files)
 ]
 
 PLANS_SCHEMA = pa.schema([("job_key", pa.string()), ("planner", pa.string()), ("plan", pa.string())])
@@ -81,10 +81,10 @@ def config_columns(flat: Mapping[str, Any], types: Mapping[str, pa.DataType]) ->
 
 
 def sweep_schema(types: Mapping[str, pa.DataType]) -> pa.Schema:
-    """Sweep columns, then the result row's, then the config columns not already among them."""
-    fields = list(SWEEP_FIELDS) + [(f.name, f.type) for f in results.RESULT_SCHEMA]
-    taken = {name for name, _ in fields}
-    fields += [(k, t) for k, t in types.items() if k not in taken]
+    """Sweep columns, then the result row's (with their units), then the config columns not already among them."""
+    fields = [*SWEEP_FIELDS, *results.RESULT_SCHEMA]
+    taken = {f.name for f in fields}
+    fields += [pa.field(k, t) for k, t in types.items() if k not in taken]
     return pa.schema(fields)
 
 
