@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -13,10 +14,12 @@ from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan
 from cdar.planners.base import FAILURE, TIMEOUT, Budget, BudgetExceeded
-from cdar.planners.bidirectional import connect, join, perturbation, reverse_actions, span
+from cdar.plan import join, reverse_actions, span
+from cdar.planners.bidirectional import connect, perturbation
 from cdar.planners.buffers import Allocation
 from cdar.planners.lazy import plan_between, sub_instance
-from cdar.planners.mchs import MchsPlanner, mchs_schedule
+from cdar.planners.mchs import MchsPlanner, StepScheduler
+from cdar.planners.single import SinglePlanner, single_scheduler
 from cdar.validate import validate_plan
 
 
@@ -31,6 +34,29 @@ def act(obj, arms, frm, to, start, end, exchange=None) -> Action:
 
 def dense(seed: int, n: int = 20) -> Instance:
     return random_instance(n=n, density=0.4, overlap=0.5, seed=seed)
+
+
+@dataclass(frozen=True)
+class Blind(StepScheduler):
+    """MCHS's scheduler without buffer room or repair: at D = 0.4 its buffers often find no pose."""
+
+    repairable: bool = False
+
+    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None):
+        return super().__call__(instance, budget, None, forbid, below)
+
+
+class BlindMchs(MchsPlanner):
+    """MCHS on the blind scheduler: the planner that needs the fall-back most."""
+
+    def scheduler(self, instance, weight):
+        return Blind(weight=weight, max_states=self.max_states)
+
+
+class BlindSingle(SinglePlanner):
+    def scheduler(self, instance, weight):
+        s = single_scheduler(weight, self.max_states)
+        return Blind(arms=s.arms, h_counts=s.h_counts, weight=weight, max_states=self.max_states)
 
 
 # -- reversal ---------------------------------------------------------------------------
@@ -69,9 +95,8 @@ def test_reversal_is_an_involution_and_ordered_by_start():
 def test_reversal_over_a_longer_duration_pads_the_start_and_a_shorter_one_is_refused():
     back = reverse_actions(HAND_PLAN.actions, duration=5)
     assert min(a.start for a in back) == 2 and span(back) == 5
-    from cdar.errors import PlannerError
 
-    with pytest.raises(PlannerError, match="shorter duration"):
+    with pytest.raises(ValueError, match="shorter duration"):
         reverse_actions(HAND_PLAN.actions, duration=2)
 
 
@@ -181,7 +206,7 @@ def test_connect_joins_the_prefix_to_a_complete_plan_and_reports_its_trees():
     budget, rng = Budget(30), np.random.default_rng(0)
 
     def between(start, goal):
-        return plan_between(inst, mchs_schedule, budget, rng, start, goal)[0]
+        return plan_between(inst, Blind(), budget, rng, start, goal).alloc
 
     prefix = between(inst.start, inst.goal)
     assert not prefix.complete and prefix.actions  # this seed keeps a non-empty prefix
@@ -198,20 +223,20 @@ def test_mchs_with_fallback_solves_dense_instances_where_allocation_fails():
     for seed in range(10):
         inst = dense(seed)
         t = time.perf_counter()
-        result = MchsPlanner(time_limit=30).solve(inst)
+        result = BlindMchs(time_limit=30).solve(inst)
         slowest = max(slowest, time.perf_counter() - t)
         assert result.success, f"seed {seed}: {result.status} {result.message}"
         assert validate_plan(inst, result.plan).ok
         assert result.metrics["mc_makespan"] >= result.stats["schedule_steps"]
-        fell_back += result.stats["fallback"]
+        fell_back += result.stats["fallback_used"]
     assert fell_back >= 8  # measured: every seed fails allocation at D = 0.4
     assert slowest < 30
 
 
 def test_mchs_fallback_is_deterministic_for_a_seed():
     inst = dense(5)
-    a, b = MchsPlanner(time_limit=30, seed=3).solve(inst), MchsPlanner(time_limit=30, seed=3).solve(inst)
-    assert a.success and a.stats["fallback"]
+    a, b = BlindMchs(time_limit=30, seed=3).solve(inst), BlindMchs(time_limit=30, seed=3).solve(inst)
+    assert a.success and a.stats["fallback_used"]
     assert a.plan.actions == b.plan.actions
     assert {k: v for k, v in a.stats.items() if k.startswith("bidir_")} == \
            {k: v for k, v in b.stats.items() if k.startswith("bidir_")}
@@ -219,15 +244,15 @@ def test_mchs_fallback_is_deterministic_for_a_seed():
 
 def test_too_small_a_budget_never_gives_an_invalid_success():
     inst = dense(0)
-    full = MchsPlanner(time_limit=30).solve(inst)
-    assert full.success and full.stats["fallback"]
+    full = BlindMchs(time_limit=30).solve(inst)
+    assert full.success and full.stats["fallback_used"]
     needed, first = full.nodes, full.stats["expanded"]  # all ticks; those of the first schedule
     assert needed > first + 1
     # The node budget is deterministic: the exact need succeeds again, anything less stops cleanly,
     # whether it runs out in the first schedule or inside the fall-back.
-    assert MchsPlanner(time_limit=30, max_nodes=needed).solve(inst).plan.actions == full.plan.actions
+    assert BlindMchs(time_limit=30, max_nodes=needed).solve(inst).plan.actions == full.plan.actions
     for max_nodes in (1, first // 2, first + 1, (first + needed) // 2, needed - 1):
-        result = MchsPlanner(time_limit=30, max_nodes=max_nodes).solve(inst)
+        result = BlindMchs(time_limit=30, max_nodes=max_nodes).solve(inst)
         assert result.status in ("timeout", "failure") and result.plan is None
         assert "node budget" in result.message
 
@@ -235,3 +260,12 @@ def test_too_small_a_budget_never_gives_an_invalid_success():
 def test_a_short_time_limit_times_out_cleanly():
     result = MchsPlanner(time_limit=0.05).solve(dense(14))  # its first schedule alone takes seconds
     assert result.status == "timeout" and result.plan is None
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_single_uses_arm_0_alone_on_every_path_fallback_included(seed):
+    inst = random_instance(n=12, density=0.45, overlap=1.0, seed=seed)
+    result = BlindSingle(time_limit=30).solve(inst)
+    assert result.success and result.stats["fallback_used"], result.message
+    assert {a.arms for a in result.plan.actions} == {(0,)}
+    assert validate_plan(inst, result.plan).ok

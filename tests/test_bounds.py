@@ -5,7 +5,7 @@ import pytest
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan
-from cdar.planners.actions import Problem
+from cdar.planners.actions import G, Problem
 from cdar.planners.base import Budget
 from cdar.planners.heuristic import (BufferBound, CyclePackingBound, cost_counts, h_of_counts, mc_lower_bound,
                                      strongly_connected)
@@ -62,8 +62,10 @@ def test_packing_never_exceeds_the_exact_optimum_and_never_falls_below_bufferbou
     for state, d in exact.items():
         counts = cost_counts(prob, state)
         b, p, g = buffer(state), packing(state), general(state)
-        assert b <= p and g <= p
+        assert b <= p
         assert h_of_counts(*counts, extra=p) <= d, (state, p, d)
+        m = sum(1 for st in state if st != G)
+        assert (m + g + 1) // 2 <= d  # the every-plan count (mc_lower_bound's) is admissible too
         gained += p > b
     if idx > 0:
         assert gained > 0  # each random fixture was picked for states where the packing counts more
@@ -103,4 +105,22 @@ def test_mc_lower_bound_is_at_most_the_optimal_schedule(idx):
     steps, _ = astar(prob, Budget(30), cycle_bound=CyclePackingBound(prob))
     assert mc_lower_bound(inst) <= len(steps)
     start = prob.start_state()
-    assert mc_lower_bound(inst) >= h_of_counts(*cost_counts(prob, start))
+    assert mc_lower_bound(inst) >= (sum(1 for st in start if st != G) + 1) // 2
+
+
+def test_a_handoff_with_an_idle_giver_beats_algorithm_1_but_not_mc_lower_bound():
+    """No strip, two objects cross each way: handoffs with exchange [start, start] keep their givers idle.
+
+    Each step, arm 0 hands one object over to arm 1 while arm 1 hands one over to arm 0; each arm is
+    busy only as a receiver, so four crossings take two steps where Algorithm 1 charges four.
+    """
+    inst = Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.0),
+                    start=[[0.2, 0.15], [0.2, 0.45], [0.8, 0.15], [0.8, 0.45]],
+                    goal=[[0.7, 0.15], [0.7, 0.45], [0.3, 0.15], [0.3, 0.45]])
+    s, g = inst.start.tolist(), inst.goal.tolist()
+    plan = Plan("steps", tuple(Action(i, (0, 1) if i < 2 else (1, 0), tuple(s[i]), tuple(g[i]), t, t + 1, (t, t))
+                               for i, t in ((0, 0), (2, 0), (1, 1), (3, 1))))
+    assert validate_plan(inst, plan).ok and plan.makespan == 2
+    prob = Problem.from_instance(inst)
+    assert h_of_counts(*cost_counts(prob, prob.start_state())) == 4
+    assert mc_lower_bound(inst) == 2

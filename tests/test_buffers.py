@@ -16,7 +16,7 @@ import pytest
 from cdar.generators import random_instance
 from cdar.planners.base import Budget
 from cdar.planners.buffers import allocate_buffers
-from cdar.planners.mchs import MchsPlanner, mchs_schedule
+from cdar.planners.mchs import MchsPlanner, StepScheduler
 
 
 def resting_intervals(instance, actions):
@@ -79,7 +79,7 @@ CASES = [(n, D, rho, goal, seed) for seed in range(4) for n, D, rho, goal in
 @pytest.mark.parametrize("n, density, rho, goal, seed", CASES)
 def test_allocated_buffers_never_overlap_occupied_poses(n, density, rho, goal, seed):
     inst = random_instance(n=n, density=density, overlap=rho, seed=seed, goal=goal)
-    moves, _ = mchs_schedule(inst, Budget(30.0, None))
+    moves = StepScheduler()(inst, Budget(30.0, None)).moves  # no buffer room: schedules that may not place
     alloc = allocate_buffers(inst, moves, np.random.default_rng(seed))
     if not alloc.complete:  # the feasible prefix must hold the same promise up to its cut
         assert all(a.end <= alloc.cut for a in alloc.actions)
@@ -90,7 +90,7 @@ def test_the_cases_exercise_buffers_and_failed_allocations():
     counted, failed = 0, 0
     for n, density, rho, goal, seed in CASES:
         inst = random_instance(n=n, density=density, overlap=rho, seed=seed, goal=goal)
-        moves, _ = mchs_schedule(inst, Budget(30.0, None))
+        moves = StepScheduler()(inst, Budget(30.0, None)).moves  # no buffer room: schedules that may not place
         alloc = allocate_buffers(inst, moves, np.random.default_rng(seed))
         counted += assert_buffers_clear(inst, alloc.actions)
         failed += not alloc.complete
@@ -107,7 +107,7 @@ def test_buffers_of_fallback_plans_never_overlap_occupied_poses(seed):
 
 def test_the_check_catches_a_buffer_on_an_occupied_pose():
     inst = random_instance(n=10, density=0.3, overlap=0.5, seed=0, goal="random")
-    moves, _ = mchs_schedule(inst, Budget(30.0, None))
+    moves = StepScheduler()(inst, Budget(30.0, None)).moves  # no buffer room: schedules that may not place
     alloc = allocate_buffers(inst, moves, np.random.default_rng(0))
     buffered = [k for k, a in enumerate(alloc.actions) if math.dist(a.to, inst.goal[a.object]) > 1e-9]
     assert buffered

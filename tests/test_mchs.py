@@ -123,7 +123,7 @@ def test_mchs_plans_are_valid_and_never_longer_than_greedy(seed):
     assert mchs.status == "success", mchs.message
     assert validate_plan(inst, mchs.plan).ok
     greedy = GreedyPlanner(time_limit=30).solve(inst)
-    if greedy.status == "success" and not mchs.stats["fallback"]:
+    if greedy.status == "success" and not mchs.stats["fallback_used"]:
         assert mchs.metrics["mc_makespan"] <= greedy.metrics["mc_makespan"]
 
 

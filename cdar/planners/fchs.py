@@ -861,7 +861,7 @@ class FchsScheduler:
     repairable: bool = False
     arms: tuple = (0, 1)
 
-    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None) -> Schedule:
+    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None, cap=None) -> Schedule:
         moves, stats = fchs_schedule(instance, budget, self.fc, self.max_states, stay_weight=self.stay_weight)
         return Schedule(moves, max((m.end for m in moves), default=0), None, stats)
 

@@ -42,9 +42,14 @@ from cdar.plan import Plan, join
 from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, Planner
 from cdar.planners.buffers import Allocation, allocate_buffers
 from cdar.planners.room import BufferRoom, place_stays, schedule_stays
+from cdar.planners.search import SearchCapReached
 
 #: Re-searches with a forbidden (object, buffer class) before the fall-back.
 MAX_REPAIRS = 6
+#: A repair search may expand this many times the first search's nodes (at least REPAIR_MIN_CAP):
+#: forbidding a stay can lengthen the optimum by several levels, each costing more than the last.
+REPAIR_CAP_FACTOR = 4
+REPAIR_MIN_CAP = 2000
 #: The weight of the bounded-suboptimal search that the fall-back calls.
 FALLBACK_WEIGHT = 2.0
 #: Weights of the anytime mode's successive searches (from the planner's weight down to exact).
@@ -71,7 +76,8 @@ class Scheduler(Protocol):
 
     ``room`` is the buffer room of that (sub-)instance; ``forbid`` holds
     ``(object, buffer class)`` pairs whose buffer moves the schedule must not
-    use; ``below`` asks for a schedule shorter than that many steps.
+    use; ``below`` asks for a schedule shorter than that many steps; ``cap``
+    bounds the search's expansions (:class:`~cdar.planners.search.SearchCapReached`).
     A scheduler raises :class:`~cdar.planners.base.NoPlanExists` when its
     model has no such schedule. ``repairable``: whether it honours ``room``
     and ``forbid`` (else the pipeline does not repair). ``arms``: the arms
@@ -82,7 +88,7 @@ class Scheduler(Protocol):
     arms: tuple
 
     def __call__(self, instance: Instance, budget: Budget, room: BufferRoom, forbid: frozenset = frozenset(),
-                 below: Optional[int] = None) -> Schedule: ...
+                 below: Optional[int] = None, cap: Optional[int] = None) -> Schedule: ...
 
     def fast(self) -> "Scheduler":
         """A bounded-suboptimal variant (fewer expansions), for the fall-back's many calls."""
@@ -147,13 +153,14 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         return Attempt(alloc, first, first, 0, generated)
     forbid: set = set()
     repairs = 0
+    cap = max(REPAIR_MIN_CAP, REPAIR_CAP_FACTOR * first.stats.get("expanded", 0))
     while failed is not None and repairs < max_repairs and failed not in forbid:
         forbid.add(failed)
         repairs += 1
         try:
-            sched = scheduler(sub, budget, room, frozenset(forbid), below)
-        except NoPlanExists:
-            break  # forbidding these stays leaves no schedule: fall back from the first one
+            sched = scheduler(sub, budget, room, frozenset(forbid), below, cap)
+        except (NoPlanExists, SearchCapReached):
+            break  # forbidding these stays leaves no schedule, or none found soon: fall back from the first
         generated += sched.stats.get("generated", 0)
         budget.check_time()
         fixed, failed = place(sub, room, sched.moves, rng, samples)

@@ -24,11 +24,18 @@ from cdar.planners.heuristic import contribution_table, h_of_counts
 from cdar.planners.operators import OperatorTable
 
 
+class SearchCapReached(BudgetExceeded):
+    """A search stopped at its own expansion cap (``max_expanded``), not at the planner's budget."""
+
+    def __init__(self, message: str):
+        super().__init__(FAILURE, message)
+
+
 def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[tuple] = None,
           h_counts: Callable[..., int] = h_of_counts, max_states: int = 2_000_000,
           cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True,
           room=None, forbid: frozenset = frozenset(), weight: float = 1.0,
-          below: Optional[int] = None, select: bool = True):
+          below: Optional[int] = None, select: bool = True, max_expanded: Optional[int] = None):
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
     Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
@@ -50,6 +57,8 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     those free-pose masks. ``forbid``: ``(object, buffer class)`` pairs
     whose buffer moves are not generated. ``below``: only paths shorter
     than ``below`` steps are sought (an incumbent's length).
+    ``max_expanded``: a cap of this search's own expansions, beyond which it
+    raises :class:`SearchCapReached` (the pipeline caps its repairs so).
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
     actions the state still needs; it raises h when a state reaches the front
@@ -129,6 +138,8 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             return steps, {"expanded": expanded, "generated": generated, "h_start": h0, "lower_bound": bound}
         budget.tick()
         expanded += 1
+        if max_expanded is not None and expanded > max_expanded:
+            raise SearchCapReached(f"search cap of {max_expanded} expansions reached")
         c = counts_of[key]
         g1 = g + 1
 
