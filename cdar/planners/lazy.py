@@ -145,7 +145,17 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
     """
     sub = sub_instance(instance, start, goal)
     room = BufferRoom(sub)
-    first = scheduler(sub, budget, room, frozenset(), below)
+    try:
+        first = scheduler(sub, budget, room, frozenset(), below)
+    except NoPlanExists:
+        if below is not None:
+            raise
+        # No schedule of the model places its buffers on the grid: take the geometry-free schedule,
+        # whose feasible prefix the fall-back continues from.
+        first = scheduler(sub, budget, None, frozenset(), below)
+        first.stats["room_infeasible"] = True
+        return Attempt(place(sub, room, first.moves, rng, samples)[0], first, first, 0,
+                       first.stats.get("generated", 0))
     generated = first.stats.get("generated", 0)
     budget.check_time()
     alloc, failed = place(sub, room, first.moves, rng, samples)

@@ -26,7 +26,9 @@ which a search carries per buffered object and shrinks when a goal fills
 becomes empty has no pose for that stay on the grid and is not generated.
 Buffers resting at the same time exclude one another too: a successor in
 which two buffered objects' sets admit no pair of poses that keep the
-clearance (:meth:`BufferRoom.pair_packable`) is not generated either. Both
+clearance (:meth:`BufferRoom.pair_packable`), or in which three or more,
+one of them with few free points left, admit no joint choice
+(:meth:`BufferRoom.packable`), is not generated either. Both
 prunings are sound: a schedule whose buffers can all be placed on the grid
 is never pruned. They are not complete (a stay's pose must also suit the
 buffers that come and go during it), so poses are chosen for all stays
@@ -59,6 +61,8 @@ from cdar.planners.actions import B0, B1, BS, G, S
 ROOM_PITCH = 0.25
 #: Most grid points over the table (a bitmask of this many bits is still cheap to intersect).
 ROOM_POINTS = 6000
+#: A step that leaves a buffered object this few free points tests all buffered objects jointly.
+JOINT_TEST_POINTS = 64
 
 
 def mask_of(flags: np.ndarray) -> int:
@@ -141,6 +145,7 @@ class BufferRoom:
         self.region = (0, 0, region[B0], region[B1], region[BS])  # indexed by status
         self._near: dict = {}
         self._packable: dict = {}
+        self._occupied: dict = {}
 
     def near_point(self, k: int) -> int:
         """The mask of grid points closer than the clearance to grid point ``k`` (cached)."""
@@ -148,6 +153,22 @@ class BufferRoom:
         if hit is None:
             hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
         return hit
+
+    def _apart(self, changed: dict, group: dict) -> bool:
+        """Whether the sets of ``group`` that changed (``changed``) still admit poses apart from the others.
+
+        Pairs first; the whole group jointly when it has three or more sets
+        and a changed one is small (two pockets for three discs), the joint
+        test costing more.
+        """
+        pair = self.pair_packable
+        for i, a in changed.items():
+            for j, b in group.items():
+                if i != j and not pair(a, b):
+                    return False
+        if len(group) >= 3 and any(m.bit_count() <= JOINT_TEST_POINTS for m in changed.values()):
+            return self.packable(list(group.values()))
+        return True
 
     def pair_packable(self, a: int, b: int) -> bool:
         """Whether a point of ``a`` and a point of ``b`` lie at least the clearance apart (cached).
@@ -177,7 +198,7 @@ class BufferRoom:
             self._packable[key] = ok
         return ok
 
-    def packable(self, masks: Sequence[int], max_nodes: int = 400) -> bool:
+    def packable(self, masks: Sequence[int], max_nodes: int = 2000) -> bool:
         """Whether one grid point can be chosen in each of ``masks``, all at least the clearance apart.
 
         Depth-first from the smallest set. It answers True when it finds such
@@ -203,6 +224,7 @@ class BufferRoom:
                 return True
             rest = sorted(rest, key=int.bit_count)
             first, others = rest[0], rest[1:]
+            failed: list = []  # what earlier choices left the others, none of which worked
             m = first
             while m:
                 low = m & -m
@@ -212,8 +234,14 @@ class BufferRoom:
                     return True  # undecided: do not prune
                 cut = ~near(low.bit_length() - 1)
                 nxt = [o & cut for o in others]
-                if all(nxt) and dfs(nxt):
+                if not all(nxt):
+                    continue
+                # A choice that leaves every other set no larger than a failed choice did fails too.
+                if any(all(a & b == a for a, b in zip(nxt, f)) for f in failed):
+                    continue
+                if dfs(nxt):
                     return True
+                failed.append(nxt)
             return False
 
         ok = all(masks) and dfs(list(masks))
@@ -222,7 +250,10 @@ class BufferRoom:
         return ok
 
     def occupied(self, statuses: tuple) -> int:
-        """Grid points too close to a start still occupied or a goal already filled in ``statuses``."""
+        """Grid points too close to a start still occupied or a goal already filled in ``statuses`` (cached)."""
+        hit = self._occupied.get(statuses)
+        if hit is not None:
+            return hit
         occ = 0
         sc, gc = self.start_cover, self.goal_cover
         for k, st in enumerate(statuses):
@@ -230,6 +261,8 @@ class BufferRoom:
                 occ |= sc[k]
             elif st == G:
                 occ |= gc[k]
+        if len(self._occupied) < 200_000:
+            self._occupied[statuses] = occ
         return occ
 
     def masks(self, key: tuple) -> dict:
@@ -251,7 +284,7 @@ class BufferRoom:
                 masks.append(m)
         return tuple(statuses) + tuple(masks)
 
-    def step(self, key: tuple, step, nxt: tuple) -> Optional[tuple]:
+    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None) -> Optional[tuple]:
         """The key after ``step`` leads from ``key``'s statuses to ``nxt``; None if a stay loses its last pose.
 
         Objects leaving a buffer drop their masks; every object staying in a
@@ -259,10 +292,12 @@ class BufferRoom:
         step's end, while the buffer is still occupied); an object entering a
         buffer gets its region minus every start still occupied and every goal
         filled after the step (objects lifted in the step have left their
-        starts before it is set down).
+        starts before it is set down). ``old`` is ``masks(key)`` when the
+        caller has it (one expansion steps from one key many times).
         """
         n = self.n
-        old = self.masks(key) if len(key) > n else {}
+        if old is None:
+            old = self.masks(key) if len(key) > n else {}
         filled = 0
         entering = []
         moved = set()
@@ -274,8 +309,10 @@ class BufferRoom:
                 entering.append(m)
         out = {}
         changed = []
+        leaving = {}
         for i, mask in old.items():
             if i in moved:
+                leaving[-1 - i] = mask  # keys apart from the objects still resting
                 continue
             if filled and mask & filled:
                 mask &= ~filled
@@ -283,6 +320,12 @@ class BufferRoom:
                     return None
                 changed.append(i)
             out[i] = mask
+        # Buffers resting together need poses apart; their sets only shrink while they stay, so a
+        # set of them that admits no choice of poses now never will. At the step's start the objects
+        # leaving a buffer rest beside the others (whose sets shrank by the goals this step fills);
+        # at its end the entering ones rest beside them.
+        if changed and leaving and not self._apart({i: out[i] for i in changed}, {**out, **leaving}):
+            return None
         if entering:
             occ = self.occupied(nxt)
             for m in entering:
@@ -291,21 +334,10 @@ class BufferRoom:
                     return None
                 out[m.object] = mask
                 changed.append(m.object)
+        if changed and len(out) >= 2 and not self._apart({i: out[i] for i in changed}, out):
+            return None
         if not out:
             return nxt
-        # Buffers resting together need poses apart: if two of their free sets admit no such pair,
-        # no later choice can help (the sets only shrink while they stay). Only pairs with a set
-        # that changed in this step can have lost that; the joint test of every set is left to
-        # placement, it costs too much per successor.
-        if changed and len(out) >= 2:
-            pair = self.pair_packable
-            done = set()
-            for i in changed:
-                done.add(i)
-                a = out[i]
-                for j, b in out.items():
-                    if j not in done and not pair(a, b):
-                        return None
         return nxt + tuple(out[i] for i in sorted(out))
 
 
@@ -374,15 +406,16 @@ class Placement(dict):
     failed: Optional[Stay] = None
 
 
-def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 2000, width: int = 6) -> Placement:
+def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000) -> Placement:
     """Grid poses for all ``stays`` at once: each in its free set, apart from every stay it overlaps in time.
 
-    Depth-first over the stays in order of set-down, each trying its
-    ``width`` best free points (least detour from where it comes from to
-    where it goes), each at least ``2r + min_gap`` from the poses already
-    chosen for the stays whose closed intervals meet its own; backtracks at
-    most ``max_nodes`` times. On failure, ``failed`` names the stay whose
-    candidates ran out most often (the one a repair should avoid).
+    Depth-first over the stays in order of set-down, each trying its free
+    points in order of detour (from where it comes from to where it goes),
+    with forward checking: a choice removes the points near it from the
+    free sets of the later stays whose closed intervals meet its own, and is
+    undone when one of them empties. Exhaustive up to ``max_nodes`` choices.
+    On failure, ``failed`` names the stay whose choices ran out most often
+    (the one a repair should avoid).
 
     >>> from cdar.catalog import load_instance_file
     >>> inst = load_instance_file("fig2_right")
@@ -394,58 +427,60 @@ def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 2000, 
     """
     grid = room.grid
     pts = grid.points
-    order = sorted(range(len(stays)), key=lambda k: (stays[k].t_in, stays[k].object))
-    cand = []
-    for k in order:
-        s = stays[k]
+    stays_o = sorted(stays, key=lambda s: (s.t_in, s.object))
+    ranked = []
+    for s in stays_o:
         idx = indices_of(s.free, grid.size)
         if len(idx):
             cost = np.hypot(*(pts[idx] - np.asarray(s.to)).T)
             if s.frm is not None:
                 cost = cost + np.hypot(*(pts[idx] - np.asarray(s.frm)).T)
             idx = idx[np.argsort(cost, kind="stable")]
-        cand.append(idx)
-    stays_o = [stays[k] for k in order]
-    overlaps = [[j for j in range(i) if stays_o[j].t_in <= stays_o[i].t_out and stays_o[i].t_in <= stays_o[j].t_out]
-                for i in range(len(stays_o))]
-    chosen: list = [None] * len(stays_o)
-    misses = [0] * len(stays_o)
-    nodes = 0
-    c2 = grid.clearance ** 2
+        ranked.append([int(p) for p in idx])
+    count = len(stays_o)
+    later = [[j for j in range(k + 1, count) if stays_o[j].t_in <= stays_o[k].t_out
+              and stays_o[k].t_in <= stays_o[j].t_out] for k in range(count)]
+    chosen: list = [None] * count
+    misses = [0] * count
+    nodes = [0]
 
-    def options(i):
-        idx = cand[i]
-        if not len(idx):
-            return idx
-        ok = np.ones(len(idx), dtype=bool)
-        for j in overlaps[i]:
-            p = pts[chosen[j]]
-            ok &= (pts[idx, 0] - p[0]) ** 2 + (pts[idx, 1] - p[1]) ** 2 >= c2
-        good = idx[ok]
-        if len(good) <= width:
-            return good
-        # The best few by detour, and a spread of the rest so that backtracking tries different places.
-        picks = np.unique(np.concatenate([np.arange(width // 2), np.linspace(width // 2, len(good) - 1,
-                                                                              width - width // 2).astype(int)]))
-        return good[picks]
-
-    def dfs(i) -> bool:
-        nonlocal nodes
-        if i == len(stays_o):
+    def dfs(k: int, domains: list) -> bool:
+        if k == count:
             return True
-        for p in options(i):
-            nodes += 1
-            chosen[i] = int(p)
-            if dfs(i + 1):
-                return True
-            if nodes > max_nodes:
+        dom = domains[k]
+        failed: list = []  # the later stays' sets that earlier choices left, none of which worked
+        for p in ranked[k]:
+            if not dom >> p & 1:
+                continue
+            nodes[0] += 1
+            if nodes[0] > max_nodes:
                 break
-        chosen[i] = None
-        misses[i] += 1
+            cut = ~room.near_point(p)
+            new = domains
+            ok = True
+            if later[k]:
+                new = list(domains)
+                for j in later[k]:
+                    new[j] &= cut
+                    if not new[j]:
+                        ok = False
+                        misses[j] += 1
+                        break
+                if ok:
+                    left = [new[j] for j in later[k]]
+                    # A choice that leaves every later set no larger than a failed choice did fails too.
+                    if any(all(a & b == a for a, b in zip(left, f)) for f in failed):
+                        continue
+            if ok and dfs(k + 1, new):
+                chosen[k] = p
+                return True
+            if ok and later[k]:
+                failed.append([new[j] for j in later[k]])
+        misses[k] += 1
         return False
 
     out = Placement()
-    if dfs(0):
+    if dfs(0, [s.free for s in stays_o]):
         for s, p in zip(stays_o, chosen):
             out[(s.object, s.t_in)] = (float(pts[p][0]), float(pts[p][1]))
     else:

@@ -169,6 +169,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
                     continue
                 if f1 < math.inf:
                     kept.append((step, nxt, (c0, c1, cs)))
+        pmasks = room.masks(key) if room is not None and len(key) > n else {}
         for step, nxt, cn in kept:
             if forbid and any((m.object, m.dst) in forbid for m in step):
                 continue
@@ -176,7 +177,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             if f1 == math.inf:
                 continue
             if room is not None:
-                nxt = room.step(key, step, nxt)
+                nxt = room.step(key, step, nxt, pmasks)
                 if nxt is None:
                     continue  # a buffered object would have no pose left for its stay
             old = best_g.get(nxt)

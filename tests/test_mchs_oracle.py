@@ -1,0 +1,152 @@
+"""Exact MCHS against an exhaustive optimum with buffer geometry on a grid, written apart from the planner.
+
+The oracle enumerates every schedule of the repertoire (:func:`cdar.planners.actions.successors`)
+of length L = h, h + 1, ... (depth-first, pruned by Algorithm 1), and for each asks whether all
+its buffer stays can take grid poses at once: every stay avoids, by ``2r + min_gap``, the starts
+occupied at its set-down and the goals filled by its lift, stays in its arms' reach and the
+table, and keeps apart from every stay whose closed interval meets its own. Distances are
+computed here from the discs, not from the planner's bitmasks. The first L with a placeable
+schedule is the optimum of the repertoire with buffer poses on the grid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cdar.dependency import cyclic_components, dependency_graph
+from cdar.generators import random_instance
+from cdar.planners.actions import B0, BS, G, S, Problem, successors
+from cdar.planners.heuristic import mc_heuristic, mc_lower_bound
+from cdar.planners.mchs import MchsPlanner
+from cdar.planners.room import RoomGrid
+from cdar.validate import validate_plan
+
+
+def stays_of(prob, path):
+    """``(object, class, t_in, t_out)`` of every buffer stay of a step path (t_out inf: never lifted)."""
+    stays, where = [], {}
+    for t, (step, _) in enumerate(path):
+        for m in step:
+            if m.src >= B0:
+                o, c, t_in = where.pop(m.object)
+                stays.append((o, c, t_in, t))
+            if m.dst >= B0:
+                where[m.object] = (m.object, m.dst, t + 1)
+    stays += [(o, c, t_in, math.inf) for o, c, t_in in where.values()]
+    return stays
+
+
+def placeable(inst, prob, points, path) -> bool:
+    """Whether every buffer stay of ``path`` takes a grid point, all at once (exhaustive)."""
+    stays = stays_of(prob, path)
+    if not stays:
+        return True
+    lift, fill = {}, {}
+    for t, (step, _) in enumerate(path):
+        for m in step:
+            if m.src == S:
+                lift[m.object] = t
+            if m.dst == G:
+                fill.setdefault(m.object, t + 1)
+    for i in prob.home:
+        fill[i] = -1
+    gap = 2 * inst.radius + inst.min_gap
+    options = []
+    for o, c, t_in, t_out in stays:
+        arms = {B0: (0,), B0 + 1: (1,), BS: (0, 1)}[c]
+        ok = np.ones(len(points), bool)
+        for k in arms:
+            a, b = inst.reach[k]
+            ok &= (points[:, 0] >= a) & (points[:, 0] <= b)
+        for j in range(inst.n):
+            if j == o:
+                continue
+            if lift.get(j, math.inf) >= t_in:
+                ok &= np.hypot(*(points - inst.start[j]).T) >= gap
+            if fill.get(j, math.inf) <= t_out:
+                ok &= np.hypot(*(points - inst.goal[j]).T) >= gap
+        options.append(np.flatnonzero(ok))
+    meets = [[j for j in range(k) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
+             for k in range(len(stays))]
+    chosen = [None] * len(stays)
+
+    def dfs(k):
+        if k == len(stays):
+            return True
+        for p in options[k]:
+            if all(np.hypot(*(points[p] - points[chosen[j]])) >= gap for j in meets[k]):
+                chosen[k] = p
+                if dfs(k + 1):
+                    return True
+        return False
+
+    return dfs(0)
+
+
+def grid_optimum(inst, max_len: int = 9):
+    """The fewest steps of a repertoire schedule whose buffers all take grid poses (None beyond ``max_len``)."""
+    prob = Problem.from_instance(inst)
+    points = RoomGrid(inst).points
+    goal = prob.goal_state()
+
+    def paths(state, left, path):
+        if state == goal:
+            yield list(path)
+            return
+        if left == 0 or mc_heuristic(prob, state) > left:
+            return
+        for step, nxt in successors(prob, state):
+            path.append((step, nxt))
+            yield from paths(nxt, left - 1, path)
+            path.pop()
+
+    start = prob.start_state()
+    for L in range(mc_heuristic(prob, start), max_len + 1):
+        if any(len(p) == L and placeable(inst, prob, points, p) for p in paths(start, L, [])):
+            return L
+    return None
+
+
+def tiny_instances():
+    """``(instance, grid optimum)`` with n <= 4, a dependency cycle or a crossing object, at three overlaps.
+
+    Dense (D = 0.5 on a small table): some have no grid-placeable schedule of at most 7 steps;
+    those are left out, as the optimum is what is compared.
+    """
+    out = []
+    for rho in (0.0, 0.5, 1.0):
+        seed, found = 0, 0
+        while found < 5:
+            n = 3 + seed % 2
+            inst = random_instance(n=n, density=0.5, overlap=rho, seed=2000 + seed, goal="random")
+            seed += 1
+            prob = Problem.from_instance(inst)
+            crossing = any(not (prob.start_mask[i] & prob.goal_mask[i]) for i in range(n))
+            if cyclic_components(dependency_graph(inst)) or crossing:
+                best = grid_optimum(inst, 7)
+                if best is not None:
+                    out.append((inst, best))
+                    found += 1
+    return out
+
+
+INSTANCES = tiny_instances()
+
+
+@pytest.mark.parametrize("idx", range(len(INSTANCES)))
+def test_exact_mchs_equals_the_grid_optimum(idx):
+    inst, best = INSTANCES[idx]
+    result = MchsPlanner(time_limit=20).solve(inst)
+    assert result.success and validate_plan(inst, result.plan).ok
+    assert result.metrics["mc_makespan"] == best
+    # The bounds never exceed the optimum: the room model's (a relaxation) and every plan's.
+    assert result.stats["model_lower_bound"] <= best
+    assert mc_lower_bound(inst) <= best
+
+
+def test_the_fixtures_need_buffers():
+    buffered = sum(MchsPlanner(time_limit=20).solve(inst).metrics["buffer_moves"] > 0 for inst, _ in INSTANCES)
+    assert buffered >= 5
