@@ -7,7 +7,7 @@
 Grids (generator, seeds and budgets of ``planners.py``; ordered goals, rho = 0.5 unless stated):
 
 * ``ordered``: exact ``mchs``, D in {0.3, 0.4}, n in {10, 20, 30, 40}, seeds 0-19, 60 s.
-* ``large``: ``mchs planner.weight=1.2``, D = 0.4, n in {60, 100}, seeds 0-9, 60 s.
+* ``large``: ``mchs planner.anytime=true`` (weights 2, 1.5, 1.25, 1.1, 1), D = 0.4, n in {60, 100}, seeds 0-9, 60 s.
 * ``trlb``: ``single planner.anytime=true``, the TRLB cells (rho = 1, D in {0.3, 0.4, 0.5},
   n in {10, ..., 50}, start file k, goal file k + 1, k in {0, 2, 4, 6, 8}), 30 s.
 * ``random300``: 300 instances drawn by :func:`random_cases` (seed 0), ``mchs``, ``greedy``
@@ -65,7 +65,7 @@ def jobs_of(grid: str) -> list:
                  "options": {}, "budget": 60.0} for D in (0.3, 0.4) for n in (10, 20, 30, 40) for s in range(20)]
     if grid == "large":
         return [{"grid": grid, "D": 0.4, "n": n, "rho": 0.5, "goal": "ordered", "seed": s, "planner": "mchs",
-                 "options": {"weight": 1.2}, "budget": 60.0} for n in (60, 100) for s in range(10)]
+                 "options": {"anytime": True}, "budget": 60.0} for n in (60, 100) for s in range(10)]
     if grid == "trlb":
         return [{"grid": grid, "D": D, "n": n, "rho": 1.0, "k": k, "seed": k, "planner": "single",
                  "options": {"anytime": True}, "budget": 30.0}

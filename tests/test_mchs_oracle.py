@@ -68,22 +68,23 @@ def placeable(inst, prob, points, path) -> bool:
                 ok &= np.hypot(*(points - inst.start[j]).T) >= gap
             if fill.get(j, math.inf) <= t_out:
                 ok &= np.hypot(*(points - inst.goal[j]).T) >= gap
-        options.append(np.flatnonzero(ok))
-    meets = [[j for j in range(k) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
+        options.append(ok)
+    meets = [[j for j in range(k + 1, len(stays)) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
              for k in range(len(stays))]
-    chosen = [None] * len(stays)
 
-    def dfs(k):
+    def dfs(k, domains):  # forward checking: a choice removes the points too near it from later stays
         if k == len(stays):
             return True
-        for p in options[k]:
-            if all(np.hypot(*(points[p] - points[chosen[j]])) >= gap for j in meets[k]):
-                chosen[k] = p
-                if dfs(k + 1):
-                    return True
+        for p in np.flatnonzero(domains[k]):
+            far = np.hypot(*(points - points[p]).T) >= gap
+            new = list(domains)
+            for j in meets[k]:
+                new[j] = new[j] & far
+            if all(new[j].any() for j in meets[k]) and dfs(k + 1, new):
+                return True
         return False
 
-    return dfs(0)
+    return dfs(0, options)
 
 
 def grid_optimum(inst, max_len: int = 9):

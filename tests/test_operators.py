@@ -168,3 +168,22 @@ def test_object_blocking_its_own_goal():
             f_of = lambda *c: 1 + h_of_counts(*c)  # noqa: E731
             assert selected_successors(prob, state, table, counts, t, f_of) == reference(
                 every, lambda *c, t=t: f_of(*c) <= t, f_of)
+
+
+@pytest.mark.parametrize("n, density, rho, seed, room", [(10, 0.4, 0.5, 0, True), (20, 0.4, 0.5, 1, True),
+                                                         (20, 0.3, 0.5, 2, False), (12, 0.45, 1.0, 3, True),
+                                                         (15, 0.4, 0.0, 4, False)])
+def test_astar_with_operator_selection_expands_exactly_what_the_plain_search_expands(n, density, rho, seed, room):
+    from cdar.planners.base import Budget
+    from cdar.planners.heuristic import CyclePackingBound
+    from cdar.planners.room import BufferRoom
+    from cdar.planners.search import astar
+
+    inst = random_instance(n=n, density=density, overlap=rho, seed=seed)
+    prob = Problem.from_instance(inst)
+    runs = [astar(prob, Budget(60), cycle_bound=CyclePackingBound(prob), room=BufferRoom(inst) if room else None,
+                  select=select) for select in (False, True)]
+    (plain, plain_stats), (selected, selected_stats) = runs
+    assert selected == plain
+    assert selected_stats["expanded"] == plain_stats["expanded"]
+    assert selected_stats["generated"] < plain_stats["generated"]

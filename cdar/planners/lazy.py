@@ -46,10 +46,10 @@ from cdar.planners.search import SearchCapReached
 
 #: Re-searches with a forbidden (object, buffer class) before the fall-back.
 MAX_REPAIRS = 6
-#: A repair search may expand this many times the first search's nodes (at least REPAIR_MIN_CAP):
+#: A repair search may take up as many queue entries as the first search did (at least REPAIR_MIN_CAP):
 #: forbidding a stay can lengthen the optimum by several levels, each costing more than the last.
-REPAIR_CAP_FACTOR = 4
-REPAIR_MIN_CAP = 2000
+#: A repair that reaches its cap is retried by the scheduler's bounded-suboptimal variant.
+REPAIR_MIN_CAP = 200
 #: The weight of the bounded-suboptimal search that the fall-back calls.
 FALLBACK_WEIGHT = 2.0
 #: Weights of the anytime mode's successive searches (from the planner's weight down to exact).
@@ -77,7 +77,7 @@ class Scheduler(Protocol):
     ``room`` is the buffer room of that (sub-)instance; ``forbid`` holds
     ``(object, buffer class)`` pairs whose buffer moves the schedule must not
     use; ``below`` asks for a schedule shorter than that many steps; ``cap``
-    bounds the search's expansions (:class:`~cdar.planners.search.SearchCapReached`).
+    bounds the queue entries the search takes up (:class:`~cdar.planners.search.SearchCapReached`).
     A scheduler raises :class:`~cdar.planners.base.NoPlanExists` when its
     model has no such schedule. ``repairable``: whether it honours ``room``
     and ``forbid`` (else the pipeline does not repair). ``arms``: the arms
@@ -163,14 +163,23 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         return Attempt(alloc, first, first, 0, generated)
     forbid: set = set()
     repairs = 0
-    cap = max(REPAIR_MIN_CAP, REPAIR_CAP_FACTOR * first.stats.get("expanded", 0))
+    cap = max(REPAIR_MIN_CAP, first.stats.get("pops", 0))
+    repairer = scheduler
     while failed is not None and repairs < max_repairs and failed not in forbid:
         forbid.add(failed)
         repairs += 1
         try:
-            sched = scheduler(sub, budget, room, frozenset(forbid), below, cap)
-        except (NoPlanExists, SearchCapReached):
-            break  # forbidding these stays leaves no schedule, or none found soon: fall back from the first
+            sched = repairer(sub, budget, room, frozenset(forbid), below, cap)
+        except NoPlanExists:
+            break  # forbidding these stays leaves no schedule: fall back from the first
+        except SearchCapReached:
+            if repairer is not scheduler:
+                break
+            repairer = scheduler.fast()  # the same forbidden stays, a faster search
+            try:
+                sched = repairer(sub, budget, room, frozenset(forbid), below, cap)
+            except (NoPlanExists, SearchCapReached):
+                break
         generated += sched.stats.get("generated", 0)
         budget.check_time()
         fixed, failed = place(sub, room, sched.moves, rng, samples)

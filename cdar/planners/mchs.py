@@ -66,7 +66,7 @@ class StepScheduler:
         prob = Problem.from_instance(instance, arms=self.arms)
         steps, stats = astar(prob, budget, h_counts=self.h_counts, max_states=self.max_states,
                              cycle_bound=CyclePackingBound(prob), room=room, forbid=forbid, weight=self.weight,
-                             below=below, max_expanded=cap)
+                             below=below, max_pops=cap)
         return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
 
     def fast(self) -> "StepScheduler":

@@ -154,6 +154,20 @@ class BufferRoom:
             hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
         return hit
 
+    def resting_ok(self, key: tuple, before: Optional[tuple] = None) -> bool:
+        """Whether the buffers resting in ``key`` admit poses apart (pairs; jointly when one set is small).
+
+        The end-of-step test of :meth:`step`. ``before`` is the key the step
+        came from: then only the sets that differ from its own are tested
+        against the others (the rest were, when they last changed).
+        """
+        if len(key) <= self.n + 1:
+            return True
+        now = self.masks(key)
+        old = self.masks(before) if before is not None and len(before) > self.n else {}
+        changed = {i: m for i, m in now.items() if old.get(i) != m}
+        return not changed or self._apart(changed, now)
+
     def _apart(self, changed: dict, group: dict) -> bool:
         """Whether the sets of ``group`` that changed (``changed``) still admit poses apart from the others.
 
@@ -284,7 +298,7 @@ class BufferRoom:
                 masks.append(m)
         return tuple(statuses) + tuple(masks)
 
-    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None) -> Optional[tuple]:
+    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None, lazy: bool = False) -> Optional[tuple]:
         """The key after ``step`` leads from ``key``'s statuses to ``nxt``; None if a stay loses its last pose.
 
         Objects leaving a buffer drop their masks; every object staying in a
@@ -294,6 +308,9 @@ class BufferRoom:
         filled after the step (objects lifted in the step have left their
         starts before it is set down). ``old`` is ``masks(key)`` when the
         caller has it (one expansion steps from one key many times).
+        ``lazy``: leave the test of the buffers resting after the step to
+        :meth:`resting_ok`, which a search calls only on the states it expands
+        (most generated states never are).
         """
         n = self.n
         if old is None:
@@ -334,7 +351,7 @@ class BufferRoom:
                     return None
                 out[m.object] = mask
                 changed.append(m.object)
-        if changed and len(out) >= 2 and not self._apart({i: out[i] for i in changed}, out):
+        if not lazy and changed and len(out) >= 2 and not self._apart({i: out[i] for i in changed}, out):
             return None
         if not out:
             return nxt

@@ -25,7 +25,7 @@ from cdar.planners.operators import OperatorTable
 
 
 class SearchCapReached(BudgetExceeded):
-    """A search stopped at its own expansion cap (``max_expanded``), not at the planner's budget."""
+    """A search stopped at its own cap (``max_pops``), not at the planner's budget."""
 
     def __init__(self, message: str):
         super().__init__(FAILURE, message)
@@ -35,7 +35,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
           h_counts: Callable[..., int] = h_of_counts, max_states: int = 2_000_000,
           cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True,
           room=None, forbid: frozenset = frozenset(), weight: float = 1.0,
-          below: Optional[int] = None, select: bool = True, max_expanded: Optional[int] = None):
+          below: Optional[int] = None, select: bool = True, max_pops: Optional[int] = None):
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
     Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
@@ -57,8 +57,9 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     those free-pose masks. ``forbid``: ``(object, buffer class)`` pairs
     whose buffer moves are not generated. ``below``: only paths shorter
     than ``below`` steps are sought (an incumbent's length).
-    ``max_expanded``: a cap of this search's own expansions, beyond which it
-    raises :class:`SearchCapReached` (the pipeline caps its repairs so).
+    ``max_pops``: a cap on the queue entries this search takes up (expanded
+    or discarded), beyond which it raises :class:`SearchCapReached` (the
+    pipeline caps its repairs so); ``stats["pops"]`` counts them.
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
     actions the state still needs; it raises h when a state reaches the front
@@ -112,14 +113,19 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
     counts_of = {root: tuple(counts0)}
     parent: dict = {root: None}
     front: dict = {}  # statuses -> [(g, free-pose masks)] of the stored states with buffered objects
-    expanded = generated = 0
+    expanded = generated = pops = 0
     limit = math.inf if below is None else below  # paths must have g < limit
     while open_heap:
         f, neg_g, nbuf, _, key, refined = heapq.heappop(open_heap)
         g = -neg_g
         if g > best_g[key]:
             continue  # a stale entry: the state was reached more cheaply since
+        pops += 1
+        if max_pops is not None and pops > max_pops:
+            raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
         state = key[:n] if room is not None else key
+        if room is not None and len(key) > n + 1 and not refined and not room.resting_ok(key, parent[key][0]):
+            continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
         if cycle_bound and not refined and state != goal:
             h_ref = h_counts(*counts_of[key], extra=cycle_bound(state))
             if g + h_ref >= limit:
@@ -135,11 +141,11 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
                 key = prev
             steps.reverse()
             bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
-            return steps, {"expanded": expanded, "generated": generated, "h_start": h0, "lower_bound": bound}
+            return steps, {"expanded": expanded, "generated": generated, "pops": pops, "h_start": h0,
+                           "lower_bound": bound}
         budget.tick()
         expanded += 1
-        if max_expanded is not None and expanded > max_expanded:
-            raise SearchCapReached(f"search cap of {max_expanded} expansions reached")
+
         c = counts_of[key]
         g1 = g + 1
 
@@ -177,7 +183,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             if f1 == math.inf:
                 continue
             if room is not None:
-                nxt = room.step(key, step, nxt, pmasks)
+                nxt = room.step(key, step, nxt, pmasks, lazy=True)
                 if nxt is None:
                     continue  # a buffered object would have no pose left for its stay
             old = best_g.get(nxt)

@@ -1,0 +1,58 @@
+"""Every mode of the lazy planners (exact, weighted, anytime) gives validated plans with a consistent certificate."""
+
+import pytest
+
+from cdar.generators import random_instance
+from cdar.planners import get_planner
+from cdar.planners.heuristic import mc_lower_bound
+from cdar.validate import validate_plan
+
+MODES = [{}, {"weight": 1.5}, {"anytime": True}, {"weight": 2.0, "anytime": True}]
+CASES = [(8, 0.3, 0.5, 0), (12, 0.4, 0.5, 1), (10, 0.4, 1.0, 2), (14, 0.35, 1.0, 3)]
+
+
+# single needs one arm that reaches the whole table: rho = 1 only.
+RUNS = [(p, mode, case) for p in ("mchs", "single") for mode in MODES for case in CASES if p == "mchs" or case[2] == 1]
+
+
+@pytest.mark.parametrize("planner, mode, case", RUNS,
+                         ids=[f"{p}-{','.join(f'{k}={v}' for k, v in m.items()) or 'exact'}-{c}" for p, m, c in RUNS])
+def test_every_mode_validates_and_states_its_bound(planner, mode, case):
+    n, density, rho, seed = case
+    inst = random_instance(n=n, density=density, overlap=rho, seed=seed)
+    result = get_planner(planner)(time_limit=20, **mode).solve(inst)
+    assert result.success, result.message
+    assert validate_plan(inst, result.plan).ok
+    st, makespan = result.stats, result.metrics["mc_makespan"]
+    assert st["mc_lower_bound"] == mc_lower_bound(inst) <= makespan
+    assert st["model_lower_bound"] <= makespan or st["fallback_used"]
+    if st["fallback_used"]:
+        assert st["bound_factor"] is None and not st["model_optimal"]
+    else:
+        weight = mode.get("weight", 1.0)
+        assert 1.0 <= st["bound_factor"] == makespan / st["model_lower_bound"]
+        if not mode.get("anytime"):
+            # One search of weight w: within w of its own optimum, a bound that repairs can only loosen.
+            assert st["model_lower_bound"] >= -(-st["schedule_steps"] // weight) - 1e-9
+        assert st["model_optimal"] == (st["bound_factor"] == 1.0)
+    assert st["time_to_first"] is not None and 0 <= st["time_to_first"] <= result.plan_time
+    if planner == "single":
+        assert {a.arms for a in result.plan.actions} == {(0,)}
+
+
+def test_weights_below_one_are_refused():
+    from cdar.errors import PlannerError
+
+    with pytest.raises(PlannerError, match="weight"):
+        get_planner("mchs")(weight=0.5)
+    with pytest.raises(PlannerError, match="searches exactly"):
+        get_planner("fchs")(anytime=True)
+
+
+def test_the_anytime_plan_is_never_longer_than_the_weighted_one():
+    inst = random_instance(n=16, density=0.4, overlap=0.5, seed=5)
+    weighted = get_planner("mchs")(time_limit=20, weight=2.0).solve(inst)
+    anytime = get_planner("mchs")(time_limit=20, weight=2.0, anytime=True).solve(inst)
+    assert weighted.success and anytime.success
+    assert anytime.metrics["mc_makespan"] <= weighted.metrics["mc_makespan"]
+    assert anytime.stats["model_lower_bound"] >= weighted.stats["model_lower_bound"]
