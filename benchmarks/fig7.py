@@ -50,7 +50,7 @@ def run_one(job: dict) -> dict:
     return {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time,
             "fc_makespan": fc, "buffer_moves": res.metrics.get("buffer_moves"),
             "handoffs": res.metrics.get("handoffs"), "n_actions": res.metrics.get("n_actions"),
-            "fallback": res.stats.get("fallback"), "h_start": res.stats.get("h_start"),
+            "fallback": res.stats.get("fallback_used"), "h_start": res.stats.get("h_start"),
             "expanded": res.stats.get("expanded"), "attempts": res.stats.get("fchs_attempts")}
 
 

@@ -37,7 +37,7 @@ def main() -> None:
         wall.append(time.perf_counter() - w)
         cpu.append(time.process_time() - c)
         ok += res.status == "success"
-        fallback += bool(res.stats.get("fallback"))
+        fallback += bool(res.stats.get("fallback_used"))
     print(f"MCHS, ordered goals, rho = {args.overlap}, D = {args.density}, n = {args.n}, {args.seeds} seeds, "
           f"budget {args.budget:g} s; {platform.machine()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, load average {load0:.1f} -> {os.getloadavg()[0]:.1f}")

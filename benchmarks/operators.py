@@ -39,7 +39,7 @@ from itertools import count
 
 from cdar.generators import random_instance
 from cdar.planners.actions import Problem, successors
-from cdar.planners.operators import OperatorTable
+from cdar.planners.operators import OperatorTable, filtered_successors
 from cdar.planners.heuristic import contribution_table, h_of_counts
 
 
@@ -75,21 +75,8 @@ def popped_states(prob, table, limit):
 
 
 def reference(prob, table, state, g, counts, f):
-    """What astar's inner loop does: build every successor, keep ``f1 <= f``, least other f1."""
-    kept, later, g1 = [], math.inf, g + 1
-    for step, nxt in successors(prob, state):
-        c0, c1, cs = counts
-        for m in step:
-            a, b = table[m.object][m.src], table[m.object][m.dst]
-            c0 += b[0] - a[0]
-            c1 += b[1] - a[1]
-            cs += b[2] - a[2]
-        f1 = g1 + h_of_counts(c0, c1, cs)
-        if f1 > f:
-            if f1 < later:
-                later = f1
-            continue
-        kept.append((step, nxt, (c0, c1, cs)))
+    """What astar's plain inner loop does: build every successor, keep ``f1 <= f``, least other f1."""
+    kept, later, _ = filtered_successors(prob, state, table, counts, f, lambda c0, c1, cs: g + 1 + h_of_counts(c0, c1, cs))
     return kept, later
 
 

@@ -81,7 +81,7 @@ def run_one(job: dict) -> dict:
     rec = {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time,
            "lower_bound": lower_bound(inst, job["planner"] == "single"),
            **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-           "fallback": res.stats.get("fallback"), "h_start": res.stats.get("h_start")}
+           "fallback": res.stats.get("fallback_used"), "h_start": res.stats.get("h_start")}
     return rec
 
 

@@ -56,3 +56,32 @@ def test_the_anytime_plan_is_never_longer_than_the_weighted_one():
     assert weighted.success and anytime.success
     assert anytime.metrics["mc_makespan"] <= weighted.metrics["mc_makespan"]
     assert anytime.stats["model_lower_bound"] >= weighted.stats["model_lower_bound"]
+
+
+def random_cases(count: int, seed: int = 7) -> list:
+    """Varied small instances (n 3-12, D 0.05-0.5, rho in {0, 0.2, 0.5, 0.8, 1}, ordered or random goals)."""
+    import numpy as np
+
+    from cdar.errors import GenerationError
+
+    rng, out = np.random.default_rng(seed), []
+    while len(out) < count:
+        n, density = int(rng.integers(3, 13)), float(rng.uniform(0.05, 0.5))
+        rho, goal = float(rng.choice([0.0, 0.2, 0.5, 0.8, 1.0])), str(rng.choice(["ordered", "random"]))
+        try:
+            out.append(random_instance(n=n, density=density, overlap=rho, seed=int(rng.integers(10_000)), goal=goal))
+        except GenerationError:
+            continue
+    return out
+
+
+def test_mc_lower_bound_never_exceeds_a_valid_plan_of_any_planner():
+    checked = 0
+    for inst in random_cases(20):
+        bound = mc_lower_bound(inst)
+        for name in ("mchs", "greedy", "split"):
+            result = get_planner(name)(time_limit=10).solve(inst)
+            if result.success:
+                assert bound <= result.metrics["mc_makespan"], (name, inst.n)
+                checked += 1
+    assert checked >= 50

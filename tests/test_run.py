@@ -221,6 +221,7 @@ def _cert_row(cert_runs, name):
 def test_certificate_columns_are_consistent(cert_runs, name):
     stdout, row = _cert_row(cert_runs, name)
     lb, makespan, gap = row["mc_lower_bound"], row["mc_makespan"], row["gap"]
+    assert lb is not None  # every row: the bound is computed from the instance
     if lb and makespan is not None:
         assert gap == pytest.approx(makespan / lb) and gap >= 1  # the bound holds for every valid plan
     else:
@@ -242,13 +243,14 @@ def test_mchs_rows_carry_their_model_certificate(cert_runs):
     assert row["model_lower_bound"] is not None and row["model_optimal"] is not None
     if not row["fallback_used"]:  # the plan is in the model: its length is certified against the model's bound
         assert row["bound_factor"] == pytest.approx(row["mc_makespan"] / row["model_lower_bound"])
-    if row["mc_lower_bound"] is not None:
-        assert row["mc_lower_bound"] <= row["mc_makespan"] and row["gap"] is not None
+    assert row["mc_lower_bound"] is not None
+    assert row["mc_lower_bound"] <= row["mc_makespan"] and row["gap"] >= 1
 
 
 def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
     _, greedy = _cert_row(cert_runs, "greedy")
     assert greedy["status"] == "success" and all(greedy[c] is None for c in MODEL_COLUMNS)
+    assert greedy["mc_lower_bound"] is not None and greedy["gap"] >= 1  # the bound is the instance's, any planner
     _, split = _cert_row(cert_runs, "split")  # a single-arm model: a bound on it, no optimality of the merged plan
     assert split["model_optimal"] is False and split["bound_factor"] is None and split["model_lower_bound"] >= 1
     _, timeout = _cert_row(cert_runs, "mchs-timeout")

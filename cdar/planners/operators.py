@@ -372,3 +372,45 @@ def selected_successors(prob: Problem, state: tuple, table: tuple, counts: Count
             ops = OperatorTable(prob, table)
             _cache[0] = (prob, table, ops)
     return ops.select(state, counts, keep, f_of)
+
+
+def filtered_successors(prob: Problem, state: tuple, table: tuple, counts: Counts, bound: float,
+                        f_of: Callable[[int, int, int], float], every: Optional[Callable[[], None]] = None) -> tuple:
+    """The reference of :func:`selected_successors`: build every child of ``successors()``, then filter.
+
+    Returns ``(kept, later, generated)``: the ``(step, next_state,
+    child_counts)`` whose ``f_of(*c)`` is at most ``bound`` (and finite), the
+    least ``f_of`` above ``bound``, and how many children were built.
+    ``every`` is called every 256 children (a budget check: one state has
+    ~50,000 children at n = 300).
+
+    >>> from cdar.model import Instance, strip_reach
+    >>> from cdar.planners.heuristic import contribution_table, h_of_counts
+    >>> inst = Instance(1.0, 1.0, 0.1, strip_reach(1.0, 1.0),
+    ...                 start=[[0.2, 0.5], [0.4, 0.5]], goal=[[0.4, 0.5], [0.2, 0.5]])
+    >>> prob = Problem.from_instance(inst)
+    >>> f_of = lambda c0, c1, cs: 1 + h_of_counts(c0, c1, cs)
+    >>> kept, later, built = filtered_successors(prob, prob.start_state(), contribution_table(prob), (0, 0, 2), 1, f_of)
+    >>> (kept, later) == selected_successors(prob, prob.start_state(), contribution_table(prob), (0, 0, 2), 1, f_of)
+    True
+    """
+    from cdar.planners.actions import successors
+
+    kept, later, generated = [], math.inf, 0
+    for step, nxt in successors(prob, state):
+        generated += 1
+        if every is not None and not generated & 255:
+            every()
+        c0, c1, cs = counts
+        for m in step:
+            a, b = table[m.object][m.src], table[m.object][m.dst]
+            c0 += b[0] - a[0]
+            c1 += b[1] - a[1]
+            cs += b[2] - a[2]
+        f1 = f_of(c0, c1, cs)
+        if f1 > bound:
+            if f1 < later:
+                later = f1
+        elif f1 < math.inf:
+            kept.append((step, nxt, (c0, c1, cs)))
+    return kept, later, generated

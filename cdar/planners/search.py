@@ -18,10 +18,10 @@ from itertools import count
 from typing import Callable, Optional
 
 from cdar.errors import PlannerError
-from cdar.planners.actions import B0, Problem, successors
+from cdar.planners.actions import B0, Problem
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 from cdar.planners.heuristic import contribution_table, h_of_counts
-from cdar.planners.operators import OperatorTable
+from cdar.planners.operators import OperatorTable, filtered_successors
 
 
 class SearchCapReached(BudgetExceeded):
@@ -157,24 +157,9 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             kept, later = ops.select(state, c, f if partial else math.inf, f_of)
             generated += len(kept)
         else:
-            kept, later = [], math.inf
-            for step, nxt in successors(prob, state):
-                generated += 1
-                if not generated & 255:
-                    budget.check_time()  # one expansion has ~50,000 successors at n = 300
-                c0, c1, cs = c
-                for m in step:
-                    a, b = table[m.object][m.src], table[m.object][m.dst]
-                    c0 += b[0] - a[0]
-                    c1 += b[1] - a[1]
-                    cs += b[2] - a[2]
-                f1 = f_of(c0, c1, cs)
-                if partial and f1 > f:
-                    if f1 < later:
-                        later = f1
-                    continue
-                if f1 < math.inf:
-                    kept.append((step, nxt, (c0, c1, cs)))
+            kept, later, built = filtered_successors(prob, state, table, c, f if partial else math.inf, f_of,
+                                                     budget.check_time)
+            generated += built
         pmasks = room.masks(key) if room is not None and len(key) > n else {}
         for step, nxt, cn in kept:
             if forbid and any((m.object, m.dst) in forbid for m in step):
