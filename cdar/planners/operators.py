@@ -175,8 +175,12 @@ class OperatorTable:
         self.blocking_bits = tuple(sum(1 << i for i in prob.blocking[j]) for j in range(n))
 
     def select(self, state: tuple, counts: Counts, keep: Union[Callable[[int, int, int], bool], float],
-               f_of: Callable[[int, int, int], float]) -> tuple:
-        """``(kept, later)``: see :func:`selected_successors`."""
+               f_of: Callable[[int, int, int], float], every: Optional[Callable[[], None]] = None) -> tuple:
+        """``(kept, later)``: see :func:`selected_successors`.
+
+        ``every`` is called once per option of arm 0 while pairs are built (a
+        budget check: at n = 300 one state keeps tens of thousands of pairs).
+        """
         later = math.inf
         kept: list = []
         if not state:
@@ -333,6 +337,8 @@ class OperatorTable:
             idx = allowed.get(e0[3])
             if idx is None:
                 continue
+            if every is not None:
+                every()
             o0, code0 = e0[1], e0[3]
             for j in idx:
                 e1 = opts1[j]

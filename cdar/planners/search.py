@@ -154,14 +154,16 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
 
         if select:
-            kept, later = ops.select(state, c, f if partial else math.inf, f_of)
+            kept, later = ops.select(state, c, f if partial else math.inf, f_of, budget.check_time)
             generated += len(kept)
         else:
             kept, later, built = filtered_successors(prob, state, table, c, f if partial else math.inf, f_of,
                                                      budget.check_time)
             generated += built
         pmasks = room.masks(key) if room is not None and len(key) > n else {}
-        for step, nxt, cn in kept:
+        for k, (step, nxt, cn) in enumerate(kept):
+            if not k & 255:
+                budget.check_time()
             if forbid and any((m.object, m.dst) in forbid for m in step):
                 continue
             f1 = f_of(*cn)
