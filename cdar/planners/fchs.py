@@ -119,7 +119,7 @@ from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
-from cdar.planners.lazy import LazyPlanner, Schedule, plan_lazily
+from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
 from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
@@ -865,7 +865,7 @@ class FchsScheduler:
         moves, stats = fchs_schedule(instance, budget, self.fc, self.max_states, stay_weight=self.stay_weight)
         return Schedule(moves, max((m.end for m in moves), default=0), None, stats)
 
-    def fast(self) -> "FchsScheduler":
+    def fast(self, weight: float = FALLBACK_WEIGHT) -> "FchsScheduler":
         return self
 
 

@@ -52,6 +52,8 @@ MAX_REPAIRS = 6
 REPAIR_MIN_CAP = 200
 #: The weight of the bounded-suboptimal search that the fall-back calls.
 FALLBACK_WEIGHT = 2.0
+#: The weight of a repair retried after its cap.
+REPAIR_WEIGHT = 1.25
 #: Weights of the anytime mode's successive searches (from the planner's weight down to exact).
 ANYTIME_WEIGHTS = (2.0, 1.5, 1.25, 1.1, 1.0)
 
@@ -90,8 +92,8 @@ class Scheduler(Protocol):
     def __call__(self, instance: Instance, budget: Budget, room: BufferRoom, forbid: frozenset = frozenset(),
                  below: Optional[int] = None, cap: Optional[int] = None) -> Schedule: ...
 
-    def fast(self) -> "Scheduler":
-        """A bounded-suboptimal variant (fewer expansions), for the fall-back's many calls."""
+    def fast(self, weight: float = FALLBACK_WEIGHT) -> "Scheduler":
+        """A bounded-suboptimal variant of at least ``weight`` (fewer expansions), for repairs and the fall-back."""
         ...
 
 
@@ -175,7 +177,7 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         except SearchCapReached:
             if repairer is not scheduler:
                 break
-            repairer = scheduler.fast()  # the same forbidden stays, a faster search
+            repairer = scheduler.fast(REPAIR_WEIGHT)  # the same forbidden stays, a faster search
             try:
                 sched = repairer(sub, budget, room, frozenset(forbid), below, cap)
             except (NoPlanExists, SearchCapReached):
@@ -245,7 +247,8 @@ def certify(outcome: Outcome, weight: float) -> Outcome:
         st.setdefault("bound_factor", None)
         return outcome
     length = outcome.plan.makespan
-    in_model = not st.get("fallback_used")
+    # A plan is in the model unless the fall-back made it or the model had no placeable schedule.
+    in_model = not st.get("fallback_used") and not st.get("room_infeasible")
     st["model_optimal"] = bool(in_model and length <= lb)
     st["bound_factor"] = (float(length) / lb if lb > 0 else 1.0) if in_model else None
     return outcome

@@ -69,8 +69,8 @@ class StepScheduler:
                              below=below, max_pops=cap)
         return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
 
-    def fast(self) -> "StepScheduler":
-        return replace(self, weight=max(self.weight, FALLBACK_WEIGHT))
+    def fast(self, weight: float = FALLBACK_WEIGHT) -> "StepScheduler":
+        return replace(self, weight=max(self.weight, weight))
 
 
 @register

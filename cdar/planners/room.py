@@ -61,8 +61,9 @@ from cdar.planners.actions import B0, B1, BS, G, S
 ROOM_PITCH = 0.25
 #: Most grid points over the table (a bitmask of this many bits is still cheap to intersect).
 ROOM_POINTS = 6000
-#: A step that leaves a buffered object this few free points tests all buffered objects jointly.
-JOINT_TEST_POINTS = 64
+#: A step that leaves a buffered object at most this many free points tests all buffered objects
+#: jointly (the joint test's depth-first search gives up, not pruning, after a bounded effort).
+JOINT_TEST_POINTS = ROOM_POINTS
 
 
 def mask_of(flags: np.ndarray) -> int:
