@@ -127,6 +127,36 @@ def _mean(xs):
     return statistics.mean(xs) if xs else None
 
 
+def trlb_comparison(have: list) -> list:
+    """Instance by instance against TRLB's own runs (``trlb_reference.json``: same instances, 30 s, seed 0)."""
+    import json
+
+    ref = json.loads((HERE / "trlb_reference.json").read_text())
+    theirs = {(r["D"], r["n"], r["k"]): r for r in ref["runs"]}
+    both, fewer, equal, more = 0, 0, 0, []
+    for r in have:
+        t = theirs.get((r["D"], r["n"], r["k"]))
+        if r["status"] != "success" or not t or not t["solved"]:
+            continue
+        both += 1
+        if r["n_actions"] < t["actions"]:
+            fewer += 1
+        elif r["n_actions"] == t["actions"]:
+            equal += 1
+        else:
+            more.append((r, t))
+    solved = sum(r["status"] == "success" for r in have)
+    lines = [f"Against TRLB ({ref['source']}, its own runs on the same {len(theirs)} instances, "
+             f"{sum(t['solved'] for t in theirs.values())} solved): cdar `single` solved {solved}/{len(have)}; "
+             f"on the {both} both solve, fewer actions on {fewer}, equal on {equal}, more on {len(more)} "
+             f"({(fewer + equal) / both:.1%} at most TRLB's)." if both else "No instance solved by both."]
+    for r, t in more:
+        lines.append(f"- D = {r['D']}, n = {r['n']}, k = {r['k']}: {r['n_actions']} actions vs TRLB {t['actions']}; "
+                     f"bound_factor {fmt(r['bound_factor'], '.3f')}, fall-back {r['fallback_used']}, "
+                     f"model lower bound {r['model_lower_bound']}")
+    return lines
+
+
 def report_of(grid: str, out: Path):
     def report() -> str:
         rev, done = runlog.stored(out, key)
@@ -153,18 +183,7 @@ def report_of(grid: str, out: Path):
                     f"{fmt(statistics.median(r['wall'] for r in cell), '.2f')} / {fmt(max(r['wall'] for r in cell), '.1f')} | "
                     f"{fmt(statistics.median(r['cpu'] for r in cell), '.2f')} |")
             if grid == "trlb":
-                lines += ["", "Single-arm actions per object against TRLB's cell medians (datasets/trlb/README.md):",
-                          ""]
-                ref = {(0.3, 10): 1.00, (0.3, 20): 1.10, (0.3, 30): 1.03, (0.3, 40): 1.00, (0.3, 50): 1.06,
-                       (0.4, 10): 1.20, (0.4, 20): 1.05, (0.4, 30): 1.13, (0.4, 40): 1.12, (0.4, 50): 1.16,
-                       (0.5, 10): 1.70, (0.5, 20): 1.35, (0.5, 30): 1.30, (0.5, 40): 1.35, (0.5, 50): 1.38}
-                lines += ["| D | n | cdar single median actions / n | TRLB median actions / n | bound factors |",
-                          "|---|---|---|---|---|"]
-                for D, n in cells:
-                    ok = [r for r in have if (r["D"], r["n"]) == (D, n) and r["status"] == "success"]
-                    med = statistics.median(r["n_actions"] / n for r in ok) if ok else None
-                    lines.append(f"| {D} | {n} | {fmt(med)} | {ref.get((D, n), float('nan')):.2f} | "
-                                 f"{', '.join(fmt(r['bound_factor'], '.2f') for r in ok)} |")
+                lines += ["", *trlb_comparison(have)]
         else:
             by_case: dict = {}
             for r in have:

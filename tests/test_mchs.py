@@ -14,23 +14,12 @@ from cdar.planners.heuristic import BufferBound, cost_counts, h_of_counts, mc_he
 from cdar.planners.mchs import MchsPlanner
 from cdar.planners.search import astar
 from cdar.validate import validate_plan
-from exhaustive import bfs_optimum
+from exhaustive import bfs_optimum, small_instances
 
 
 def interesting_instances():
     """>= 50 random instances with n <= 6 and a dependency cycle or an object that must cross."""
-    out = []
-    for rho in (0.0, 0.5, 1.0):
-        seed = 0
-        while sum(1 for r, _ in out if r == rho) < 18:
-            n = 3 + seed % 4
-            inst = random_instance(n=n, density=0.45, overlap=rho, seed=1000 + seed, goal="random")
-            seed += 1
-            prob = Problem.from_instance(inst)
-            crossing = any(not (prob.start_mask[i] & prob.goal_mask[i]) for i in range(n))
-            if cyclic_components(dependency_graph(inst)) or crossing:
-                out.append((rho, inst))
-    return out
+    return small_instances(18, (3, 4, 5, 6), 0.45, 1000)
 
 
 INSTANCES = interesting_instances()

@@ -16,13 +16,12 @@ import math
 import numpy as np
 import pytest
 
-from cdar.dependency import cyclic_components, dependency_graph
-from cdar.generators import random_instance
 from cdar.planners.actions import B0, BS, G, S, Problem, successors
 from cdar.planners.heuristic import mc_heuristic, mc_lower_bound
 from cdar.planners.mchs import MchsPlanner
 from cdar.planners.room import RoomGrid
 from cdar.validate import validate_plan
+from exhaustive import small_instances
 
 
 def stays_of(prob, path):
@@ -117,21 +116,13 @@ def tiny_instances():
     Dense (D = 0.5 on a small table): some have no grid-placeable schedule of at most 7 steps;
     those are left out, as the optimum is what is compared.
     """
-    out = []
-    for rho in (0.0, 0.5, 1.0):
-        seed, found = 0, 0
-        while found < 5:
-            n = 3 + seed % 2
-            inst = random_instance(n=n, density=0.5, overlap=rho, seed=2000 + seed, goal="random")
-            seed += 1
-            prob = Problem.from_instance(inst)
-            crossing = any(not (prob.start_mask[i] & prob.goal_mask[i]) for i in range(n))
-            if cyclic_components(dependency_graph(inst)) or crossing:
-                best = grid_optimum(inst, 7)
-                if best is not None:
-                    out.append((inst, best))
-                    found += 1
-    return out
+    found = {}
+
+    def placeable_within_7(inst):
+        found[id(inst)] = grid_optimum(inst, 7)
+        return found[id(inst)] is not None
+
+    return [(inst, found[id(inst)]) for _, inst in small_instances(5, (3, 4), 0.5, 2000, placeable_within_7)]
 
 
 INSTANCES = tiny_instances()
