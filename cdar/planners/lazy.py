@@ -115,7 +115,7 @@ class Attempt:
 
 
 def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Generator,
-          samples: int = 400) -> tuple[Allocation, Optional[tuple]]:
+          samples: int = 400, budget: Optional[Budget] = None) -> tuple[Allocation, Optional[tuple]]:
     """Concrete actions of ``moves``: ``(allocation, failing stay as (object, class) or None)``.
 
     Joint grid placement first; when it fails, lazy allocation's sampler.
@@ -123,7 +123,9 @@ def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Gene
     stays = schedule_stays(instance, room, moves)
     if not stays:
         return allocate_buffers(instance, moves, rng, samples=samples), None
-    placement = place_stays(room, stays)
+    placement = place_stays(room, stays, check=None if budget is None else budget.check_time)
+    if budget is not None:
+        budget.check_time()
     if placement.failed is None:
         alloc = allocate_buffers(instance, moves, rng, samples=samples, preset=placement)
         if alloc.complete:
@@ -156,11 +158,11 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         # whose feasible prefix the fall-back continues from.
         first = scheduler(sub, budget, None, frozenset(), below)
         first.stats["room_infeasible"] = True
-        return Attempt(place(sub, room, first.moves, rng, samples)[0], first, first, 0,
+        return Attempt(place(sub, room, first.moves, rng, samples, budget)[0], first, first, 0,
                        first.stats.get("generated", 0))
     generated = first.stats.get("generated", 0)
     budget.check_time()
-    alloc, failed = place(sub, room, first.moves, rng, samples)
+    alloc, failed = place(sub, room, first.moves, rng, samples, budget)
     if alloc.complete or not scheduler.repairable:
         return Attempt(alloc, first, first, 0, generated)
     forbid: set = set()
@@ -184,7 +186,7 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
                 break
         generated += sched.stats.get("generated", 0)
         budget.check_time()
-        fixed, failed = place(sub, room, sched.moves, rng, samples)
+        fixed, failed = place(sub, room, sched.moves, rng, samples, budget)
         if fixed.complete:
             return Attempt(fixed, first, sched, repairs, generated)
     return Attempt(alloc, first, first, repairs, generated)

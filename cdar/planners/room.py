@@ -26,9 +26,9 @@ which a search carries per buffered object and shrinks when a goal fills
 becomes empty has no pose for that stay on the grid and is not generated.
 Buffers resting at the same time exclude one another too: a successor in
 which two buffered objects' sets admit no pair of poses that keep the
-clearance (:meth:`BufferRoom.pair_packable`), or in which three or more,
-one of them with few free points left, admit no joint choice
-(:meth:`BufferRoom.packable`), is not generated either. Both
+clearance (:meth:`BufferRoom.pair_packable`), or in which three or more
+admit no joint choice (:meth:`BufferRoom.packable`, which gives up without
+pruning after a bounded effort), is not expanded either. Both
 prunings are sound: a schedule whose buffers can all be placed on the grid
 is never pruned. They are not complete (a stay's pose must also suit the
 buffers that come and go during it), so poses are chosen for all stays
@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
@@ -64,6 +64,9 @@ ROOM_POINTS = 6000
 #: A step that leaves a buffered object at most this many free points tests all buffered objects
 #: jointly (the joint test's depth-first search gives up, not pruning, after a bounded effort).
 JOINT_TEST_POINTS = ROOM_POINTS
+#: Failed choices remembered per level of the placement searches (each later choice is compared
+#: with all of them).
+MAX_FAILED = 64
 
 
 def mask_of(flags: np.ndarray) -> int:
@@ -424,16 +427,18 @@ class Placement(dict):
     failed: Optional[Stay] = None
 
 
-def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000) -> Placement:
+def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000,
+                check: Optional[Callable[[], None]] = None) -> Placement:
     """Grid poses for all ``stays`` at once: each in its free set, apart from every stay it overlaps in time.
 
     Depth-first over the stays in order of set-down, each trying its free
     points in order of detour (from where it comes from to where it goes),
     with forward checking: a choice removes the points near it from the
     free sets of the later stays whose closed intervals meet its own, and is
-    undone when one of them empties. Exhaustive up to ``max_nodes`` choices.
-    On failure, ``failed`` names the stay whose choices ran out most often
-    (the one a repair should avoid).
+    undone when one of them empties. Exhaustive up to ``max_nodes`` choices;
+    ``check`` (a budget check) is called every 64 of them. On failure,
+    ``failed`` names the stay whose choices ran out most often (the one a
+    repair should avoid).
 
     >>> from cdar.catalog import load_instance_file
     >>> inst = load_instance_file("fig2_right")
@@ -473,6 +478,8 @@ def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000) 
             nodes[0] += 1
             if nodes[0] > max_nodes:
                 break
+            if check is not None and not nodes[0] & 63:
+                check()
             cut = ~room.near_point(p)
             new = domains
             ok = True
@@ -492,7 +499,7 @@ def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000) 
             if ok and dfs(k + 1, new):
                 chosen[k] = p
                 return True
-            if ok and later[k]:
+            if ok and later[k] and len(failed) < MAX_FAILED:
                 failed.append([new[j] for j in later[k]])
         misses[k] += 1
         return False

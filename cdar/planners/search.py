@@ -121,6 +121,8 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
         if g > best_g[key]:
             continue  # a stale entry: the state was reached more cheaply since
         pops += 1
+        if not pops & 63:
+            budget.check_time()  # entries discarded without an expansion (room, refined bounds) tick nothing
         if max_pops is not None and pops > max_pops:
             raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
         state = key[:n] if room is not None else key
