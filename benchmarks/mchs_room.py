@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import runlog
+from planners import lower_bound as root_bound  # the bound the earlier benchmark divided by
 from runlog import fmt
 
 HERE = Path(__file__).resolve().parent
@@ -82,16 +83,6 @@ def make_instance(job: dict):
     if job["grid"] == "trlb":
         return trlb_instance(density=job["D"], n=job["n"], k=job["k"], overlap=job["rho"])
     return random_instance(n=job["n"], density=job["D"], overlap=job["rho"], seed=job["seed"], goal=job["goal"])
-
-
-def root_bound(instance, single: bool) -> int:
-    from cdar.planners.actions import Problem
-    from cdar.planners.heuristic import BufferBound, cost_counts, h_of_counts
-
-    prob = Problem.from_instance(instance, arms=(0,) if single else (0, 1))
-    counts = cost_counts(prob, prob.start_state())
-    extra = BufferBound(prob)(prob.start_state())
-    return sum(counts) + extra if single else h_of_counts(*counts, extra=extra)
 
 
 def run_one(job: dict) -> dict:
