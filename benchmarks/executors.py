@@ -1,4 +1,4 @@
-"""Executor benchmark (executors issue): speed of the kinematic executor on MCHS and Greedy plans.
+"""Executor benchmark: speed of the kinematic executor on MCHS and Greedy plans.
 
     python benchmarks/executors.py                  # every part, markdown report on stdout
     python benchmarks/executors.py --part kinematic

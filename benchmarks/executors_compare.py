@@ -1,9 +1,9 @@
-"""Kinematic vs PyBullet executor with the calibrated UR5e parameters (issue 5, second target).
+"""Kinematic vs PyBullet executor with the calibrated UR5e parameters (the motion-time agreement target).
 
     python benchmarks/executors_compare.py            # markdown report on stdout
     python benchmarks/executors_compare.py --write    # ... and into benchmarks/README.md
 
-The target (issue 5): "With the calibrated parameters (fc=ur5e), the kinematic
+The target: "With the calibrated parameters (fc=ur5e), the kinematic
 executor's motion time (execution time minus the fixed pick/place/handoff
 durations) is within 25% of PyBullet's on the same plans, and both rank MCHS,
 Split and Greedy the same way on the benchmark cells."
@@ -267,7 +267,7 @@ def section(text, summary, machine, command, took) -> str:
                     f"{' PyBullet: ' + r['p_msg'] if not r['p_ok'] else ''}" for r in s["failures"])
     return "\n".join([
         SECTION, "",
-        f"`{command}` (issue 5's second target; took {took:.0f} s). Ordered goals, default tables, seeds "
+        f"`{command}` (the motion-time agreement target; took {took:.0f} s). Ordered goals, default tables, seeds "
         f"{SEEDS.start}-{SEEDS.stop - 1} per cell; plans by MCHS, Split and Greedy (time limit {TIME_LIMIT:g} s); "
         "each valid plan executed once by `executor=kinematic` and once by `executor=pybullet`, both with "
         "`fc=ur5e` (conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "

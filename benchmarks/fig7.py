@@ -1,4 +1,4 @@
-"""FCHS against MCHS as in the paper's Fig. 7 (FCHS issue): success, plan time and FC makespan.
+"""FCHS against MCHS as in the paper's Fig. 7: success, plan time and FC makespan.
 
     python benchmarks/fig7.py                 # run (resumes), then print the report
     python benchmarks/fig7.py --report        # only print the report from the stored runs
@@ -10,7 +10,7 @@ of the planner benchmark). MCHS plans are timed by ``fc_schedule`` with the
 default FC model; FCHS optimises that same model. Cells run in order of n; a
 planner whose success rate in a cell is below 50% is dropped from the larger
 cells. Afterwards every FCHS run at n <= 10 that did not succeed within 60 s
-is run again with 300 s (the issue's target: FCHS solves 100% at n <= 10
+is run again with 300 s (the target: FCHS solves 100% at n <= 10
 within 300 s).
 
 Runs are appended to ``benchmarks/out/fig7.jsonl`` as they finish, keyed by

@@ -5,7 +5,7 @@
 
 The planner benchmark (``planners.py``) runs two jobs at a time on a machine
 that others share, so its wall times carry the load; this script measures the
-MCHS issue's plan-time target cell alone and reports CPU time beside wall time.
+plan-time target cell (n = 20, D = 0.4) alone and reports CPU time beside wall time.
 """
 
 from __future__ import annotations

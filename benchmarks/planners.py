@@ -1,4 +1,4 @@
-"""Planner benchmark (MCHS issue): success, plan time and makespan on two instance suites.
+"""Planner benchmark: success, plan time and makespan on two instance suites.
 
     python benchmarks/planners.py                 # run (resumes), then print the report
     python benchmarks/planners.py --report        # only print the report from the stored runs
@@ -43,7 +43,7 @@ TRLB = {"D": (0.3, 0.4, 0.5), "n": (10, 20, 30, 40, 50), "ks": range(0, 19, 2),
         "rows": ((1.0, ("single", "mchs")), (0.5, ("mchs", "greedy")))}
 
 # TRLB (arc-l/TRLB, running-buffer minimisation, not action-optimal) on exactly these instances,
-# 2-core machine, as quoted in the MCHS issue: (median plan time s, mean actions per object).
+# 2-core machine, measured once side by side: (median plan time s, mean actions per object).
 TRLB_REFERENCE = {
     (0.3, 10): (0.001, 1.04), (0.3, 20): (0.001, 1.08), (0.3, 30): (0.001, 1.05), (0.3, 40): (0.002, 1.02),
     (0.3, 50): (0.003, 1.06), (0.4, 10): (0.001, 1.15), (0.4, 20): (0.001, 1.08), (0.4, 30): (0.005, 1.13),

@@ -1,4 +1,4 @@
-"""Sweep benchmark (issue 6): the same grid with n_jobs=1 and n_jobs=2; speed-up and equal rows.
+"""Sweep benchmark: the same grid with n_jobs=1 and n_jobs=2; speed-up and equal rows.
 
     python benchmarks/sweep.py            # run both sweeps afresh, print the markdown report
     python benchmarks/sweep.py --write    # also put the report under "## Sweeps" in benchmarks/README.md
@@ -125,7 +125,7 @@ def main() -> None:
     lines = [
         "## Sweeps",
         "",
-        "`python benchmarks/sweep.py` (issue 6): one fig8-like grid (rho = 0.5; MCHS, Split, Greedy; "
+        "`python benchmarks/sweep.py`: one fig8-like grid (rho = 0.5; MCHS, Split, Greedy; "
         "D in {0.3, 0.4}; n in {15, 20, 25}; 6 seeds; 108 jobs; executor none) with a deterministic node "
         "budget (`planner.max_nodes=2000`), run by `python -m cdar.sweep` with `n_jobs=1` and `n_jobs=2`, "
         f"{a.repeat} interleaved pairs. Before each run a busy loop measures the cores this benchmark can get "

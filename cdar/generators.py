@@ -43,15 +43,15 @@ import numpy as np
 from cdar.errors import FormatError, GenerationError
 from cdar.model import Instance, strip_reach
 
-#: Default clearance between generated discs, metres (foundation issue: enough
-#: for a physics engine not to push touching neighbours apart).
+#: Default clearance between generated discs, metres: a project default, enough for a
+#: physics engine not to push touching neighbours apart.
 DEFAULT_MIN_GAP = 0.002
 #: Goal kinds of :func:`random_instance`.
 GOALS = ("ordered", "random")
 #: Square table of the CDRF experiments, metres (paper, Sec. VI and Fig. 10: 0.6 m sides).
 CDRF_TABLE = (0.6, 0.6)
-#: Table for partial or no overlap, metres: a project default (foundation issue);
-#: the paper gives no size for rho < 1.
+#: Table for partial or no overlap, metres: a project default; the paper gives no size
+#: for rho < 1.
 STRIP_TABLE = (0.9, 0.6)
 #: Random sequential insertion is tried below this effective density
 #: ``n*pi*(r + gap/2)^2 / (W*H)``; it jams well before 0.547, its limit in the plane.

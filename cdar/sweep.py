@@ -87,10 +87,7 @@ def _warm_up() -> None:
 
     for mod in ("cdar.formats", "cdar.dependency", "cdar.timing", "cdar.generators", "cdar.catalog",
                 "cdar.validate", "cdar.executors"):
-        try:
-            importlib.import_module(mod)
-        except ImportError:
-            pass  # cdar.executors lands with the executor issue
+        importlib.import_module(mod)
     for info in pkgutil.iter_modules(cdar.planners.__path__):
         importlib.import_module(f"cdar.planners.{info.name}")
     results.code_version()

@@ -20,7 +20,7 @@ def make(start, goal, rho=0.5, W=1.0, H=1.0, r=0.1):
     return Instance(W, H, r, strip_reach(W, rho), start, goal)
 
 
-def test_strip_reach_matches_the_issue_formula():
+def test_strip_reach_matches_its_formula():
     (a0, b0), (a1, b1) = strip_reach(0.9, 0.3)
     assert (a0, b1) == (0.0, 0.9)
     assert b0 == pytest.approx(0.9 * 1.3 / 2) and a1 == pytest.approx(0.9 * 0.7 / 2)

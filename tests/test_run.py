@@ -145,7 +145,7 @@ def test_bad_parameters_fail_with_one_line_and_no_outputs(tmp_path, overrides, n
     ["planner=greedy", "instance=trlb", "instance.density=0.4", "instance.n=20"],
     ["planner=mchs", "instance.n=20", "instance.density=0.4"],
 ])
-def test_issue_commands_write_valid_plans(tmp_path, overrides):
+def test_readme_commands_write_valid_plans(tmp_path, overrides):
     proc, out = cli(tmp_path, *overrides)
     assert proc.returncode == 0, proc.stderr
     assert ": success" in proc.stdout, proc.stdout

@@ -1,6 +1,6 @@
 # Paper Fig. 7 (Sec. VI): FCHS (FC-optimal) vs MCHS (MC-optimal) plans at rho = 0.5, D = 0.3.
 # 20 instances per point as in the paper. The paper's budget is 300 s per instance;
-# 60 s here (the issue's target budget): planner.time_limit=300 restores it.
+# 60 s here (the planner benchmark's budget): planner.time_limit=300 restores it.
 defaults:
   - base_experiment
 

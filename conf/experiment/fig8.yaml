@@ -1,6 +1,6 @@
 # Paper Fig. 8 (Sec. VI): MCHS vs Single-MCHS-Split vs Greedy at rho = 0.5 over density D.
 # 20 instances per point as in the paper. The paper's budget is 300 s per instance;
-# 60 s here (the issue's target: this grid in under 30 min on 2 cores): planner.time_limit=300 restores it.
+# 60 s here (so the grid runs in under 30 min on 2 cores): planner.time_limit=300 restores it.
 defaults:
   - base_experiment
 
