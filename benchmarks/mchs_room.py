@@ -37,8 +37,6 @@ from runlog import fmt
 
 HERE = Path(__file__).resolve().parent
 GRIDS = ("ordered", "large", "trlb", "random300")
-CERT = ("mc_lower_bound", "model_lower_bound", "model_optimal", "bound_factor", "schedule_steps",
-        "fallback_used", "repairs", "generated", "time_to_first", "h_start", "expanded")
 
 
 def random_cases(count: int = 300, seed: int = 0) -> list:
@@ -87,6 +85,7 @@ def make_instance(job: dict):
 
 def run_one(job: dict) -> dict:
     from cdar.planners import get_planner
+    from cdar.results import CERTIFICATE_KEYS
 
     inst = make_instance(job)
     w, c = time.perf_counter(), time.process_time()
@@ -95,7 +94,7 @@ def run_one(job: dict) -> dict:
     return {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time, "wall": wall,
             "cpu": cpu, "root_bound": root_bound(inst, job["planner"] == "single"),
             **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-            **{k: res.stats.get(k) for k in CERT}}
+            **{k: res.stats.get(k) for k in (*CERTIFICATE_KEYS, "h_start", "expanded")}}
 
 
 def key(job: dict) -> tuple:

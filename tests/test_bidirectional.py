@@ -49,12 +49,12 @@ class Blind(StepScheduler):
 class BlindMchs(MchsPlanner):
     """MCHS on the blind scheduler: the planner that needs the fall-back most."""
 
-    def scheduler(self, instance, weight):
+    def scheduler(self, weight):
         return Blind(weight=weight, max_states=self.max_states)
 
 
 class BlindSingle(SinglePlanner):
-    def scheduler(self, instance, weight):
+    def scheduler(self, weight):
         s = single_scheduler(weight, self.max_states)
         return Blind(arms=s.arms, h_counts=s.h_counts, weight=weight, max_states=self.max_states)
 

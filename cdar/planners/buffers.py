@@ -73,6 +73,34 @@ def steps_to_timed(steps) -> list:
     return [TimedMove(m.object, m.arms, m.src, m.dst, t, t + 1) for t, step in enumerate(steps) for m in step]
 
 
+def occupancy_times(moves, start: np.ndarray, goal: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """When each object leaves its start and when it first reaches its goal under ``moves`` (inf: never).
+
+    An object that never moves and whose start is its goal is at its goal
+    from the start (``-inf``). With these, a buffer resting over ``[a, b]``
+    must avoid the starts lifted at or after ``a`` and the goals reached at
+    or before ``b``.
+
+    >>> m = [TimedMove(0, (0,), S, G, 1, 2)]
+    >>> occupancy_times(m, np.zeros((2, 2)), np.array([[1.0, 0.0], [0.0, 0.0]]), 1e-6)
+    (array([ 1., inf]), array([  2., -inf]))
+    """
+    n = len(start)
+    lift_start = np.full(n, np.inf)
+    set_goal = np.full(n, np.inf)
+    touched = set()
+    for m in moves:
+        touched.add(m.object)
+        if m.src == S:
+            lift_start[m.object] = min(lift_start[m.object], m.start)
+        if m.dst == G:
+            set_goal[m.object] = min(set_goal[m.object], m.end)
+    for i in range(n):
+        if i not in touched and np.hypot(*(start[i] - goal[i])) <= tol:
+            set_goal[i] = -np.inf
+    return lift_start, set_goal
+
+
 @dataclass
 class Allocation:
     """The concrete actions of a schedule, as far as its buffers could be placed.
@@ -111,19 +139,7 @@ def allocate_buffers(instance, moves: list, rng: np.random.Generator, samples: i
     for m in moves:
         by_object[m.object].append(m)
 
-    # When each object leaves its start and when it reaches its goal (inf: never).
-    lift_start = np.full(n, np.inf)
-    set_goal = np.full(n, np.inf)
-    for i, ms in by_object.items():
-        for m in ms:
-            if m.src == S:
-                lift_start[i] = min(lift_start[i], m.start)
-            if m.dst == G:
-                set_goal[i] = min(set_goal[i], m.end)
-    untouched = [i for i in range(n) if not by_object[i]]
-    for i in untouched:  # objects that never move: at their goal if start == goal, else at start forever
-        if np.hypot(*(start[i] - goal[i])) <= instance.tol:
-            set_goal[i] = -np.inf
+    lift_start, set_goal = occupancy_times(moves, start, goal, instance.tol)
 
     placed: list = []  # (object, pose, t_in, t_out)
     pos = start.copy()

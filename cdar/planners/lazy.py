@@ -109,7 +109,6 @@ class Attempt:
 
     alloc: Allocation
     first: Schedule            # the first schedule (before any repair)
-    final: Schedule            # the schedule the allocation comes from
     repairs: int = 0
     generated: int = 0
 
@@ -120,12 +119,12 @@ def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Gene
 
     Joint grid placement first; when it fails, lazy allocation's sampler.
     """
+    if budget is not None:
+        budget.check_time()
     stays = schedule_stays(instance, room, moves)
     if not stays:
         return allocate_buffers(instance, moves, rng, samples=samples), None
     placement = place_stays(room, stays, check=None if budget is None else budget.check_time)
-    if budget is not None:
-        budget.check_time()
     if placement.failed is None:
         alloc = allocate_buffers(instance, moves, rng, samples=samples, preset=placement)
         if alloc.complete:
@@ -158,38 +157,36 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         # whose feasible prefix the fall-back continues from.
         first = scheduler(sub, budget, None, frozenset(), below)
         first.stats["room_infeasible"] = True
-        return Attempt(place(sub, room, first.moves, rng, samples, budget)[0], first, first, 0,
+        return Attempt(place(sub, room, first.moves, rng, samples, budget)[0], first, 0,
                        first.stats.get("generated", 0))
     generated = first.stats.get("generated", 0)
-    budget.check_time()
     alloc, failed = place(sub, room, first.moves, rng, samples, budget)
     if alloc.complete or not scheduler.repairable:
-        return Attempt(alloc, first, first, 0, generated)
+        return Attempt(alloc, first, 0, generated)
     forbid: set = set()
     repairs = 0
     cap = max(REPAIR_MIN_CAP, first.stats.get("pops", 0))
-    repairer = scheduler
-    while failed is not None and repairs < max_repairs and failed not in forbid:
+    # A repair that reaches its cap is retried with the same forbidden stays by a faster search,
+    # which the later repairs keep.
+    repairers = [scheduler, scheduler.fast(REPAIR_WEIGHT)]
+    while failed is not None and repairs < max_repairs and failed not in forbid and repairers:
         forbid.add(failed)
         repairs += 1
-        try:
-            sched = repairer(sub, budget, room, frozenset(forbid), below, cap)
-        except NoPlanExists:
-            break  # forbidding these stays leaves no schedule: fall back from the first
-        except SearchCapReached:
-            if repairer is not scheduler:
-                break
-            repairer = scheduler.fast(REPAIR_WEIGHT)  # the same forbidden stays, a faster search
+        sched = None
+        while repairers and sched is None:
             try:
-                sched = repairer(sub, budget, room, frozenset(forbid), below, cap)
-            except (NoPlanExists, SearchCapReached):
-                break
+                sched = repairers[0](sub, budget, room, frozenset(forbid), below, cap)
+            except NoPlanExists:
+                repairers = []  # forbidding these stays leaves no schedule: fall back from the first
+            except SearchCapReached:
+                repairers = repairers[1:]
+        if sched is None:
+            break
         generated += sched.stats.get("generated", 0)
-        budget.check_time()
         fixed, failed = place(sub, room, sched.moves, rng, samples, budget)
         if fixed.complete:
-            return Attempt(fixed, first, sched, repairs, generated)
-    return Attempt(alloc, first, first, repairs, generated)
+            return Attempt(fixed, first, repairs, generated)
+    return Attempt(alloc, first, repairs, generated)
 
 
 def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: np.random.Generator,
@@ -240,7 +237,7 @@ def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: n
     return Outcome(Plan("steps", tuple(actions)), SUCCESS, "", {**stats, "generated": counter["generated"]})
 
 
-def certify(outcome: Outcome, weight: float) -> Outcome:
+def certify(outcome: Outcome) -> Outcome:
     """Add ``model_optimal`` and ``bound_factor`` to a step plan's outcome (see :class:`LazyPlanner`)."""
     st = outcome.stats
     lb = st.get("model_lower_bound")
@@ -294,21 +291,21 @@ class LazyPlanner(Planner):
         self.weight = float(weight)
         self.anytime = bool(anytime)
 
-    def scheduler(self, instance: Instance, weight: float) -> Scheduler:  # pragma: no cover - interface
+    def scheduler(self, weight: float) -> Scheduler:  # pragma: no cover - interface
         raise NotImplementedError
 
     def _plan(self, instance, budget):
         rng = np.random.default_rng(self.seed)
         if not self.anytime:
-            out = plan_lazily(instance, self.scheduler(instance, self.weight), budget, rng,
+            out = plan_lazily(instance, self.scheduler(self.weight), budget, rng,
                               samples=self.buffer_samples, fallback=self.fallback)
             out.stats["time_to_first"] = budget.elapsed if out.plan is not None else None
-            return certify(out, self.weight)
+            return certify(out)
         return self._anytime(instance, budget, rng)
 
     def _anytime(self, instance, budget, rng) -> Outcome:
-        weights = [w for w in ANYTIME_WEIGHTS if w < self.weight] if self.weight > 1 else list(ANYTIME_WEIGHTS)
-        weights = ([self.weight] if self.weight > 1 else []) + weights
+        top = self.weight if self.weight > 1 else ANYTIME_WEIGHTS[0]
+        weights = [top] + [w for w in ANYTIME_WEIGHTS if w < top]
         best: Optional[Outcome] = None
         lower = None
         first_time = None
@@ -316,7 +313,7 @@ class LazyPlanner(Planner):
         for w in weights:
             below = None if best is None else int(best.plan.makespan)
             try:
-                out = plan_lazily(instance, self.scheduler(instance, w), budget, rng,
+                out = plan_lazily(instance, self.scheduler(w), budget, rng,
                                   samples=self.buffer_samples, fallback=self.fallback and best is None, below=below)
             except NoPlanExists:
                 if best is None:
@@ -338,4 +335,4 @@ class LazyPlanner(Planner):
         if best is None:
             return out
         best.stats.update(model_lower_bound=lower, time_to_first=first_time, anytime_rounds=rounds)
-        return certify(best, self.weight)
+        return certify(best)

@@ -7,13 +7,15 @@ cycles force, over the repertoire of :mod:`cdar.planners.actions`, knowing
 buffer room while it searches (:mod:`cdar.planners.room`).
 
 What "optimal" means: with ``weight = 1`` the schedule has the fewest action
-steps among the schedules of the repertoire in which every buffer stay,
-taken alone, has a free pose on the room grid (pitch
-``max(r/4, sqrt(W H / 6000))``) for its whole stay, away from every start
-and goal occupied meanwhile. Buffers that compete with each other are
-resolved afterwards by joint placement and repair (:mod:`cdar.planners.lazy`),
-which may lengthen the plan; every row says by how much it is guaranteed
-optimal (``bound_factor``, ``model_optimal``).
+steps among the schedules of the repertoire that pass the room tests of
+:mod:`cdar.planners.room`: every buffer stay keeps a free pose on the room
+grid (pitch ``max(r/4, sqrt(W H / 6000))``) for its whole stay, away from
+every start and goal occupied meanwhile, and the buffers resting at once
+admit poses apart. Those tests are necessary, not sufficient, for placing
+every buffer, so buffers that still compete are resolved afterwards by
+joint placement and repair (:mod:`cdar.planners.lazy`), which may lengthen
+the plan; every row says by how much it is guaranteed optimal
+(``bound_factor``, ``model_optimal``).
 
 :class:`MchsPlanner` passes the scheduler through the lazy pipeline.
 
@@ -79,5 +81,5 @@ class MchsPlanner(LazyPlanner):
 
     name = "mchs"
 
-    def scheduler(self, instance, weight: float) -> StepScheduler:
+    def scheduler(self, weight: float) -> StepScheduler:
         return StepScheduler(arms=(0, 1), weight=weight, max_states=self.max_states)

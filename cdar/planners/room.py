@@ -56,14 +56,12 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from cdar.planners.actions import B0, B1, BS, G, S
+from cdar.planners.buffers import occupancy_times
 
 #: Grid pitch as a fraction of the radius; the pitch grows when the table would need more points.
 ROOM_PITCH = 0.25
 #: Most grid points over the table (a bitmask of this many bits is still cheap to intersect).
 ROOM_POINTS = 6000
-#: A step that leaves a buffered object at most this many free points tests all buffered objects
-#: jointly (the joint test's depth-first search gives up, not pruning, after a bounded effort).
-JOINT_TEST_POINTS = ROOM_POINTS
 #: Failed choices remembered per level of the placement searches (each later choice is compared
 #: with all of them).
 MAX_FAILED = 64
@@ -159,9 +157,9 @@ class BufferRoom:
         return hit
 
     def resting_ok(self, key: tuple, before: Optional[tuple] = None) -> bool:
-        """Whether the buffers resting in ``key`` admit poses apart (pairs; jointly when one set is small).
+        """Whether the buffers resting in ``key`` admit poses apart (pairs, then jointly).
 
-        The end-of-step test of :meth:`step`. ``before`` is the key the step
+        The end-of-step test that :meth:`step` leaves out. ``before`` is the key the step
         came from: then only the sets that differ from its own are tested
         against the others (the rest were, when they last changed).
         """
@@ -175,16 +173,16 @@ class BufferRoom:
     def _apart(self, changed: dict, group: dict) -> bool:
         """Whether the sets of ``group`` that changed (``changed``) still admit poses apart from the others.
 
-        Pairs first; the whole group jointly when it has three or more sets
-        and a changed one is small (two pockets for three discs), the joint
-        test costing more.
+        Pairs first, then the whole group jointly when it has three or more
+        sets (two pockets for three discs); the joint test gives up, without
+        pruning, after a bounded effort.
         """
         pair = self.pair_packable
         for i, a in changed.items():
             for j, b in group.items():
                 if i != j and not pair(a, b):
                     return False
-        if len(group) >= 3 and any(m.bit_count() <= JOINT_TEST_POINTS for m in changed.values()):
+        if len(group) >= 3:
             return self.packable(list(group.values()))
         return True
 
@@ -291,18 +289,16 @@ class BufferRoom:
 
     def root(self, statuses: tuple) -> Optional[tuple]:
         """The key of a state whose buffered objects (if any) have just been set down, or None without room."""
-        occ = None
         masks = []
         for i, st in enumerate(statuses):
             if st >= B0:
-                occ = self.occupied(statuses) if occ is None else occ
-                m = self.region[st] & ~occ
+                m = self.region[st] & ~self.occupied(statuses)  # cached
                 if not m:
                     return None
                 masks.append(m)
         return tuple(statuses) + tuple(masks)
 
-    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None, lazy: bool = False) -> Optional[tuple]:
+    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None) -> Optional[tuple]:
         """The key after ``step`` leads from ``key``'s statuses to ``nxt``; None if a stay loses its last pose.
 
         Objects leaving a buffer drop their masks; every object staying in a
@@ -312,9 +308,9 @@ class BufferRoom:
         filled after the step (objects lifted in the step have left their
         starts before it is set down). ``old`` is ``masks(key)`` when the
         caller has it (one expansion steps from one key many times).
-        ``lazy``: leave the test of the buffers resting after the step to
-        :meth:`resting_ok`, which a search calls only on the states it expands
-        (most generated states never are).
+        Whether the buffers resting after the step admit poses apart is left
+        to :meth:`resting_ok`, which a search calls only on the states it
+        expands (most generated states never are).
         """
         n = self.n
         if old is None:
@@ -343,8 +339,8 @@ class BufferRoom:
             out[i] = mask
         # Buffers resting together need poses apart; their sets only shrink while they stay, so a
         # set of them that admits no choice of poses now never will. At the step's start the objects
-        # leaving a buffer rest beside the others (whose sets shrank by the goals this step fills);
-        # at its end the entering ones rest beside them.
+        # leaving a buffer rest beside the others, whose sets shrank by the goals this step fills
+        # (at its end the entering ones rest beside them: resting_ok).
         if changed and leaving and not self._apart({i: out[i] for i in changed}, {**out, **leaving}):
             return None
         if entering:
@@ -354,9 +350,6 @@ class BufferRoom:
                 if not mask:
                     return None
                 out[m.object] = mask
-                changed.append(m.object)
-        if not lazy and changed and len(out) >= 2 and not self._apart({i: out[i] for i in changed}, out):
-            return None
         if not out:
             return nxt
         return nxt + tuple(out[i] for i in sorted(out))
@@ -389,18 +382,7 @@ def schedule_stays(instance, room: BufferRoom, moves) -> list:
     """
     moves = sorted(moves, key=lambda m: (m.start, m.end, m.object))
     n = instance.n
-    lift = [math.inf] * n
-    fill = [math.inf] * n
-    home = np.hypot(*(instance.start - instance.goal).T) <= instance.tol
-    for m in moves:
-        if m.src == S:
-            lift[m.object] = min(lift[m.object], m.start)
-        if m.dst == G:
-            fill[m.object] = min(fill[m.object], m.end)
-    touched = {m.object for m in moves}
-    for i in range(n):
-        if i not in touched and home[i]:
-            fill[i] = -math.inf
+    lift, fill = occupancy_times(moves, instance.start, instance.goal, instance.tol)
     stays = []
     for idx, m in enumerate(moves):
         if m.dst < B0:

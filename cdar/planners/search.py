@@ -172,7 +172,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             if f1 == math.inf:
                 continue
             if room is not None:
-                nxt = room.step(key, step, nxt, pmasks, lazy=True)
+                nxt = room.step(key, step, nxt, pmasks)
                 if nxt is None:
                     continue  # a buffered object would have no pose left for its stay
             old = best_g.get(nxt)

@@ -59,7 +59,7 @@ class SinglePlanner(LazyPlanner):
 
     name = "single"
 
-    def scheduler(self, instance, weight: float) -> StepScheduler:
+    def scheduler(self, weight: float) -> StepScheduler:
         return single_scheduler(weight, self.max_states)
 
     def _plan(self, instance, budget):

@@ -89,7 +89,7 @@ class SplitPlanner(LazyPlanner):
 
     name = "split"
 
-    def scheduler(self, instance, weight: float):
+    def scheduler(self, weight: float):
         return single_scheduler(weight, self.max_states)
 
     def _plan(self, instance, budget):
