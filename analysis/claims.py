@@ -42,6 +42,7 @@ df = df.drop_duplicates("job_key") if "job_key" in df else df
 print(f"{len(df)} runs from {len(tables)} table(s)")
 have = set(F.available(df, ["exec_time", "conflict_proportion", "mc_makespan", "fc_makespan"])[0])
 
+
 # %%
 def pct(x):
     return "n/a" if x is None or pd.isna(x) else f"{100 * x:.0f}%"
@@ -66,12 +67,20 @@ rows.append(("MCHS vs Split, rho = 0.5: less FC makespan (the stand-in)", "up to
 d04 = half[(half.density.round(2) == 0.4) & (half.n == 20)] if len(half) else half
 for metric in ("exec_time", "fc_makespan"):
     s = F.relative_saving(d04, metric, "mchs", "greedy") if metric in have and len(d04) else pd.DataFrame()
-    rows.append((f"MCHS vs Greedy, n = 20, D = 0.4: less {metric}", "35%",
-                 pct(s.saving.iloc[0]) if len(s) else "n/a",
-                 "" if len(s) else (f"needs {metric}" if metric not in have else "no n = 20, D = 0.4 runs of both")))
+    rows.append(
+        (
+            f"MCHS vs Greedy, n = 20, D = 0.4: less {metric}",
+            "35%",
+            pct(s.saving.iloc[0]) if len(s) else "n/a",
+            "" if len(s) else (f"needs {metric}" if metric not in have else "no n = 20, D = 0.4 runs of both"),
+        )
+    )
 
-for metric, claim, paper in (("mc_makespan", "fewer action steps", "50%"), ("exec_time", "faster execution", "about 10%"),
-                             ("fc_makespan", "faster by FC makespan (the stand-in)", "about 10%")):
+for metric, claim, paper in (
+    ("mc_makespan", "fewer action steps", "50%"),
+    ("exec_time", "faster execution", "about 10%"),
+    ("fc_makespan", "faster by FC makespan (the stand-in)", "about 10%"),
+):
     if metric in have and len(full):
         s = F.relative_saving(full, metric, "mchs", "single")
         val, note = (s.saving.mean(), f"mean over n = {s.n.tolist()}") if len(s) else (None, "no mchs and single runs")
@@ -88,7 +97,11 @@ else:
 # the rho = 1 runs (Fig. 11) are on the 0.6 m square, not Fig. 9's 0.9 x 0.6 m table: left out
 mchs = df[(df.planner == "mchs") & (df.density.round(2) == 0.3) & (df.overlap < 0.999)] if len(df) else df
 metric = "exec_time" if "exec_time" in have else "fc_makespan"
-u = F.summarize(mchs.assign(rho=mchs.overlap.round(2)), metric, ["rho"]).dropna(subset=["mean"]) if len(mchs) else pd.DataFrame()
+u = (
+    F.summarize(mchs.assign(rho=mchs.overlap.round(2)), metric, ["rho"]).dropna(subset=["mean"])
+    if len(mchs)
+    else pd.DataFrame()
+)
 if len(u) >= 3:
     low = u.loc[u["mean"].idxmin(), "rho"]
     shape = "U (minimum inside)" if u.rho.min() < low < u.rho.max() else f"no U (minimum at rho = {low:g})"

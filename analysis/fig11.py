@@ -31,8 +31,11 @@ df = df[df.planner.isin(["mchs", "single"]) & (df.overlap.round(3) == 1.0)]
 print(f"{len(df)} runs at rho = 1 of {sorted(df.planner.unique())}")
 
 # %%
-fig, missing = F.line_figure(df, ["mc_makespan", "exec_time", "conflict_proportion", "fc_makespan", "plan_time"],
-                             title="Fig. 11: rho = 1, dual-arm MCHS vs single-arm")
+fig, missing = F.line_figure(
+    df,
+    ["mc_makespan", "exec_time", "conflict_proportion", "fc_makespan", "plan_time"],
+    title="Fig. 11: rho = 1, dual-arm MCHS vs single-arm",
+)
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
 print("wrote", F.save(fig, OUT, "fig11.png"))

@@ -36,8 +36,11 @@ print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna
 # `cdar.timing` is the planner-side estimate of it.
 
 # %%
-fig, missing = F.line_figure(df, ["exec_time", "fc_makespan", "mc_makespan", "plan_time", "success_rate"],
-                             title="Fig. 7: FCHS vs MCHS, rho = 0.5, D = 0.3")
+fig, missing = F.line_figure(
+    df,
+    ["exec_time", "fc_makespan", "mc_makespan", "plan_time", "success_rate"],
+    title="Fig. 7: FCHS vs MCHS, rho = 0.5, D = 0.3",
+)
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
 print("wrote", F.save(fig, OUT, "fig7.png"))

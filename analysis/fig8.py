@@ -32,8 +32,12 @@ df["D"] = df["density"].round(2)
 print(f"{len(df)} runs; D = {sorted(df.D.unique().tolist())}; planners {sorted(df.planner.unique())}")
 
 # %%
-fig, missing = F.line_figure(df, ["exec_time", "fc_makespan", "mc_makespan", "buffer_moves", "plan_time"],
-                             panel="D", title="Fig. 8: algorithms over density, rho = 0.5")
+fig, missing = F.line_figure(
+    df,
+    ["exec_time", "fc_makespan", "mc_makespan", "buffer_moves", "plan_time"],
+    panel="D",
+    title="Fig. 8: algorithms over density, rho = 0.5",
+)
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
 print("wrote", F.save(fig, OUT, "fig8.png"))

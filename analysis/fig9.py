@@ -33,8 +33,12 @@ df["rho"] = df["overlap"].round(2)
 print(f"{len(df)} MCHS runs; rho = {sorted(df.rho.unique().tolist())}")
 
 # %%
-fig, missing = F.line_figure(df, ["mc_makespan", "exec_time", "conflict_proportion", "handoffs", "fc_makespan"],
-                             hue="rho", title="Fig. 9: MCHS over rho, D = 0.3")
+fig, missing = F.line_figure(
+    df,
+    ["mc_makespan", "exec_time", "conflict_proportion", "handoffs", "fc_makespan"],
+    hue="rho",
+    title="Fig. 9: MCHS over rho, D = 0.3",
+)
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
 print("wrote", F.save(fig, OUT, "fig9.png"))

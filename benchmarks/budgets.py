@@ -43,9 +43,18 @@ def run_one(name: str, n: int, density: float, overlap: float, seed: int, time_l
     wall = time.perf_counter()
     result = get_planner(name)(time_limit=time_limit).solve(inst)
     wall = time.perf_counter() - wall
-    return {"planner": name, "n": n, "D": density, "rho": rho, "status": result.status,
-            "plan_time": result.plan_time, "wall": wall, "nodes": result.nodes,
-            "within": result.plan_time <= allowed(time_limit), "message": result.message}
+    return {
+        "planner": name,
+        "n": n,
+        "D": density,
+        "rho": rho,
+        "status": result.status,
+        "plan_time": result.plan_time,
+        "wall": wall,
+        "nodes": result.nodes,
+        "within": result.plan_time <= allowed(time_limit),
+        "message": result.message,
+    }
 
 
 def main() -> None:
@@ -60,16 +69,22 @@ def main() -> None:
 
     T = args.time_limit
     load0 = os.getloadavg()
-    print(f"Ordered goals, D = {args.density:g}, seed {args.seed}, time_limit = {T:g} s; within: plan_time <= "
-          f"max(T + 0.5, 1.05 T) = {allowed(T):g} s. One run at a time.\n", flush=True)
+    print(
+        f"Ordered goals, D = {args.density:g}, seed {args.seed}, time_limit = {T:g} s; within: plan_time <= "
+        f"max(T + 0.5, 1.05 T) = {allowed(T):g} s. One run at a time.\n",
+        flush=True,
+    )
     print("| planner | n | rho | status | plan_time (s) | wall (s) | nodes | within | message |")
     print("|---|---:|---:|---|---:|---:|---:|---|---|")
     for name in args.planners:
         for n in args.n:
             r = run_one(name, n, args.density, args.overlap, args.seed, T)
             message = r["message"].replace("|", "/")[:60]
-            print(f"| {name} | {n} | {r['rho']:g} | {r['status']} | {r['plan_time']:.2f} | {r['wall']:.2f} | "
-                  f"{r['nodes']} | {'yes' if r['within'] else 'NO'} | {message} |", flush=True)
+            print(
+                f"| {name} | {n} | {r['rho']:g} | {r['status']} | {r['plan_time']:.2f} | {r['wall']:.2f} | "
+                f"{r['nodes']} | {'yes' if r['within'] else 'NO'} | {message} |",
+                flush=True,
+            )
     print(f"\n{machine_line(load0, os.getloadavg())}")
 
 

@@ -77,8 +77,13 @@ def measure(runs: int = 12, seed: int = 0) -> dict:
         log = res.meta["op_log"]
         for j, (k, label, i, t0, t1, p0, p1) in enumerate(log):
             on_table = all(0.0 <= q[0] <= inst.width for q in (p0, p1))
-            if label in ("travel", "carry") and on_table and abs(p0[2] - CARRY_HEIGHT) < 1e-3 \
-                    and abs(p1[2] - CARRY_HEIGHT) < 1e-3 and t1 > t0:
+            if (
+                label in ("travel", "carry")
+                and on_table
+                and abs(p0[2] - CARRY_HEIGHT) < 1e-3
+                and abs(p1[2] - CARRY_HEIGHT) < 1e-3
+                and t1 > t0
+            ):
                 level_len += float(np.hypot(p1[0] - p0[0], p1[1] - p0[1]))
                 level_time += t1 - t0
             if label in ("pick", "place"):
@@ -87,10 +92,19 @@ def measure(runs: int = 12, seed: int = 0) -> dict:
                 (picks if label == "pick" else places).append(span)
             if label == "exchange":
                 handoffs.append(t1 - log[j - 1][3])  # the receiver's approach to the object + the exchange
-    return {"speed": level_len / level_time, "t_grasp": statistics.mean(picks),
-            "t_release": statistics.mean(places), "t_handoff": statistics.mean(handoffs),
-            "runs": runs, "picks": len(picks), "places": len(places), "handoffs": len(handoffs),
-            "level_metres": level_len, "sim_seconds": sim, "wall_seconds": wall}
+    return {
+        "speed": level_len / level_time,
+        "t_grasp": statistics.mean(picks),
+        "t_release": statistics.mean(places),
+        "t_handoff": statistics.mean(handoffs),
+        "runs": runs,
+        "picks": len(picks),
+        "places": len(places),
+        "handoffs": len(handoffs),
+        "level_metres": level_len,
+        "sim_seconds": sim,
+        "wall_seconds": wall,
+    }
 
 
 def main(argv=None) -> int:
@@ -114,7 +128,8 @@ def main(argv=None) -> int:
         f"t_release: {m['t_release']:.4f}\n"
         f"t_handoff: {m['t_handoff']:.4f}\n"
         "rest_margin: 0.1\n"
-        "handoff_point: null\n")
+        "handoff_point: null\n"
+    )
     atomic_write_bytes(args.out, text.encode())
     print(text, end="")
     print(f"wrote {args.out} in {time.perf_counter() - started:.1f} s", file=sys.stderr)
@@ -138,9 +153,11 @@ def check(fc: FCParams, seeds: int = 3) -> None:
             res = PybulletExecutor(fc=fc).execute(inst, plan)
             m = fc_makespan(inst, plan, fc)
             ok = "" if res.success else f" (failed: {res.message})"
-            print(f"| {rho:g} | {seed} | {sum(a.is_handoff for a in plan.actions)} | {m:.1f} | "
-                  f"{res.execution_time:.1f}{ok} | {res.execution_time / m:.2f} | {res.conflict_proportion:.3f} |",
-                  flush=True)
+            print(
+                f"| {rho:g} | {seed} | {sum(a.is_handoff for a in plan.actions)} | {m:.1f} | "
+                f"{res.execution_time:.1f}{ok} | {res.execution_time / m:.2f} | {res.conflict_proportion:.3f} |",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -60,11 +60,13 @@ def kinematic_part() -> str:
             ok += res.success and res.meta["contact_time"] == 0.0
             off_walls.append(KinematicExecutor(conflicts=False).execute(inst, plan).wall_time)
         m = len(seeds)
-        rows.append(f"| {n} | {planner} | {m} | {statistics.median(walls) * 1000:.0f} | {max(walls) * 1000:.0f} "
-                    f"| {statistics.median(cpus) * 1000:.0f} "
-                    f"| {statistics.median(ratios):,.0f}× | {statistics.median(off_walls) * 1000:.1f} "
-                    f"| {statistics.median(ex_fc):.3f} | {statistics.mean(cps):.3f} | {statistics.mean(yields):.1f} "
-                    f"| {ok}/{m} | {', '.join(map(str, seeds))} |")
+        rows.append(
+            f"| {n} | {planner} | {m} | {statistics.median(walls) * 1000:.0f} | {max(walls) * 1000:.0f} "
+            f"| {statistics.median(cpus) * 1000:.0f} "
+            f"| {statistics.median(ratios):,.0f}× | {statistics.median(off_walls) * 1000:.1f} "
+            f"| {statistics.median(ex_fc):.3f} | {statistics.mean(cps):.3f} | {statistics.mean(yields):.1f} "
+            f"| {ok}/{m} | {', '.join(map(str, seeds))} |"
+        )
     head = [
         "### Kinematic executor",
         "",

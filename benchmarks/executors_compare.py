@@ -138,8 +138,9 @@ def run(cells, seeds, log=sys.stderr) -> list[dict]:
     cfg_p = compose_cfg("executor=pybullet")
     kin, pyb = build(cfg_k.executor, "executor"), build(cfg_p.executor, "executor")
     fc = kin.fc
-    planners = {p: build(compose_cfg(f"planner={p}", f"planner.time_limit={TIME_LIMIT}").planner, "planner")
-                for p in PLANNERS}
+    planners = {
+        p: build(compose_cfg(f"planner={p}", f"planner.time_limit={TIME_LIMIT}").planner, "planner") for p in PLANNERS
+    }
     rows = []
     for rho, D, n in cells:
         for seed in seeds:
@@ -157,22 +158,39 @@ def run(cells, seeds, log=sys.stderr) -> list[dict]:
                 f0, f1 = fixed_durations(plan, fc)
                 rk, rp = kin.execute(inst, plan), pyb.execute(inst, plan)
                 own = pybullet_own_fixed(rp.meta["op_log"])
-                row.update(status="ok", actions=len(plan.actions), handoffs=sum(a.is_handoff for a in plan.actions),
-                           F=(f0, f1), k_ok=rk.success, k_msg=rk.message, p_ok=rp.success, p_msg=rp.message,
-                           k_T=rk.execution_time, p_T=rp.execution_time,
-                           k_M=rk.execution_time - max(f0, f1), p_M=rp.execution_time - max(f0, f1),
-                           k_cp=rk.conflict_proportion, p_cp=rp.conflict_proportion,
-                           p_own=sum(own) / (f0 + f1) if f0 + f1 > 0 else math.nan,
-                           p_M_own=rp.execution_time - max(own),
-                           fc_M=fc_makespan(inst, plan, fc) - max(f0, f1),
-                           k_wall=rk.wall_time, p_wall=rp.wall_time, p_contact=rp.meta["arm_contact_time"],
-                           k_contact=rk.meta["contact_time"])
+                row.update(
+                    status="ok",
+                    actions=len(plan.actions),
+                    handoffs=sum(a.is_handoff for a in plan.actions),
+                    F=(f0, f1),
+                    k_ok=rk.success,
+                    k_msg=rk.message,
+                    p_ok=rp.success,
+                    p_msg=rp.message,
+                    k_T=rk.execution_time,
+                    p_T=rp.execution_time,
+                    k_M=rk.execution_time - max(f0, f1),
+                    p_M=rp.execution_time - max(f0, f1),
+                    k_cp=rk.conflict_proportion,
+                    p_cp=rp.conflict_proportion,
+                    p_own=sum(own) / (f0 + f1) if f0 + f1 > 0 else math.nan,
+                    p_M_own=rp.execution_time - max(own),
+                    fc_M=fc_makespan(inst, plan, fc) - max(f0, f1),
+                    k_wall=rk.wall_time,
+                    p_wall=rp.wall_time,
+                    p_contact=rp.meta["arm_contact_time"],
+                    k_contact=rk.meta["contact_time"],
+                )
                 rows.append(row)
-                print(f"rho={rho} D={D} n={n} seed={seed} {name}: T kin {rk.execution_time:.1f} pb "
-                      f"{rp.execution_time:.1f}; M kin {row['k_M']:.1f} pb {row['p_M']:.1f}"
-                      f"{'' if rk.success else ' KIN FAILED: ' + rk.message}"
-                      f"{'' if rp.success else ' PB FAILED: ' + rp.message} "
-                      f"(plan {res.plan_time:.1f} s, pb wall {rp.wall_time:.1f} s)", file=log, flush=True)
+                print(
+                    f"rho={rho} D={D} n={n} seed={seed} {name}: T kin {rk.execution_time:.1f} pb "
+                    f"{rp.execution_time:.1f}; M kin {row['k_M']:.1f} pb {row['p_M']:.1f}"
+                    f"{'' if rk.success else ' KIN FAILED: ' + rk.message}"
+                    f"{'' if rp.success else ' PB FAILED: ' + rp.message} "
+                    f"(plan {res.plan_time:.1f} s, pb wall {rp.wall_time:.1f} s)",
+                    file=log,
+                    flush=True,
+                )
     return rows
 
 
@@ -187,8 +205,11 @@ def report(rows, cells, seeds) -> tuple[str, dict]:
         "| FC (no conflicts) motion / PB | kin / PB, PB own fixed (within ±25%) |",
         "|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    rank_lines = ["| rho | D | n | seeds (all 3 planners ok) | kinematic ranking (mean T, s) "
-                  "| PyBullet ranking (mean T, s) | agree |", "|---:|---:|---:|---|---|---|---|"]
+    rank_lines = [
+        "| rho | D | n | seeds (all 3 planners ok) | kinematic ranking (mean T, s) "
+        "| PyBullet ranking (mean T, s) | agree |",
+        "|---:|---:|---:|---|---|---|---|",
+    ]
     all_ratios, all_own, row_medians, agree_cells, failures = [], [], [], 0, []
     for rho, D, n in cells:
         cell = [r for r in rows if (r["rho"], r["D"], r["n"]) == (rho, D, n)]
@@ -214,37 +235,66 @@ def report(rows, cells, seeds) -> tuple[str, dict]:
                 f"| {statistics.median(r['p_own'] for r in good):.2f} "
                 f"| {statistics.median(r['fc_M'] / r['p_M'] for r in good):.2f} "
                 f"| {statistics.median(r['k_M'] / r['p_M_own'] for r in good):.2f} ({own_within}/{len(good)}) |"
-                if good else
-                f"| {rho:g} | {D:g} | {n} | {p} | {len(planned)}/{len(rs)} | 0 | – | – | – | – | – | – | – | – | – | – | – |")
-        common = [s for s in seeds if all(any(r["planner"] == p and r["seed"] == s and r["status"] == "ok"
-                                              and r["k_ok"] and r["p_ok"] for r in cell) for p in PLANNERS)]
+                if good
+                else f"| {rho:g} | {D:g} | {n} | {p} | {len(planned)}/{len(rs)} | 0 | – | – | – | – | – | – | – | – | – | – | – |"
+            )
+        common = [
+            s
+            for s in seeds
+            if all(
+                any(
+                    r["planner"] == p and r["seed"] == s and r["status"] == "ok" and r["k_ok"] and r["p_ok"]
+                    for r in cell
+                )
+                for p in PLANNERS
+            )
+        ]
         ranks = []
         for key in ("k_T", "p_T"):
-            means = {p: statistics.mean(r[key] for r in cell if r["planner"] == p and r["seed"] in common)
-                     for p in PLANNERS} if common else {}
+            means = (
+                {
+                    p: statistics.mean(r[key] for r in cell if r["planner"] == p and r["seed"] in common)
+                    for p in PLANNERS
+                }
+                if common
+                else {}
+            )
             order = sorted(means, key=means.get)
             ranks.append((order, means))
         agree = bool(common) and ranks[0][0] == ranks[1][0]
         agree_cells += agree
         fmt = lambda o, m: " < ".join(f"{p} ({m[p]:.1f})" for p in o) if o else "–"  # noqa: E731
-        rank_lines.append(f"| {rho:g} | {D:g} | {n} | {', '.join(map(str, common)) or 'none'} "
-                          f"| {fmt(*ranks[0])} | {fmt(*ranks[1])} | {'yes' if agree else 'no'} |")
+        rank_lines.append(
+            f"| {rho:g} | {D:g} | {n} | {', '.join(map(str, common)) or 'none'} "
+            f"| {fmt(*ranks[0])} | {fmt(*ranks[1])} | {'yes' if agree else 'no'} |"
+        )
     within_all = sum(abs(x - 1) <= WITHIN for x in all_ratios)
     good_all = [r for r in rows if r["status"] == "ok" and r["k_ok"] and r["p_ok"]]
     half = [r for r in good_all if r["rho"] == 0.5]
-    summary = dict(n_plans=len(all_ratios), within=within_all,
-                   median_ratio=statistics.median(all_ratios) if all_ratios else math.nan,
-                   min_ratio=min(all_ratios, default=math.nan), max_ratio=max(all_ratios, default=math.nan),
-                   agree=agree_cells, cells=len(cells), failures=failures, rows=len(row_medians),
-                   rows_within=sum(abs(x - 1) <= WITHIN for x in row_medians),
-                   own_within=sum(abs(x - 1) <= WITHIN for x in all_own),
-                   own_median=statistics.median(all_own) if all_own else math.nan,
-                   own_frac=statistics.median(r["p_own"] for r in good_all) if good_all else math.nan,
-                   fc_median=statistics.median(r["fc_M"] / r["p_M"] for r in good_all) if good_all else math.nan,
-                   cp_k=statistics.mean(r["k_cp"] for r in half) if half else math.nan,
-                   cp_p=statistics.mean(r["p_cp"] for r in half) if half else math.nan)
-    text = "\n".join(lines) + "\n\nRanking of the planners by mean execution time (lower first):\n\n" \
-        + "\n".join(rank_lines) + "\n"
+    summary = dict(
+        n_plans=len(all_ratios),
+        within=within_all,
+        median_ratio=statistics.median(all_ratios) if all_ratios else math.nan,
+        min_ratio=min(all_ratios, default=math.nan),
+        max_ratio=max(all_ratios, default=math.nan),
+        agree=agree_cells,
+        cells=len(cells),
+        failures=failures,
+        rows=len(row_medians),
+        rows_within=sum(abs(x - 1) <= WITHIN for x in row_medians),
+        own_within=sum(abs(x - 1) <= WITHIN for x in all_own),
+        own_median=statistics.median(all_own) if all_own else math.nan,
+        own_frac=statistics.median(r["p_own"] for r in good_all) if good_all else math.nan,
+        fc_median=statistics.median(r["fc_M"] / r["p_M"] for r in good_all) if good_all else math.nan,
+        cp_k=statistics.mean(r["k_cp"] for r in half) if half else math.nan,
+        cp_p=statistics.mean(r["p_cp"] for r in half) if half else math.nan,
+    )
+    text = (
+        "\n".join(lines)
+        + "\n\nRanking of the planners by mean execution time (lower first):\n\n"
+        + "\n".join(rank_lines)
+        + "\n"
+    )
     return text, summary
 
 
@@ -256,28 +306,45 @@ def section(text, summary, machine, command, took) -> str:
         f" (read per plan): the motion-time ratio kinematic / PyBullet is within ±25% on {s['within']} of "
         f"{s['n_plans']} plans (median {s['median_ratio']:.2f}, range {s['min_ratio']:.2f}-{s['max_ratio']:.2f}; "
         f"the per-row medians are within ±25% in {s['rows_within']} of {s['rows']} cell-planner rows), and the "
-        f"two executors rank MCHS, Split and Greedy the same way in {s['agree']} of {s['cells']} cells.")
-    diag = (f"Diagnostics, over all {s['n_plans']} plans: with PyBullet's own fixed spans subtracted instead "
-            f"of the calibrated ones the ratio is within ±25% on {s['own_within']} (median {s['own_median']:.2f}); "
-            f"PyBullet's own fixed spans are {s['own_frac']:.2f} of the calibrated ones (median); the FC makespan "
-            f"(kinematic, conflicts off) gives a motion-time ratio of {s['fc_median']:.2f} (median); conflict "
-            f"proportion kinematic {s['cp_k']:.3f} vs PyBullet {s['cp_p']:.3f} (means) at rho = 0.5.")
-    fails = "".join(f"\n- failed execution: rho={r['rho']:g} D={r['D']:g} n={r['n']} seed={r['seed']} {r['planner']}: "
-                    f"{'kinematic: ' + r['k_msg'] if not r['k_ok'] else ''}"
-                    f"{' PyBullet: ' + r['p_msg'] if not r['p_ok'] else ''}" for r in s["failures"])
-    return "\n".join([
-        SECTION, "",
-        f"`{command}` (the motion-time agreement target; took {took:.0f} s). Ordered goals, default tables, seeds "
-        f"{SEEDS.start}-{SEEDS.stop - 1} per cell; plans by MCHS, Split and Greedy (time limit {TIME_LIMIT:g} s); "
-        "each valid plan executed once by `executor=kinematic` and once by `executor=pybullet`, both with "
-        "`fc=ur5e` (conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "
-        "minus max over the arms of that arm's calibrated fixed durations (t_grasp per pick, t_release per "
-        "place, t_handoff per exchange it takes part in; the same figure subtracted for both executors; "
-        "see the script's docstring). PyBullet's own grip lasts its `grip_time` (0.3 s), not the calibrated "
-        "t_grasp; *PB own fixed / calibrated* is the run's own descend + grip + ascend (and approach + "
-        "exchange) spans over the calibrated ones. Medians over the plans whose two executions both "
-        "succeeded; conflict proportions are means.",
-        "", machine, "", text, verdict, "", diag + fails, ""])
+        f"two executors rank MCHS, Split and Greedy the same way in {s['agree']} of {s['cells']} cells."
+    )
+    diag = (
+        f"Diagnostics, over all {s['n_plans']} plans: with PyBullet's own fixed spans subtracted instead "
+        f"of the calibrated ones the ratio is within ±25% on {s['own_within']} (median {s['own_median']:.2f}); "
+        f"PyBullet's own fixed spans are {s['own_frac']:.2f} of the calibrated ones (median); the FC makespan "
+        f"(kinematic, conflicts off) gives a motion-time ratio of {s['fc_median']:.2f} (median); conflict "
+        f"proportion kinematic {s['cp_k']:.3f} vs PyBullet {s['cp_p']:.3f} (means) at rho = 0.5."
+    )
+    fails = "".join(
+        f"\n- failed execution: rho={r['rho']:g} D={r['D']:g} n={r['n']} seed={r['seed']} {r['planner']}: "
+        f"{'kinematic: ' + r['k_msg'] if not r['k_ok'] else ''}"
+        f"{' PyBullet: ' + r['p_msg'] if not r['p_ok'] else ''}"
+        for r in s["failures"]
+    )
+    return "\n".join(
+        [
+            SECTION,
+            "",
+            f"`{command}` (the motion-time agreement target; took {took:.0f} s). Ordered goals, default tables, seeds "
+            f"{SEEDS.start}-{SEEDS.stop - 1} per cell; plans by MCHS, Split and Greedy (time limit {TIME_LIMIT:g} s); "
+            "each valid plan executed once by `executor=kinematic` and once by `executor=pybullet`, both with "
+            "`fc=ur5e` (conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "
+            "minus max over the arms of that arm's calibrated fixed durations (t_grasp per pick, t_release per "
+            "place, t_handoff per exchange it takes part in; the same figure subtracted for both executors; "
+            "see the script's docstring). PyBullet's own grip lasts its `grip_time` (0.3 s), not the calibrated "
+            "t_grasp; *PB own fixed / calibrated* is the run's own descend + grip + ascend (and approach + "
+            "exchange) spans over the calibrated ones. Medians over the plans whose two executions both "
+            "succeeded; conflict proportions are means.",
+            "",
+            machine,
+            "",
+            text,
+            verdict,
+            "",
+            diag + fails,
+            "",
+        ]
+    )
 
 
 def write_section(body: str) -> None:
@@ -305,8 +372,9 @@ def main(argv=None) -> int:
     rows = run(cells, seeds)
     took = time.perf_counter() - started
     text, summary = report(rows, cells, seeds)
-    body = section(text, summary, machine_line(load0, os.getloadavg()),
-                   "python benchmarks/executors_compare.py --write", took)
+    body = section(
+        text, summary, machine_line(load0, os.getloadavg()), "python benchmarks/executors_compare.py --write", took
+    )
     sys.stdout.write(body)
     if args.write and not args.quick:
         write_section(body)

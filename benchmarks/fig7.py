@@ -47,11 +47,20 @@ def run_one(job: dict) -> dict:
     inst = random_instance(n=job["n"], density=CELLS["D"], overlap=CELLS["rho"], seed=job["seed"])
     res = get_planner(job["planner"])(time_limit=job["budget"]).solve(inst)
     fc = fc_schedule(inst, res.plan, FCParams())[1] if res.plan is not None else None
-    return {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time,
-            "fc_makespan": fc, "buffer_moves": res.metrics.get("buffer_moves"),
-            "handoffs": res.metrics.get("handoffs"), "n_actions": res.metrics.get("n_actions"),
-            "fallback": res.stats.get("fallback_used"), "h_start": res.stats.get("h_start"),
-            "expanded": res.stats.get("expanded"), "attempts": res.stats.get("fchs_attempts")}
+    return {
+        **job,
+        "status": res.status,
+        "message": res.message[:200],
+        "plan_time": res.plan_time,
+        "fc_makespan": fc,
+        "buffer_moves": res.metrics.get("buffer_moves"),
+        "handoffs": res.metrics.get("handoffs"),
+        "n_actions": res.metrics.get("n_actions"),
+        "fallback": res.stats.get("fallback_used"),
+        "h_start": res.stats.get("h_start"),
+        "expanded": res.stats.get("expanded"),
+        "attempts": res.stats.get("fchs_attempts"),
+    }
 
 
 def key(job: dict) -> tuple:
@@ -65,50 +74,69 @@ def run(workers: int) -> None:
     active = set(CELLS["planners"])
     with ProcessPoolExecutor(max_workers=workers) as pool, OUT.open("a") as fh:
         for n in CELLS["n"]:
-            jobs = [{"n": n, "seed": s, "planner": p, "budget": BUDGET, "rev": rev}
-                    for p in sorted(active) for s in CELLS["seeds"]]
+            jobs = [
+                {"n": n, "seed": s, "planner": p, "budget": BUDGET, "rev": rev}
+                for p in sorted(active)
+                for s in CELLS["seeds"]
+            ]
             runlog.run_jobs(pool, run_one, [j for j in jobs if key(j) not in done], done, key, fh, f"n={n}", t0)
             for p in list(active):
                 recs = [done[key(j)] for j in jobs if j["planner"] == p]
                 if sum(r["status"] == "success" for r in recs) / len(recs) < 0.5:
                     active.discard(p)
-        retry = [{"n": n, "seed": s, "planner": "fchs", "budget": RETRY_BUDGET, "rev": rev}
-                 for n in CELLS["n"] if n <= 10 for s in CELLS["seeds"]
-                 if done.get(key({"n": n, "seed": s, "planner": "fchs", "budget": BUDGET, "rev": rev}), {})
-                 .get("status") != "success"]
-        runlog.run_jobs(pool, run_one, [j for j in retry if key(j) not in done], done, key, fh,
-                        "FCHS retries at 300 s", t0)
+        retry = [
+            {"n": n, "seed": s, "planner": "fchs", "budget": RETRY_BUDGET, "rev": rev}
+            for n in CELLS["n"]
+            if n <= 10
+            for s in CELLS["seeds"]
+            if done.get(key({"n": n, "seed": s, "planner": "fchs", "budget": BUDGET, "rev": rev}), {}).get("status")
+            != "success"
+        ]
+        runlog.run_jobs(
+            pool, run_one, [j for j in retry if key(j) not in done], done, key, fh, "FCHS retries at 300 s", t0
+        )
 
 
 def report() -> str:
     from cdar.results import code_version
 
     rev, done = runlog.stored(OUT, key)
-    lines = [f"Planning code `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, "
-             f"Python {platform.python_version()}, budget {BUDGET:g} s per run; rho = {CELLS['rho']}, "
-             f"D = {CELLS['D']}, ordered goals, {len(CELLS['seeds'])} seeds per n.", "",
-             "| n | planner | solved | median / p90 plan time (s) | mean FC makespan (s) | buffer moves (mean) "
-             "| fall-back |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"Planning code `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, budget {BUDGET:g} s per run; rho = {CELLS['rho']}, "
+        f"D = {CELLS['D']}, ordered goals, {len(CELLS['seeds'])} seeds per n.",
+        "",
+        "| n | planner | solved | median / p90 plan time (s) | mean FC makespan (s) | buffer moves (mean) "
+        "| fall-back |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for n in CELLS["n"]:
         for p in CELLS["planners"]:
-            recs = [done.get(key({"n": n, "seed": s, "planner": p, "budget": BUDGET, "rev": rev}))
-                    for s in CELLS["seeds"]]
+            recs = [
+                done.get(key({"n": n, "seed": s, "planner": p, "budget": BUDGET, "rev": rev})) for s in CELLS["seeds"]
+            ]
             recs = [r for r in recs if r]
             if not recs:
                 lines.append(f"| {n} | {p} | dropped | | | | |")
                 continue
             ok = [r for r in recs if r["status"] == "success"]
             times = [r["plan_time"] for r in recs]
-            lines.append(f"| {n} | {p} | {len(ok)}/{len(recs)} | {fmt(statistics.median(times), '.3f')} / "
-                         f"{fmt(pct(times, 0.9), '.3f')} | "
-                         f"{fmt(statistics.mean(r['fc_makespan'] for r in ok) if ok else None)} | "
-                         f"{fmt(statistics.mean(r['buffer_moves'] for r in ok) if ok else None)} | "
-                         f"{sum(1 for r in ok if r.get('fallback'))} |")
-    lines += ["", "FCHS against MCHS on the instances both solved (same seed): FC makespan ratio FCHS / MCHS and "
-              "plan-time ratio.", "",
-              "| n | both solved | of them without buffer moves | FCHS faster / equal / slower there "
-              "| mean FC ratio there | mean FC ratio, all | median plan-time ratio |",
-              "|---|---|---|---|---|---|---|"]
+            lines.append(
+                f"| {n} | {p} | {len(ok)}/{len(recs)} | {fmt(statistics.median(times), '.3f')} / "
+                f"{fmt(pct(times, 0.9), '.3f')} | "
+                f"{fmt(statistics.mean(r['fc_makespan'] for r in ok) if ok else None)} | "
+                f"{fmt(statistics.mean(r['buffer_moves'] for r in ok) if ok else None)} | "
+                f"{sum(1 for r in ok if r.get('fallback'))} |"
+            )
+    lines += [
+        "",
+        "FCHS against MCHS on the instances both solved (same seed): FC makespan ratio FCHS / MCHS and "
+        "plan-time ratio.",
+        "",
+        "| n | both solved | of them without buffer moves | FCHS faster / equal / slower there "
+        "| mean FC ratio there | mean FC ratio, all | median plan-time ratio |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for n in CELLS["n"]:
         pairs = []
         for s in CELLS["seeds"]:
@@ -126,16 +154,23 @@ def report() -> str:
         ratio_free = statistics.mean(a["fc_makespan"] / b["fc_makespan"] for a, b in free) if free else None
         ratio_all = statistics.mean(a["fc_makespan"] / b["fc_makespan"] for a, b in pairs)
         tratio = statistics.median(a["plan_time"] / max(b["plan_time"], 1e-4) for a, b in pairs)
-        lines.append(f"| {n} | {len(pairs)} | {len(free)} | {win} / {len(free) - win - lose} / {lose} | "
-                     f"{fmt(ratio_free, '.3f')} | {ratio_all:.3f} | {tratio:.0f}x |")
+        lines.append(
+            f"| {n} | {len(pairs)} | {len(free)} | {win} / {len(free) - win - lose} / {lose} | "
+            f"{fmt(ratio_free, '.3f')} | {ratio_all:.3f} | {tratio:.0f}x |"
+        )
     retries = [r for r in done.values() if r["budget"] == RETRY_BUDGET]
     lines.append("")
     if retries:
         solved = sum(r["status"] == "success" for r in retries)
-        lines.append(f"FCHS runs at n <= 10 that failed within {BUDGET:g} s, re-run with {RETRY_BUDGET:g} s: "
-                     f"{solved} of {len(retries)} solved (" + ", ".join(
-                         f"n={r['n']} seed {r['seed']}: {r['status']} in {r['plan_time']:.0f} s"
-                         for r in sorted(retries, key=lambda r: (r['n'], r['seed']))) + ").")
+        lines.append(
+            f"FCHS runs at n <= 10 that failed within {BUDGET:g} s, re-run with {RETRY_BUDGET:g} s: "
+            f"{solved} of {len(retries)} solved ("
+            + ", ".join(
+                f"n={r['n']} seed {r['seed']}: {r['status']} in {r['plan_time']:.0f} s"
+                for r in sorted(retries, key=lambda r: (r["n"], r["seed"]))
+            )
+            + ")."
+        )
     else:
         lines.append(f"Every FCHS run at n <= 10 succeeded within {BUDGET:g} s (no 300 s re-runs needed).")
     return "\n".join(lines)

@@ -38,12 +38,16 @@ def main() -> None:
         cpu.append(time.process_time() - c)
         ok += res.status == "success"
         fallback += bool(res.stats.get("fallback_used"))
-    print(f"MCHS, ordered goals, rho = {args.overlap}, D = {args.density}, n = {args.n}, {args.seeds} seeds, "
-          f"budget {args.budget:g} s; {platform.machine()}, {os.cpu_count()} cores, Python "
-          f"{platform.python_version()}, load average {load0:.1f} -> {os.getloadavg()[0]:.1f}")
-    print(f"solved {ok}/{args.seeds} ({fallback} with the fall-back); plan time median wall "
-          f"{statistics.median(wall):.3f} s, median CPU {statistics.median(cpu):.3f} s; "
-          f"max wall {max(wall):.3f} s")
+    print(
+        f"MCHS, ordered goals, rho = {args.overlap}, D = {args.density}, n = {args.n}, {args.seeds} seeds, "
+        f"budget {args.budget:g} s; {platform.machine()}, {os.cpu_count()} cores, Python "
+        f"{platform.python_version()}, load average {load0:.1f} -> {os.getloadavg()[0]:.1f}"
+    )
+    print(
+        f"solved {ok}/{args.seeds} ({fallback} with the fall-back); plan time median wall "
+        f"{statistics.median(wall):.3f} s, median CPU {statistics.median(cpu):.3f} s; "
+        f"max wall {max(wall):.3f} s"
+    )
 
 
 if __name__ == "__main__":

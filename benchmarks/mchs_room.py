@@ -47,9 +47,13 @@ def random_cases(count: int = 300, seed: int = 0) -> list:
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < count:
-        case = {"n": int(rng.integers(3, 26)), "D": round(float(rng.uniform(0.05, 0.55)), 3),
-                "rho": float(rng.choice([0.0, 0.2, 0.5, 0.8, 1.0])),
-                "goal": str(rng.choice(["ordered", "random"])), "seed": int(rng.integers(0, 10_000))}
+        case = {
+            "n": int(rng.integers(3, 26)),
+            "D": round(float(rng.uniform(0.05, 0.55)), 3),
+            "rho": float(rng.choice([0.0, 0.2, 0.5, 0.8, 1.0])),
+            "goal": str(rng.choice(["ordered", "random"])),
+            "seed": int(rng.integers(0, 10_000)),
+        }
         try:  # keep to what the generator can realise (an ordered goal has a maximum density)
             random_instance(n=case["n"], density=case["D"], overlap=case["rho"], seed=case["seed"], goal=case["goal"])
         except GenerationError:
@@ -60,18 +64,61 @@ def random_cases(count: int = 300, seed: int = 0) -> list:
 
 def jobs_of(grid: str) -> list:
     if grid == "ordered":
-        return [{"grid": grid, "D": D, "n": n, "rho": 0.5, "goal": "ordered", "seed": s, "planner": "mchs",
-                 "options": {}, "budget": 60.0} for D in (0.3, 0.4) for n in (10, 20, 30, 40) for s in range(20)]
+        return [
+            {
+                "grid": grid,
+                "D": D,
+                "n": n,
+                "rho": 0.5,
+                "goal": "ordered",
+                "seed": s,
+                "planner": "mchs",
+                "options": {},
+                "budget": 60.0,
+            }
+            for D in (0.3, 0.4)
+            for n in (10, 20, 30, 40)
+            for s in range(20)
+        ]
     if grid == "large":
-        return [{"grid": grid, "D": 0.4, "n": n, "rho": 0.5, "goal": "ordered", "seed": s, "planner": "mchs",
-                 "options": {"anytime": True}, "budget": 60.0} for n in (60, 100) for s in range(10)]
+        return [
+            {
+                "grid": grid,
+                "D": 0.4,
+                "n": n,
+                "rho": 0.5,
+                "goal": "ordered",
+                "seed": s,
+                "planner": "mchs",
+                "options": {"anytime": True},
+                "budget": 60.0,
+            }
+            for n in (60, 100)
+            for s in range(10)
+        ]
     if grid == "trlb":
-        return [{"grid": grid, "D": D, "n": n, "rho": 1.0, "k": k, "seed": k, "planner": "single",
-                 "options": {"anytime": True}, "budget": 30.0}
-                for D in (0.3, 0.4, 0.5) for n in (10, 20, 30, 40, 50) for k in (0, 2, 4, 6, 8)]
+        return [
+            {
+                "grid": grid,
+                "D": D,
+                "n": n,
+                "rho": 1.0,
+                "k": k,
+                "seed": k,
+                "planner": "single",
+                "options": {"anytime": True},
+                "budget": 30.0,
+            }
+            for D in (0.3, 0.4, 0.5)
+            for n in (10, 20, 30, 40, 50)
+            for k in (0, 2, 4, 6, 8)
+        ]
     if grid == "random300":
-        return [{"grid": grid, **case, "case": i, "planner": p, "options": {}, "budget": 30.0}
-                for i, case in enumerate(random_cases()) for p in ("mchs", "greedy", "split")]
+        return [
+            {"grid": grid, **case, "case": i, "planner": p, "options": {}, "budget": 30.0}
+            for i, case in enumerate(random_cases())
+            for p in ("mchs", "greedy", "split")
+        ]
     raise SystemExit(f"unknown grid {grid!r}; grids: {', '.join(GRIDS)}")
 
 
@@ -91,15 +138,32 @@ def run_one(job: dict) -> dict:
     w, c = time.perf_counter(), time.process_time()
     res = get_planner(job["planner"])(time_limit=job["budget"], **job["options"]).solve(inst)
     wall, cpu = time.perf_counter() - w, time.process_time() - c
-    return {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time, "wall": wall,
-            "cpu": cpu, "root_bound": root_bound(inst, job["planner"] == "single"),
-            **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-            **{k: res.stats.get(k) for k in (*CERTIFICATE_KEYS, "h_start", "expanded")}}
+    return {
+        **job,
+        "status": res.status,
+        "message": res.message[:200],
+        "plan_time": res.plan_time,
+        "wall": wall,
+        "cpu": cpu,
+        "root_bound": root_bound(inst, job["planner"] == "single"),
+        **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
+        **{k: res.stats.get(k) for k in (*CERTIFICATE_KEYS, "h_start", "expanded")},
+    }
 
 
 def key(job: dict) -> tuple:
-    return (job["grid"], job["D"], job["n"], job["rho"], job.get("goal"), job["seed"], job.get("k"),
-            job["planner"], tuple(sorted(job["options"].items())), job["rev"])
+    return (
+        job["grid"],
+        job["D"],
+        job["n"],
+        job["rho"],
+        job.get("goal"),
+        job["seed"],
+        job.get("k"),
+        job["planner"],
+        tuple(sorted(job["options"].items())),
+        job["rev"],
+    )
 
 
 def runner(grid: str, out: Path):
@@ -109,6 +173,7 @@ def runner(grid: str, out: Path):
         jobs = [j for j in ({**j, "rev": rev} for j in jobs_of(grid)) if key(j) not in done]
         with ProcessPoolExecutor(max_workers=workers) as pool, out.open("a") as fh:
             runlog.run_jobs(pool, run_one, jobs, done, key, fh, grid, time.perf_counter())
+
     return run
 
 
@@ -136,14 +201,20 @@ def trlb_comparison(have: list) -> list:
         else:
             more.append((r, t))
     solved = sum(r["status"] == "success" for r in have)
-    lines = [f"Against TRLB ({ref['source']}, its own runs on the same {len(theirs)} instances, "
-             f"{sum(t['solved'] for t in theirs.values())} solved): cdar `single` solved {solved}/{len(have)}; "
-             f"on the {both} both solve, fewer actions on {fewer}, equal on {equal}, more on {len(more)} "
-             f"({(fewer + equal) / both:.1%} at most TRLB's)." if both else "No instance solved by both."]
+    lines = [
+        f"Against TRLB ({ref['source']}, its own runs on the same {len(theirs)} instances, "
+        f"{sum(t['solved'] for t in theirs.values())} solved): cdar `single` solved {solved}/{len(have)}; "
+        f"on the {both} both solve, fewer actions on {fewer}, equal on {equal}, more on {len(more)} "
+        f"({(fewer + equal) / both:.1%} at most TRLB's)."
+        if both
+        else "No instance solved by both."
+    ]
     for r, t in more:
-        lines.append(f"- D = {r['D']}, n = {r['n']}, k = {r['k']}: {r['n_actions']} actions vs TRLB {t['actions']}; "
-                     f"bound_factor {fmt(r['bound_factor'], '.3f')}, fall-back {r['fallback_used']}, "
-                     f"model lower bound {r['model_lower_bound']}")
+        lines.append(
+            f"- D = {r['D']}, n = {r['n']}, k = {r['k']}: {r['n_actions']} actions vs TRLB {t['actions']}; "
+            f"bound_factor {fmt(r['bound_factor'], '.3f')}, fall-back {r['fallback_used']}, "
+            f"model lower bound {r['model_lower_bound']}"
+        )
     return lines
 
 
@@ -152,13 +223,18 @@ def report_of(grid: str, out: Path):
         rev, done = runlog.stored(out, key)
         recs = [done.get(key({**j, "rev": rev})) for j in jobs_of(grid)]
         have = [r for r in recs if r]
-        lines = [f"Grid `{grid}`: {len(have)} of {len(recs)} runs stored, planning code `{rev}`; "
-                 f"{os.cpu_count()} cores, load average now {os.getloadavg()[0]:.1f}.", ""]
+        lines = [
+            f"Grid `{grid}`: {len(have)} of {len(recs)} runs stored, planning code `{rev}`; "
+            f"{os.cpu_count()} cores, load average now {os.getloadavg()[0]:.1f}.",
+            "",
+        ]
         if grid in ("ordered", "large", "trlb"):
             metric = "n_actions" if grid == "trlb" else "mc_makespan"
-            lines += ["| D | n | solved | fall-back | repairs (mean) | makespan / root bound | makespan / model bound "
-                      "| makespan / mc_lower_bound | model-optimal | median / max wall (s) | median CPU (s) |",
-                      "|---|---|---|---|---|---|---|---|---|---|---|"]
+            lines += [
+                "| D | n | solved | fall-back | repairs (mean) | makespan / root bound | makespan / model bound "
+                "| makespan / mc_lower_bound | model-optimal | median / max wall (s) | median CPU (s) |",
+                "|---|---|---|---|---|---|---|---|---|---|---|",
+            ]
             cells = sorted({(r["D"], r["n"]) for r in have})
             for D, n in cells:
                 cell = [r for r in have if (r["D"], r["n"]) == (D, n)]
@@ -171,7 +247,8 @@ def report_of(grid: str, out: Path):
                     f"{fmt(_mean([r[metric] / r['mc_lower_bound'] for r in ok if r['mc_lower_bound']]), '.3f')} | "
                     f"{sum(bool(r['model_optimal']) for r in ok)} | "
                     f"{fmt(statistics.median(r['wall'] for r in cell), '.2f')} / {fmt(max(r['wall'] for r in cell), '.1f')} | "
-                    f"{fmt(statistics.median(r['cpu'] for r in cell), '.2f')} |")
+                    f"{fmt(statistics.median(r['cpu'] for r in cell), '.2f')} |"
+                )
             if grid == "trlb":
                 lines += ["", *trlb_comparison(have)]
         else:
@@ -190,19 +267,30 @@ def report_of(grid: str, out: Path):
                         both += 1
                         if m["mc_makespan"] > o["mc_makespan"]:
                             longer.append((i, other, m, o))
-            solved = {p: sum(1 for c in by_case.values() if c.get(p, {}).get("status") == "success")
-                      for p in ("mchs", "greedy", "split")}
-            lb_ok = all(r["mc_makespan"] >= r["mc_lower_bound"] for r in have
-                        if r["status"] == "success" and r["mc_lower_bound"] is not None)
-            lines += [f"Solved: {solved} of {len(by_case)} instances. Paired comparisons where both succeed: {both}.",
-                      f"Instances where an mchs success is longer than greedy's or split's: "
-                      f"{len({i for i, *_ in longer})} of {len(by_case)}.",
-                      f"mc_lower_bound at most every valid makespan: {lb_ok}.", ""]
+            solved = {
+                p: sum(1 for c in by_case.values() if c.get(p, {}).get("status") == "success")
+                for p in ("mchs", "greedy", "split")
+            }
+            lb_ok = all(
+                r["mc_makespan"] >= r["mc_lower_bound"]
+                for r in have
+                if r["status"] == "success" and r["mc_lower_bound"] is not None
+            )
+            lines += [
+                f"Solved: {solved} of {len(by_case)} instances. Paired comparisons where both succeed: {both}.",
+                f"Instances where an mchs success is longer than greedy's or split's: "
+                f"{len({i for i, *_ in longer})} of {len(by_case)}.",
+                f"mc_lower_bound at most every valid makespan: {lb_ok}.",
+                "",
+            ]
             for i, other, m, o in longer:
-                lines.append(f"- case {i} (n={m['n']}, D={m['D']}, rho={m['rho']}, {m['goal']}, seed {m['seed']}): "
-                             f"mchs {m['mc_makespan']} vs {other} {o['mc_makespan']}; mchs fall-back "
-                             f"{m['fallback_used']}, repairs {m['repairs']}, schedule {m['schedule_steps']}")
+                lines.append(
+                    f"- case {i} (n={m['n']}, D={m['D']}, rho={m['rho']}, {m['goal']}, seed {m['seed']}): "
+                    f"mchs {m['mc_makespan']} vs {other} {o['mc_makespan']}; mchs fall-back "
+                    f"{m['fallback_used']}, repairs {m['repairs']}, schedule {m['schedule_steps']}"
+                )
         return "\n".join(lines)
+
     return report
 
 

@@ -76,7 +76,9 @@ def popped_states(prob, table, limit):
 
 def reference(prob, table, state, g, counts, f):
     """What astar's plain inner loop does: build every successor, keep ``f1 <= f``, least other f1."""
-    kept, later, _ = filtered_successors(prob, state, table, counts, f, lambda c0, c1, cs: g + 1 + h_of_counts(c0, c1, cs))
+    kept, later, _ = filtered_successors(
+        prob, state, table, counts, f, lambda c0, c1, cs: g + 1 + h_of_counts(c0, c1, cs)
+    )
     return kept, later
 
 
@@ -116,16 +118,29 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timings per batch; the fastest is kept")
     args = ap.parse_args(argv)
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True,
-                             cwd=os.path.dirname(os.path.abspath(__file__))).stdout.strip() or "?"
+        rev = (
+            subprocess.run(
+                ["git", "rev-parse", "--short=12", "HEAD"],
+                capture_output=True,
+                text=True,
+                cwd=os.path.dirname(os.path.abspath(__file__)),
+            ).stdout.strip()
+            or "?"
+        )
     except OSError:
         rev = "?"
-    print(f"git {rev}, {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"load average {os.getloadavg()[0]:.2f} at start")
-    print(f"D = {args.density}, rho = {args.overlap}, ordered goal, seeds 0..{args.seeds - 1}, "
-          f"first {args.expansions} expansions of a plain partial-expansion A*, fastest of {args.repeat}\n")
-    print("| n | expansions | children built / kept per expansion | reference (ms / exp.) "
-          "| selected (ms / exp.) | speed-up: median (min-max) over seeds |")
+    print(
+        f"git {rev}, {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"load average {os.getloadavg()[0]:.2f} at start"
+    )
+    print(
+        f"D = {args.density}, rho = {args.overlap}, ordered goal, seeds 0..{args.seeds - 1}, "
+        f"first {args.expansions} expansions of a plain partial-expansion A*, fastest of {args.repeat}\n"
+    )
+    print(
+        "| n | expansions | children built / kept per expansion | reference (ms / exp.) "
+        "| selected (ms / exp.) | speed-up: median (min-max) over seeds |"
+    )
     print("|---|---|---|---|---|---|")
     for n in args.n:
         ups, n_exp, built, kept, t_ref, t_sel = [], 0, 0, 0, 0.0, 0.0
@@ -142,9 +157,11 @@ def main(argv=None) -> int:
             kept += sum(len(k) for k, _ in ref)
             t_ref += tr
             t_sel += ts
-        print(f"| {n} | {n_exp} | {built / n_exp:.0f} / {kept / n_exp:.1f} | {1e3 * t_ref / n_exp:.3f} "
-              f"| {1e3 * t_sel / n_exp:.3f} | {statistics.median(ups):.1f}x ({min(ups):.1f}-{max(ups):.1f}) |",
-              flush=True)
+        print(
+            f"| {n} | {n_exp} | {built / n_exp:.0f} / {kept / n_exp:.1f} | {1e3 * t_ref / n_exp:.3f} "
+            f"| {1e3 * t_sel / n_exp:.3f} | {statistics.median(ups):.1f}x ({min(ups):.1f}-{max(ups):.1f}) |",
+            flush=True,
+        )
     print(f"\nload average {os.getloadavg()[0]:.2f} at end")
     return 0
 

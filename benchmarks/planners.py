@@ -37,18 +37,38 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "out" / "planners.jsonl"
 BUDGET = 60.0
 
-ORDERED = {"D": (0.2, 0.3, 0.4), "n": (10, 20, 30, 40), "seeds": range(20), "rho": 0.5,
-           "planners": ("mchs", "split", "greedy")}
-TRLB = {"D": (0.3, 0.4, 0.5), "n": (10, 20, 30, 40, 50), "ks": range(0, 19, 2),
-        "rows": ((1.0, ("single", "mchs")), (0.5, ("mchs", "greedy")))}
+ORDERED = {
+    "D": (0.2, 0.3, 0.4),
+    "n": (10, 20, 30, 40),
+    "seeds": range(20),
+    "rho": 0.5,
+    "planners": ("mchs", "split", "greedy"),
+}
+TRLB = {
+    "D": (0.3, 0.4, 0.5),
+    "n": (10, 20, 30, 40, 50),
+    "ks": range(0, 19, 2),
+    "rows": ((1.0, ("single", "mchs")), (0.5, ("mchs", "greedy"))),
+}
 
 # TRLB (arc-l/TRLB, running-buffer minimisation, not action-optimal) on exactly these instances,
 # 2-core machine, measured once side by side: (median plan time s, mean actions per object).
 TRLB_REFERENCE = {
-    (0.3, 10): (0.001, 1.04), (0.3, 20): (0.001, 1.08), (0.3, 30): (0.001, 1.05), (0.3, 40): (0.002, 1.02),
-    (0.3, 50): (0.003, 1.06), (0.4, 10): (0.001, 1.15), (0.4, 20): (0.001, 1.08), (0.4, 30): (0.005, 1.13),
-    (0.4, 40): (0.011, 1.17), (0.4, 50): (0.074, 1.19), (0.5, 10): (0.024, 1.63), (0.5, 20): (0.017, 1.43),
-    (0.5, 30): (0.110, 1.52), (0.5, 40): (0.510, 1.35), (0.5, 50): (3.3, 1.42),
+    (0.3, 10): (0.001, 1.04),
+    (0.3, 20): (0.001, 1.08),
+    (0.3, 30): (0.001, 1.05),
+    (0.3, 40): (0.002, 1.02),
+    (0.3, 50): (0.003, 1.06),
+    (0.4, 10): (0.001, 1.15),
+    (0.4, 20): (0.001, 1.08),
+    (0.4, 30): (0.005, 1.13),
+    (0.4, 40): (0.011, 1.17),
+    (0.4, 50): (0.074, 1.19),
+    (0.5, 10): (0.024, 1.63),
+    (0.5, 20): (0.017, 1.43),
+    (0.5, 30): (0.110, 1.52),
+    (0.5, 40): (0.510, 1.35),
+    (0.5, 50): (3.3, 1.42),
 }
 
 
@@ -78,10 +98,16 @@ def run_one(job: dict) -> dict:
     inst = make_instance(job["suite"], job["D"], job["n"], job["rho"], job["idx"])
     planner = get_planner(job["planner"])(time_limit=BUDGET)
     res = planner.solve(inst)
-    rec = {**job, "status": res.status, "message": res.message[:200], "plan_time": res.plan_time,
-           "lower_bound": lower_bound(inst, job["planner"] == "single"),
-           **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-           "fallback": res.stats.get("fallback_used"), "h_start": res.stats.get("h_start")}
+    rec = {
+        **job,
+        "status": res.status,
+        "message": res.message[:200],
+        "plan_time": res.plan_time,
+        "lower_bound": lower_bound(inst, job["planner"] == "single"),
+        **{k: res.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
+        "fallback": res.stats.get("fallback_used"),
+        "h_start": res.stats.get("h_start"),
+    }
     return rec
 
 
@@ -121,8 +147,12 @@ def run(workers: int) -> None:
                 if step >= len(ns):
                     continue
                 for p in list(active[(suite, D, rho)]):
-                    recs = [done.get(key({"suite": suite, "D": D, "n": ns[step], "rho": rho, "idx": i,
-                                          "planner": p, "rev": rev})) for i in idxs]
+                    recs = [
+                        done.get(
+                            key({"suite": suite, "D": D, "n": ns[step], "rho": rho, "idx": i, "planner": p, "rev": rev})
+                        )
+                        for i in idxs
+                    ]
                     recs = [r for r in recs if r]
                     if recs and sum(r["status"] == "success" for r in recs) / len(recs) < 0.5:
                         active[(suite, D, rho)].discard(p)
@@ -132,16 +162,27 @@ def report() -> str:
     rev, done = runlog.stored(OUT, key)
     from cdar.results import code_version
 
-    lines = [f"Sources `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-             f"budget {BUDGET:g} s per run.", ""]
+    lines = [
+        f"Sources `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"budget {BUDGET:g} s per run.",
+        "",
+    ]
     for suite, D, rho, planners, ns, idxs in rows():
-        lines += [f"### {suite}: D = {D}, rho = {rho}", "",
-                  "| n | planner | solved | median / p90 plan time (s) | mean makespan | makespan / lower bound "
-                  "| MCHS vs Greedy | MCHS vs Split | fall-back | note |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"### {suite}: D = {D}, rho = {rho}",
+            "",
+            "| n | planner | solved | median / p90 plan time (s) | mean makespan | makespan / lower bound "
+            "| MCHS vs Greedy | MCHS vs Split | fall-back | note |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
         for n in ns:
-            cell = {p: [done.get(key({"suite": suite, "D": D, "n": n, "rho": rho, "idx": i, "planner": p,
-                                      "rev": rev})) for i in idxs] for p in planners}
+            cell = {
+                p: [
+                    done.get(key({"suite": suite, "D": D, "n": n, "rho": rho, "idx": i, "planner": p, "rev": rev}))
+                    for i in idxs
+                ]
+                for p in planners
+            }
             for p in planners:
                 recs = [r for r in cell[p] if r]
                 if not recs:
@@ -155,8 +196,11 @@ def report() -> str:
                 vs = {}
                 if p == "mchs":
                     for other in ("greedy", "split"):
-                        pairs = [(a, b) for a, b in zip(cell["mchs"], cell.get(other, [None] * len(idxs)))
-                                 if a and b and a["status"] == b["status"] == "success"]
+                        pairs = [
+                            (a, b)
+                            for a, b in zip(cell["mchs"], cell.get(other, [None] * len(idxs)))
+                            if a and b and a["status"] == b["status"] == "success"
+                        ]
                         if pairs:
                             rel = statistics.mean(a["mc_makespan"] / b["mc_makespan"] for a, b in pairs)
                             worse = sum(a["mc_makespan"] > b["mc_makespan"] and not a["fallback"] for a, b in pairs)
@@ -166,27 +210,34 @@ def report() -> str:
                 if suite == "trlb" and p == "single":
                     ref = TRLB_REFERENCE.get((D, n))
                     mine = statistics.mean(r["n_actions"] / n for r in ok) if ok else float("nan")
-                    note = (f"actions/object {mine:.2f} vs TRLB {ref[1]:.2f}; TRLB median {ref[0]:g} s"
-                            if ref else "")
+                    note = f"actions/object {mine:.2f} vs TRLB {ref[1]:.2f}; TRLB median {ref[0]:g} s" if ref else ""
                     if len(ok) < len(recs):
                         note += f"; solved {len(ok)} of {len(recs)}"
-                lines.append(f"| {n} | {p} | {len(ok)}/{len(recs)} | {fmt(statistics.median(times), '.3f')} / "
-                             f"{fmt(pct(times, 0.9), '.3f')} | {fmt(statistics.mean(mk) if mk else None)} | "
-                             f"{fmt(statistics.mean(ratio) if ratio else None, '.3f')} | {vs.get('greedy', '')} | "
-                             f"{vs.get('split', '')} | {fb if p != 'greedy' else ''} | {note} |")
+                lines.append(
+                    f"| {n} | {p} | {len(ok)}/{len(recs)} | {fmt(statistics.median(times), '.3f')} / "
+                    f"{fmt(pct(times, 0.9), '.3f')} | {fmt(statistics.mean(mk) if mk else None)} | "
+                    f"{fmt(statistics.mean(ratio) if ratio else None, '.3f')} | {vs.get('greedy', '')} | "
+                    f"{vs.get('split', '')} | {fb if p != 'greedy' else ''} | {note} |"
+                )
         lines.append("")
     # MCHS at rho = 1 against the single-arm optimum on the same TRLB instances.
     ratios = []
     for D in TRLB["D"]:
         for n in TRLB["n"]:
             for k in TRLB["ks"]:
-                m = done.get(key({"suite": "trlb", "D": D, "n": n, "rho": 1.0, "idx": k, "planner": "mchs", "rev": rev}))
-                s = done.get(key({"suite": "trlb", "D": D, "n": n, "rho": 1.0, "idx": k, "planner": "single", "rev": rev}))
+                m = done.get(
+                    key({"suite": "trlb", "D": D, "n": n, "rho": 1.0, "idx": k, "planner": "mchs", "rev": rev})
+                )
+                s = done.get(
+                    key({"suite": "trlb", "D": D, "n": n, "rho": 1.0, "idx": k, "planner": "single", "rev": rev})
+                )
                 if m and s and m["status"] == s["status"] == "success":
                     ratios.append(m["mc_makespan"] / s["n_actions"])
     if ratios:
-        lines.append(f"MCHS MC makespan / single-arm actions at rho = 1 (TRLB, {len(ratios)} instances solved by both): "
-                     f"median {statistics.median(ratios):.3f}, max {max(ratios):.3f}.")
+        lines.append(
+            f"MCHS MC makespan / single-arm actions at rho = 1 (TRLB, {len(ratios)} instances solved by both): "
+            f"median {statistics.median(ratios):.3f}, max {max(ratios):.3f}."
+        )
     return "\n".join(lines)
 
 

@@ -34,12 +34,18 @@ def main(argv=None) -> int:
     ap.add_argument("--planner", default="mchs")
     ap.add_argument("--repeat", type=int, default=3, help="runs per plan; the fastest is reported")
     args = ap.parse_args(argv)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}")
-    print(f"n={args.n} D={args.density} rho={args.overlap} planner={args.planner}, "
-          f"fastest of {args.repeat} runs per plan\n")
-    print("| seed | actions | handoffs | success | max error (mm) | yields | conflict | simulated (s) "
-          "| wall (s) | sim / wall | CPU (s) | sim / CPU |")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}"
+    )
+    print(
+        f"n={args.n} D={args.density} rho={args.overlap} planner={args.planner}, "
+        f"fastest of {args.repeat} runs per plan\n"
+    )
+    print(
+        "| seed | actions | handoffs | success | max error (mm) | yields | conflict | simulated (s) "
+        "| wall (s) | sim / wall | CPU (s) | sim / CPU |"
+    )
     print("|---:|---:|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     ratios, cpu_ratios = [], []
     for seed in range(args.seeds):
@@ -59,14 +65,19 @@ def main(argv=None) -> int:
         ratio = res.execution_time / res.wall_time
         ratios.append(ratio)
         cpu_ratios.append(res.execution_time / cpu)
-        print(f"| {seed} | {result.metrics['n_actions']} | {result.metrics['handoffs']} | "
-              f"{'yes' if res.success else 'no: ' + res.message} | {1000 * max(res.pose_errors):.1f} | "
-              f"{res.n_yields} | {res.conflict_proportion:.3f} | {res.execution_time:.1f} | {res.wall_time:.2f} "
-              f"| {ratio:.1f}x | {cpu:.2f} | {res.execution_time / cpu:.1f}x |", flush=True)
+        print(
+            f"| {seed} | {result.metrics['n_actions']} | {result.metrics['handoffs']} | "
+            f"{'yes' if res.success else 'no: ' + res.message} | {1000 * max(res.pose_errors):.1f} | "
+            f"{res.n_yields} | {res.conflict_proportion:.3f} | {res.execution_time:.1f} | {res.wall_time:.2f} "
+            f"| {ratio:.1f}x | {cpu:.2f} | {res.execution_time / cpu:.1f}x |",
+            flush=True,
+        )
     if ratios:
-        print(f"\nslowest: {min(ratios):.1f}x real (wall) time, mean {sum(ratios) / len(ratios):.1f}x; "
-              f"per CPU second (independent of other load on the machine): slowest {min(cpu_ratios):.1f}x, "
-              f"mean {sum(cpu_ratios) / len(cpu_ratios):.1f}x")
+        print(
+            f"\nslowest: {min(ratios):.1f}x real (wall) time, mean {sum(ratios) / len(ratios):.1f}x; "
+            f"per CPU second (independent of other load on the machine): slowest {min(cpu_ratios):.1f}x, "
+            f"mean {sum(cpu_ratios) / len(cpu_ratios):.1f}x"
+        )
         print(f"load average while measuring: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     return 0
 

@@ -30,8 +30,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     sizes = [(int(a), float(b)) for a, b in (s.split(":") for s in args.sizes.split(","))]
     overlaps = [float(x) for x in args.overlaps.split(",")]
-    print("| n | D | rho | planner | seed | actions | handoffs | executed | max error (mm) | yields "
-          "| conflict | arm contact (s) | simulated (s) | wall (s) |")
+    print(
+        "| n | D | rho | planner | seed | actions | handoffs | executed | max error (mm) | yields "
+        "| conflict | arm contact (s) | simulated (s) | wall (s) |"
+    )
     print("|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
     done = ok = 0
     for (n, D), rho, planner, seed in itertools.product(sizes, overlaps, args.planners.split(","), range(args.seeds)):
@@ -43,10 +45,13 @@ def main(argv=None) -> int:
         res = PybulletExecutor().execute(inst, result.plan)
         done += 1
         ok += res.success
-        print(f"| {n} | {D:g} | {rho:g} | {planner} | {seed} | {result.metrics['n_actions']} | "
-              f"{result.metrics['handoffs']} | {'yes' if res.success else 'no: ' + res.message} | "
-              f"{1000 * max(res.pose_errors):.1f} | {res.n_yields} | {res.conflict_proportion:.3f} | "
-              f"{res.meta['arm_contact_time']:.2f} | {res.execution_time:.1f} | {res.wall_time:.1f} |", flush=True)
+        print(
+            f"| {n} | {D:g} | {rho:g} | {planner} | {seed} | {result.metrics['n_actions']} | "
+            f"{result.metrics['handoffs']} | {'yes' if res.success else 'no: ' + res.message} | "
+            f"{1000 * max(res.pose_errors):.1f} | {res.n_yields} | {res.conflict_proportion:.3f} | "
+            f"{res.meta['arm_contact_time']:.2f} | {res.execution_time:.1f} | {res.wall_time:.1f} |",
+            flush=True,
+        )
     print(f"\n{ok} of {done} plans executed successfully")
     return 0
 

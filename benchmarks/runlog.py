@@ -55,8 +55,16 @@ def stored(path: Path, key: Callable[[dict], tuple]) -> tuple[str, dict]:
     return rev, load(path, rev, key)
 
 
-def run_jobs(pool, run_one: Callable[[dict], dict], jobs: list, done: dict, key: Callable[[dict], tuple], fh,
-             label: str, t0: float) -> None:
+def run_jobs(
+    pool,
+    run_one: Callable[[dict], dict],
+    jobs: list,
+    done: dict,
+    key: Callable[[dict], tuple],
+    fh,
+    label: str,
+    t0: float,
+) -> None:
     """Run ``jobs`` on ``pool``, appending each record to ``fh`` as it finishes (with a progress line)."""
     futures = [pool.submit(run_one, j) for j in jobs]
     for i, fut in enumerate(as_completed(futures), 1):
@@ -64,8 +72,9 @@ def run_jobs(pool, run_one: Callable[[dict], dict], jobs: list, done: dict, key:
         done[key(rec)] = rec
         fh.write(json.dumps(rec) + "\n")
         fh.flush()  # a killed run keeps every finished record
-        print(f"\r[{time.perf_counter() - t0:7.0f} s] {label}: {i}/{len(jobs)} jobs", end="", file=sys.stderr,
-              flush=True)
+        print(
+            f"\r[{time.perf_counter() - t0:7.0f} s] {label}: {i}/{len(jobs)} jobs", end="", file=sys.stderr, flush=True
+        )
     print(file=sys.stderr)
 
 
@@ -88,9 +97,11 @@ def machine_line(load0, load1) -> str:
     >>> machine_line((0.5, 0.25, 0.0), (1.0, 0.5, 0.25)).endswith("at start 0.5 0.2 0.0, at end 1.0 0.5 0.2")
     True
     """
-    return (f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs), "
-            f"{platform.python_implementation()} {platform.python_version()}; load average at start "
-            f"{' '.join(f'{x:.1f}' for x in load0)}, at end {' '.join(f'{x:.1f}' for x in load1)}")
+    return (
+        f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs), "
+        f"{platform.python_implementation()} {platform.python_version()}; load average at start "
+        f"{' '.join(f'{x:.1f}' for x in load0)}, at end {' '.join(f'{x:.1f}' for x in load1)}"
+    )
 
 
 def main(doc: str, out: Path, run: Callable[[int], None], report: Callable[[], str]) -> None:

@@ -28,10 +28,17 @@ import pandas as pd
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out" / "sweep"
-GRID = ["experiment=fig8_small", "executor=none", "progress=false",
-        "experiment.grid.planner=[mchs,split,greedy]", "experiment.grid.instance.density=[0.3,0.4]",
-        "experiment.grid.instance.n=[15,20,25]", "experiment.grid.instance.seed=range(0,6)",
-        "planner.max_nodes=2000", "planner.time_limit=600"]
+GRID = [
+    "experiment=fig8_small",
+    "executor=none",
+    "progress=false",
+    "experiment.grid.planner=[mchs,split,greedy]",
+    "experiment.grid.instance.density=[0.3,0.4]",
+    "experiment.grid.instance.n=[15,20,25]",
+    "experiment.grid.instance.seed=range(0,6)",
+    "planner.max_nodes=2000",
+    "planner.time_limit=600",
+]
 
 
 def _burn(seconds: float) -> float:
@@ -68,8 +75,9 @@ def run(n_jobs: int) -> tuple[float, float, pd.DataFrame, tuple]:
     load0 = os.getloadavg()
     cpu0 = _cpu()
     t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "cdar.sweep", *GRID, f"n_jobs={n_jobs}", f"out={out}"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdar.sweep", *GRID, f"n_jobs={n_jobs}", f"out={out}"], capture_output=True, text=True
+    )
     wall = time.perf_counter() - t
     if proc.returncode != 0:
         sys.exit(f"sweep failed: {proc.stderr}")
@@ -82,9 +90,21 @@ def fig8_sample(seeds: int) -> list[str]:
     shutil.rmtree(out, ignore_errors=True)
     load0 = os.getloadavg()[0]
     t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "cdar.sweep", "experiment=fig8", "executor=none", "progress=false",
-                           f"experiment.grid.instance.seed=range(0,{seeds})", "n_jobs=2", f"out={out}"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cdar.sweep",
+            "experiment=fig8",
+            "executor=none",
+            "progress=false",
+            f"experiment.grid.instance.seed=range(0,{seeds})",
+            "n_jobs=2",
+            f"out={out}",
+        ],
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t
     if proc.returncode != 0:
         sys.exit(f"sweep failed: {proc.stderr}")
@@ -105,8 +125,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="replace the Sweeps section of benchmarks/README.md")
     ap.add_argument("--repeat", type=int, default=2, help="pairs of runs (n_jobs=1 then 2), interleaved")
-    ap.add_argument("--fig8-seeds", type=int, default=0,
-                    help="also run the fig8 grid (executor none) on this many seeds and extrapolate to 20")
+    ap.add_argument(
+        "--fig8-seeds",
+        type=int,
+        default=0,
+        help="also run the fig8 grid (executor none) on this many seeds and extrapolate to 20",
+    )
     a = ap.parse_args()
     from cdar.sweep import TIMING_COLUMNS
 
@@ -135,8 +159,10 @@ def main() -> None:
         "|---|---|---|---|---|---|---|",
     ]
     for pair, n_jobs, share, wall, cpu, _, loads in runs:
-        lines.append(f"| {pair + 1} | {n_jobs} | {share[0]:.2f} / {share[1]:.2f} | {wall:.1f} | {cpu:.1f} | "
-                     f"{cpu / wall:.2f} | {loads[0][0]:.1f} -> {loads[1][0]:.1f} |")
+        lines.append(
+            f"| {pair + 1} | {n_jobs} | {share[0]:.2f} / {share[1]:.2f} | {wall:.1f} | {cpu:.1f} | "
+            f"{cpu / wall:.2f} | {loads[0][0]:.1f} -> {loads[1][0]:.1f} |"
+        )
     speedups = [runs[2 * p][3] / runs[2 * p + 1][3] for p in range(a.repeat)]
     bounds = [runs[2 * p + 1][2][1] / runs[2 * p][2][0] for p in range(a.repeat)]
     lines += [

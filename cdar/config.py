@@ -270,4 +270,3 @@ def register_configs() -> None:
     cs.store(group="executor", name="base_pybullet", node=PybulletExecutorConf)
     cs.store(name="base_sweep", node=SweepConf)
     cs.store(group="experiment", name="base_experiment", node=ExperimentConf)
-

@@ -78,7 +78,9 @@ def check_schema(doc: Any, fmt: str, source: str = "document") -> None:
 
 def _reject_non_finite(doc: Any, source: str, fmt: str, where: str = "") -> None:
     if isinstance(doc, float) and not math.isfinite(doc):
-        raise FormatError(f"{source} is not a valid {fmt} file: at {where or '(top level)'}: {doc} is not a finite number")
+        raise FormatError(
+            f"{source} is not a valid {fmt} file: at {where or '(top level)'}: {doc} is not a finite number"
+        )
     if isinstance(doc, dict):
         for k, v in doc.items():
             if k != "meta":
@@ -110,9 +112,15 @@ def instance_from_dict(doc: Any, source: str = "instance", check: bool = True) -
     """
     check_schema(doc, INSTANCE_FORMAT, source)
     ws = doc["workspace"]
-    inst = Instance(width=ws["width"], height=ws["height"], radius=doc["radius"],
-                    reach=tuple(tuple(iv) for iv in doc["reach"]),
-                    start=doc["start"], goal=doc["goal"], meta=dict(doc.get("meta", {})))
+    inst = Instance(
+        width=ws["width"],
+        height=ws["height"],
+        radius=doc["radius"],
+        reach=tuple(tuple(iv) for iv in doc["reach"]),
+        start=doc["start"],
+        goal=doc["goal"],
+        meta=dict(doc.get("meta", {})),
+    )
     if check:
         from cdar.model import instance_problems
         from cdar.errors import InstanceError
@@ -137,9 +145,14 @@ def save_instance(instance: Instance, path: PathLike) -> None:
 # -- plans ----------------------------------------------------------------------
 def action_to_dict(action: Action) -> dict:
     """The JSON object of one action (``exchange`` only when set)."""
-    d = {"object": int(action.object), "arms": [int(k) for k in action.arms],
-         "from": [float(v) for v in action.from_], "to": [float(v) for v in action.to],
-         "start": _num(action.start), "end": _num(action.end)}
+    d = {
+        "object": int(action.object),
+        "arms": [int(k) for k in action.arms],
+        "from": [float(v) for v in action.from_],
+        "to": [float(v) for v in action.to],
+        "start": _num(action.start),
+        "end": _num(action.end),
+    }
     if action.exchange is not None:
         d["exchange"] = [_num(action.exchange[0]), _num(action.exchange[1])]
     return d
@@ -157,9 +170,15 @@ def plan_from_dict(doc: Any, source: str = "plan") -> Plan:
     """Build a :class:`Plan` from a ``cdar-plan/1`` document (schema checked; rules are for the validator)."""
     check_schema(doc, PLAN_FORMAT, source)
     actions = tuple(
-        Action(object=a["object"], arms=tuple(a["arms"]), from_=tuple(a["from"]), to=tuple(a["to"]),
-               start=a["start"], end=a["end"],
-               exchange=tuple(a["exchange"]) if "exchange" in a else None)
+        Action(
+            object=a["object"],
+            arms=tuple(a["arms"]),
+            from_=tuple(a["from"]),
+            to=tuple(a["to"]),
+            start=a["start"],
+            end=a["end"],
+            exchange=tuple(a["exchange"]) if "exchange" in a else None,
+        )
         for a in doc["actions"]
     )
     return Plan(clock=doc["clock"], actions=actions, meta=dict(doc.get("meta", {})))

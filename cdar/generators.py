@@ -163,8 +163,9 @@ def max_ordered_density(n: int, width: float, height: float, min_gap: float = DE
     return density_for_radius(n, r, width, height)
 
 
-def ordered_arrangement(n: int, radius: float, width: float, height: float,
-                        min_gap: float = DEFAULT_MIN_GAP) -> np.ndarray:
+def ordered_arrangement(
+    n: int, radius: float, width: float, height: float, min_gap: float = DEFAULT_MIN_GAP
+) -> np.ndarray:
     """Centres of ``n`` discs in rows and columns, spread over the table (paper, Fig. 6).
 
     The column count ``c`` maximises the grid spacing ``s`` (the same along
@@ -193,7 +194,8 @@ def ordered_arrangement(n: int, radius: float, width: float, height: float,
         limit = max_ordered_density(n, width, height, min_gap)
         raise GenerationError(
             f"an ordered grid of n={n} discs of radius {radius:g} does not fit {_table_text(width, height, min_gap)}: "
-            f"the ordered-goal limit is density {limit:.4g}")
+            f"the ordered-goal limit is density {limit:.4g}"
+        )
     if math.isinf(s):  # n == 1
         return np.array([[width / 2, height / 2]])
     y0 = (height - (rows - 1) * s) / 2
@@ -323,8 +325,9 @@ def _separate(pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, d: float) -> Opti
     return None
 
 
-def _shake(pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, d: float, rng: np.random.Generator,
-           sweeps: int) -> np.ndarray:
+def _shake(
+    pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, d: float, rng: np.random.Generator, sweeps: int
+) -> np.ndarray:
     """Hard-disc Monte Carlo: ``sweeps`` rounds of simultaneous trial moves of every disc.
 
     A trial move is kept when it stays in the box and is ``>= d`` from every
@@ -353,8 +356,9 @@ def _shake(pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, d: float, rng: np.ra
     return pts
 
 
-def _lattice_start(n: int, lo: np.ndarray, hi: np.ndarray, d: float, width: float, height: float,
-                   rng: np.random.Generator) -> np.ndarray:
+def _lattice_start(
+    n: int, lo: np.ndarray, hi: np.ndarray, d: float, width: float, height: float, rng: np.random.Generator
+) -> np.ndarray:
     """``n`` random sites of the widest-spaced row lattice that still holds ``n`` (the most room to move)."""
     span_w, span_h = hi - lo
     low, high = d, float(np.hypot(span_w, span_h)) + d
@@ -369,9 +373,14 @@ def _lattice_start(n: int, lo: np.ndarray, hi: np.ndarray, d: float, width: floa
     return pts
 
 
-def random_arrangement(n: int, radius: float, width: float, height: float,
-                       min_gap: float = DEFAULT_MIN_GAP,
-                       rng: Union[np.random.Generator, int, None] = None) -> np.ndarray:
+def random_arrangement(
+    n: int,
+    radius: float,
+    width: float,
+    height: float,
+    min_gap: float = DEFAULT_MIN_GAP,
+    rng: Union[np.random.Generator, int, None] = None,
+) -> np.ndarray:
     """A random feasible arrangement: ``(n, 2)`` centres ``>= 2r + min_gap`` apart, inside the table.
 
     Three stages, each tried only if the one before fails within its bounds:
@@ -401,7 +410,8 @@ def random_arrangement(n: int, radius: float, width: float, height: float,
         limit = max_random_density(n, width, height, min_gap)
         raise GenerationError(
             f"density D={density:.4g} exceeds the random-arrangement limit {limit:.4g} for n={n} "
-            f"on {_table_text(width, height, min_gap)}")
+            f"on {_table_text(width, height, min_gap)}"
+        )
     pts = None
     if density_for_radius(n, radius + min_gap / 2, width, height) <= _INSERTION_DENSITY:
         pts = _insertion(n, lo, hi, d, rng)
@@ -416,9 +426,16 @@ def random_arrangement(n: int, radius: float, width: float, height: float,
 
 
 # -- instances ----------------------------------------------------------------------
-def random_instance(n: int, density: float, overlap: float = 0.5, seed: int = 0, goal: str = "ordered",
-                    width: Optional[float] = None, height: Optional[float] = None,
-                    min_gap: float = DEFAULT_MIN_GAP) -> Instance:
+def random_instance(
+    n: int,
+    density: float,
+    overlap: float = 0.5,
+    seed: int = 0,
+    goal: str = "ordered",
+    width: Optional[float] = None,
+    height: Optional[float] = None,
+    min_gap: float = DEFAULT_MIN_GAP,
+) -> Instance:
     """A generated instance: random start, ``"ordered"`` grid or ``"random"`` goal.
 
     ``width``/``height`` default to :func:`default_table` (metres); the radius
@@ -443,8 +460,15 @@ def random_instance(n: int, density: float, overlap: float = 0.5, seed: int = 0,
     width, height = _check_table(dw if width is None else width, dh if height is None else height)
     min_gap = _check_gap(min_gap)
     radius = radius_for_density(n, density, width, height)
-    meta: dict[str, Any] = {"generator": "random", "n": n, "density": density, "overlap": overlap,
-                            "seed": int(seed), "goal": goal, "min_gap": min_gap}
+    meta: dict[str, Any] = {
+        "generator": "random",
+        "n": n,
+        "density": density,
+        "overlap": overlap,
+        "seed": int(seed),
+        "goal": goal,
+        "min_gap": min_gap,
+    }
     rng = np.random.default_rng(int(seed))
     if goal == "ordered":
         limit = max_ordered_density(n, width, height, min_gap)
@@ -452,14 +476,22 @@ def random_instance(n: int, density: float, overlap: float = 0.5, seed: int = 0,
         if density > limit * (1 + 1e-12):
             raise GenerationError(
                 f"density D={density:g} exceeds the ordered-goal limit {limit:.4g} for n={n} "
-                f"on {_table_text(width, height, min_gap)}")
+                f"on {_table_text(width, height, min_gap)}"
+            )
         goal_pts = ordered_arrangement(n, radius, width, height, min_gap)
         start = random_arrangement(n, radius, width, height, min_gap, rng)
     else:
         start = random_arrangement(n, radius, width, height, min_gap, rng)
         goal_pts = random_arrangement(n, radius, width, height, min_gap, rng)
-    return Instance(width=width, height=height, radius=radius, reach=strip_reach(width, overlap),
-                    start=start, goal=goal_pts, meta=meta)
+    return Instance(
+        width=width,
+        height=height,
+        radius=radius,
+        reach=strip_reach(width, overlap),
+        start=start,
+        goal=goal_pts,
+        meta=meta,
+    )
 
 
 # -- TRLB data ----------------------------------------------------------------------
@@ -512,8 +544,9 @@ def _read_trlb(path, label: str) -> dict:
     return doc
 
 
-def trlb_instance(density: float, n: int, k: int, size: float = 0.6, overlap: float = 1.0,
-                  root: Any = None) -> Instance:
+def trlb_instance(
+    density: float, n: int, k: int, size: float = 0.6, overlap: float = 1.0, root: Any = None
+) -> Instance:
     """Instance ``k`` of a TRLB cell: arrangement ``k`` is the start, ``k + 1`` the goal.
 
     The data (``cdar/datasets/trlb/``, or ``root`` laid out the same way:
@@ -530,8 +563,10 @@ def trlb_instance(density: float, n: int, k: int, size: float = 0.6, overlap: fl
     n = _check_n(n)
     size = _check_positive("table size", size)
     if isinstance(k, bool) or not isinstance(k, Integral) or not 0 <= k <= TRLB_PER_CELL - 2:
-        raise GenerationError(f"TRLB instance k={k!r} must be an integer in [0, {TRLB_PER_CELL - 2}] "
-                              f"(file k is the start, file k + 1 the goal)")
+        raise GenerationError(
+            f"TRLB instance k={k!r} must be an integer in [0, {TRLB_PER_CELL - 2}] "
+            f"(file k is the start, file k + 1 the goal)"
+        )
     k = int(k)
     reach = strip_reach(size, overlap)
     base = _trlb_root(root)
@@ -554,17 +589,35 @@ def trlb_instance(density: float, n: int, k: int, size: float = 0.6, overlap: fl
         docs.append(_read_trlb(path, name))
     side = float(docs[0]["Workspace_Width"])
     for doc, name in zip(docs, names):
-        if not (doc["Workspace_Width"] == doc["Workspace_Height"] == side and doc["Object_Radius"] == docs[0]["Object_Radius"]):
+        if not (
+            doc["Workspace_Width"] == doc["Workspace_Height"] == side
+            and doc["Object_Radius"] == docs[0]["Object_Radius"]
+        ):
             raise FormatError(f"TRLB file {name} is not a {side:g} x {side:g} square with the cell's radius")
         if len(doc["point_list"]) != n:
             raise FormatError(f"TRLB file {name} has {len(doc['point_list'])} points, expected n={n}")
     scale = size / side
     start = np.asarray(docs[0]["point_list"], dtype=float) * scale
     goal = np.asarray(docs[1]["point_list"], dtype=float) * scale
-    meta = {"generator": "trlb", "density": density, "n": n, "k": k, "size": size, "overlap": float(overlap),
-            "source": names, "min_gap": 0.0}
-    return Instance(width=size, height=size, radius=float(docs[0]["Object_Radius"]) * scale, reach=reach,
-                    start=start, goal=goal, meta=meta).checked()
+    meta = {
+        "generator": "trlb",
+        "density": density,
+        "n": n,
+        "k": k,
+        "size": size,
+        "overlap": float(overlap),
+        "source": names,
+        "min_gap": 0.0,
+    }
+    return Instance(
+        width=size,
+        height=size,
+        radius=float(docs[0]["Object_Radius"]) * scale,
+        reach=reach,
+        start=start,
+        goal=goal,
+        meta=meta,
+    ).checked()
 
 
 # -- from a config --------------------------------------------------------------------
@@ -588,8 +641,9 @@ def instance_from_config(config: Mapping[str, Any]) -> Instance:
     accepted = inspect.signature(fn).parameters
     unknown = sorted(set(params) - set(accepted))
     if unknown:
-        raise GenerationError(f"generator {kind!r} takes no parameter {', '.join(map(repr, unknown))}; "
-                              f"it takes {', '.join(accepted)}")
+        raise GenerationError(
+            f"generator {kind!r} takes no parameter {', '.join(map(repr, unknown))}; it takes {', '.join(accepted)}"
+        )
     try:
         return fn(**params)
     except TypeError as exc:  # a required keyword missing

@@ -142,7 +142,7 @@ class Instance:
         x = np.asarray(points, dtype=float).reshape(-1, 2)[:, 0]
         masks = np.zeros(len(x), dtype=np.int8)
         for k, (a, b) in enumerate(self.reach):
-            masks |= (((x >= a - self.eps) & (x <= b + self.eps)).astype(np.int8) << k)
+            masks |= ((x >= a - self.eps) & (x <= b + self.eps)).astype(np.int8) << k
         return masks
 
     # -- geometry ------------------------------------------------------------
@@ -192,7 +192,9 @@ def arrangement_problems(points: np.ndarray, instance: Instance, label: str = "a
     problems = []
     for i in outside_table(points, instance.width, instance.height, instance.radius, instance.eps):
         x, y = points[i]
-        problems.append(f"{label} pose {i} at ({x:g}, {y:g}) is not inside the {instance.width:g} x {instance.height:g} table (radius {instance.radius:g})")
+        problems.append(
+            f"{label} pose {i} at ({x:g}, {y:g}) is not inside the {instance.width:g} x {instance.height:g} table (radius {instance.radius:g})"
+        )
     for i, j in overlapping_pairs(points, instance.radius, instance.eps):
         d = float(np.hypot(*(points[i] - points[j])))
         problems.append(f"{label} poses {i} and {j} overlap: centre distance {d:g} < 2r = {2 * instance.radius:g}")

@@ -86,8 +86,12 @@ class PlanMetrics:
     handoffs: int
 
     def as_dict(self) -> dict[str, Any]:
-        return {"mc_makespan": self.mc_makespan, "n_actions": self.n_actions,
-                "buffer_moves": self.buffer_moves, "handoffs": self.handoffs}
+        return {
+            "mc_makespan": self.mc_makespan,
+            "n_actions": self.n_actions,
+            "buffer_moves": self.buffer_moves,
+            "handoffs": self.handoffs,
+        }
 
 
 def plan_metrics(instance, plan: Plan) -> PlanMetrics:
@@ -104,13 +108,18 @@ def plan_metrics(instance, plan: Plan) -> PlanMetrics:
     """
     tol = instance.tol
     buffer_moves = sum(
-        1 for a in plan.actions
+        1
+        for a in plan.actions
         if not (0 <= a.object < instance.n)
         or float(np.hypot(a.to[0] - instance.goal[a.object][0], a.to[1] - instance.goal[a.object][1])) > tol
     )
     mc = int(plan.makespan) if plan.clock == "steps" else None
-    return PlanMetrics(mc_makespan=mc, n_actions=len(plan.actions), buffer_moves=buffer_moves,
-                       handoffs=sum(1 for a in plan.actions if a.is_handoff))
+    return PlanMetrics(
+        mc_makespan=mc,
+        n_actions=len(plan.actions),
+        buffer_moves=buffer_moves,
+        handoffs=sum(1 for a in plan.actions if a.is_handoff),
+    )
 
 
 # -- plan algebra: shift, join, reverse ------------------------------------------------
@@ -120,9 +129,15 @@ def shifted(actions: Sequence[Action], offset: float) -> list:
     >>> [(a.start, a.end) for a in shifted([Action(0, (0,), (0.1, 0.1), (0.2, 0.1), 0, 1)], 2)]
     [(2, 3)]
     """
-    return [replace(a, start=a.start + offset, end=a.end + offset,
-                    exchange=None if a.exchange is None else (a.exchange[0] + offset, a.exchange[1] + offset))
-            for a in actions]
+    return [
+        replace(
+            a,
+            start=a.start + offset,
+            end=a.end + offset,
+            exchange=None if a.exchange is None else (a.exchange[0] + offset, a.exchange[1] + offset),
+        )
+        for a in actions
+    ]
 
 
 def span(actions: Sequence[Action]) -> int:
@@ -174,10 +189,18 @@ def reverse_actions(actions: Sequence[Action], duration: Optional[int] = None) -
     total = span(actions) if duration is None else duration
     if total < span(actions):
         raise ValueError(f"cannot reverse a plan of span {span(actions)} over a shorter duration {total}")
-    out = [Action(object=a.object, arms=tuple(reversed(a.arms)), from_=a.to, to=a.from_,
-                  start=total - a.end, end=total - a.start,
-                  exchange=None if a.exchange is None else (total - a.exchange[1], total - a.exchange[0]))
-           for a in actions]
+    out = [
+        Action(
+            object=a.object,
+            arms=tuple(reversed(a.arms)),
+            from_=a.to,
+            to=a.from_,
+            start=total - a.end,
+            end=total - a.start,
+            exchange=None if a.exchange is None else (total - a.exchange[1], total - a.exchange[0]),
+        )
+        for a in actions
+    ]
     return sorted(out, key=lambda a: (a.start, a.end, a.object))
 
 

@@ -95,9 +95,14 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         raise  # bad input for this planner (e.g. `single` on a partial-reach table): a clean error
     except Exception as exc:  # a planner bug becomes a recorded "error" row, not a lost job
         log.exception("planner %s raised", type(planner).__name__)
-        result = PlanResult(planner=getattr(planner, "name", type(planner).__name__), status="error",
-                            message=f"{type(exc).__name__}: {exc}".splitlines()[0], plan=None,
-                            plan_time=float("nan"), nodes=0)
+        result = PlanResult(
+            planner=getattr(planner, "name", type(planner).__name__),
+            status="error",
+            message=f"{type(exc).__name__}: {exc}".splitlines()[0],
+            plan=None,
+            plan_time=float("nan"),
+            nodes=0,
+        )
 
     fc_makespan = None
     if result.plan is not None:
@@ -109,15 +114,31 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     meta = instance.meta
     row = results.make_row(
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        cdar_version=version, git_rev=rev, run_dir=str(out_dir), tag=cfg.get("tag", ""),
-        instance_kind=str(meta.get("generator", "file")), instance_source=_source(meta.get("source")),
-        n=instance.n, density=float(instance.n * np.pi * instance.radius**2 / (instance.width * instance.height)),
-        overlap=instance.overlap, seed=meta.get("seed"), goal=meta.get("goal"),
-        width=instance.width, height=instance.height, radius=instance.radius,
-        monotone=is_monotone(graph), n_cycles=len(cyclic_components(graph)),
-        planner=result.planner, executor=str(cfg.executor.get("name", "none")),
-        status=result.status, message=result.message, plan_time=result.plan_time, nodes=result.nodes,
-        valid=result.plan is not None, clock=result.plan.clock if result.plan else None, fc_makespan=fc_makespan,
+        cdar_version=version,
+        git_rev=rev,
+        run_dir=str(out_dir),
+        tag=cfg.get("tag", ""),
+        instance_kind=str(meta.get("generator", "file")),
+        instance_source=_source(meta.get("source")),
+        n=instance.n,
+        density=float(instance.n * np.pi * instance.radius**2 / (instance.width * instance.height)),
+        overlap=instance.overlap,
+        seed=meta.get("seed"),
+        goal=meta.get("goal"),
+        width=instance.width,
+        height=instance.height,
+        radius=instance.radius,
+        monotone=is_monotone(graph),
+        n_cycles=len(cyclic_components(graph)),
+        planner=result.planner,
+        executor=str(cfg.executor.get("name", "none")),
+        status=result.status,
+        message=result.message,
+        plan_time=result.plan_time,
+        nodes=result.nodes,
+        valid=result.plan is not None,
+        clock=result.plan.clock if result.plan else None,
+        fc_makespan=fc_makespan,
         config=results.config_json(OmegaConf.to_container(cfg, resolve=True)),
         **{k: result.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
         **results.certificate_columns(result),
@@ -185,8 +206,7 @@ def summary_line(row: dict[str, Any]) -> str:
     ...                             handoffs=2, run_dir="runs/x")))
     mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
     """
-    parts = [f"{row['planner']}: {row['status']}",
-             f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
+    parts = [f"{row['planner']}: {row['status']}", f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
     if row["status"] == "success":
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""
         steps += f"gap={row['gap']:.2f} " if row.get("gap") is not None else ""
@@ -199,8 +219,10 @@ def summary_line(row: dict[str, Any]) -> str:
         parts.append(f"plan {row['plan_time']:.3f} s")
     if row.get("exec_success") is not None:
         if row.get("exec_time") is not None:
-            parts.append(f"{row['executor']} {row['exec_time']:.1f}s conflict {100 * row['conflict_proportion']:.1f}%"
-                         f" yields={row['n_yields']}" + ("" if row["exec_success"] else f" FAILED ({row['exec_message']})"))
+            parts.append(
+                f"{row['executor']} {row['exec_time']:.1f}s conflict {100 * row['conflict_proportion']:.1f}%"
+                f" yields={row['n_yields']}" + ("" if row["exec_success"] else f" FAILED ({row['exec_message']})")
+            )
         else:
             parts.append(f"{row['executor']} FAILED ({row['exec_message']})")
     parts.append(f"-> {row['run_dir']}")
@@ -221,8 +243,10 @@ def _hydra_main(cfg: DictConfig) -> None:
             from cdar.sweeps.runner import config_row
 
             choices = HydraConfig.get().runtime.choices
-            results.write_rows([config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir),
-                                           "error", str(exc))], out_dir / "result.parquet")
+            results.write_rows(
+                [config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir), "error", str(exc))],
+                out_dir / "result.parquet",
+            )
             return
         sys.exit(2)
     print(summary_line(row) + f"  ({time.perf_counter() - started:.2f} s)")

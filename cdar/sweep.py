@@ -85,8 +85,15 @@ def _warm_up() -> None:
     import cdar.planners
     from cdar import run  # noqa: F401 - hydra, instantiate, the result row
 
-    for mod in ("cdar.formats", "cdar.dependency", "cdar.timing", "cdar.generators", "cdar.catalog",
-                "cdar.validate", "cdar.executors"):
+    for mod in (
+        "cdar.formats",
+        "cdar.dependency",
+        "cdar.timing",
+        "cdar.generators",
+        "cdar.catalog",
+        "cdar.validate",
+        "cdar.executors",
+    ):
         importlib.import_module(mod)
     for info in pkgutil.iter_modules(cdar.planners.__path__):
         importlib.import_module(f"cdar.planners.{info.name}")
@@ -147,9 +154,12 @@ def prepare(args: Sequence[str]) -> SweepPlan:
             cfg = compose(config_name="sweep", overrides=sweep_args)
         except (HydraException, OmegaConfBaseException) as exc:
             line = _hydra_line(exc)
-            if "experiment" in line and ("Could not find" in line or "must specify" in line.lower()
-                                         or "Missing" in line):
-                raise SweepError(f"unknown or missing experiment ({line}); known: {', '.join(_experiments())}") from None
+            if "experiment" in line and (
+                "Could not find" in line or "must specify" in line.lower() or "Missing" in line
+            ):
+                raise SweepError(
+                    f"unknown or missing experiment ({line}); known: {', '.join(_experiments())}"
+                ) from None
             if line.startswith("Could not override"):
                 line += " (the config has no such key; add one with +KEY=VALUE)"
             raise SweepError(f"bad sweep option: {line}") from None
@@ -182,8 +192,9 @@ def prepare(args: Sequence[str]) -> SweepPlan:
     return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out)
 
 
-def _compose_jobs(name: str, axes: dict, group_axes: list, value_axes: list, base: list,
-                  timeout: Optional[float], settings: dict) -> list[Job]:
+def _compose_jobs(
+    name: str, axes: dict, group_axes: list, value_axes: list, base: list, timeout: Optional[float], settings: dict
+) -> list[Job]:
     """One Job per grid point; configs are composed once per combination of group options."""
     cache: dict[tuple, tuple[DictConfig, dict]] = {}
     code_hash = gridlib.code_fingerprint()
@@ -195,7 +206,9 @@ def _compose_jobs(name: str, axes: dict, group_axes: list, value_axes: list, bas
             try:
                 c = compose(config_name="config", overrides=[*base, *groups], return_hydra_config=True)
             except (HydraException, OmegaConfBaseException) as exc:
-                raise SweepError(f"experiment {name}: cannot compose a job with {[*base, *groups]}: {_hydra_line(exc)}") from None
+                raise SweepError(
+                    f"experiment {name}: cannot compose a job with {[*base, *groups]}: {_hydra_line(exc)}"
+                ) from None
             choices = dict(c.hydra.runtime.choices)
             with open_dict(c):
                 del c["hydra"]
@@ -206,7 +219,9 @@ def _compose_jobs(name: str, axes: dict, group_axes: list, value_axes: list, bas
             try:
                 OmegaConf.update(c, k, point[k], merge=True)
             except OmegaConfBaseException as exc:
-                raise SweepError(f"experiment {name}: bad grid key {k!r} (value {point[k]!r}): {_hydra_line(exc)}") from None
+                raise SweepError(
+                    f"experiment {name}: bad grid key {k!r} (value {point[k]!r}): {_hydra_line(exc)}"
+                ) from None
         try:
             plain = OmegaConf.to_container(c, resolve=True)
         except OmegaConfBaseException as exc:
@@ -216,9 +231,17 @@ def _compose_jobs(name: str, axes: dict, group_axes: list, value_axes: list, bas
             continue  # two grid points that make the same job: one job, one row
         seen.add(key)
         budget = timeout if timeout is not None else float(plain["planner"]["time_limit"]) + settings["grace"]
-        jobs.append(Job(index=index, key=key, config=plain, out_dir="", columns=gridlib.flatten(plain),
-                        choices={"planner": choices.get("planner"), "executor": choices.get("executor")},
-                        timeout=budget))
+        jobs.append(
+            Job(
+                index=index,
+                key=key,
+                config=plain,
+                out_dir="",
+                columns=gridlib.flatten(plain),
+                choices={"planner": choices.get("planner"), "executor": choices.get("executor")},
+                timeout=budget,
+            )
+        )
     if not jobs:
         raise SweepError(f"experiment {name} has no jobs")
     return jobs
@@ -283,22 +306,33 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
         if client is not None:
             client.close()
     counts = Counter(table.column("status").to_pylist())
-    return {"experiment": plan.name, "jobs": len(plan.jobs), "ran": len(todo), "skipped": len(plan.jobs) - len(todo),
-            "status": dict(counts), "plans": n_plans, "results": str(st.results),
-            "seconds": time.perf_counter() - started}
+    return {
+        "experiment": plan.name,
+        "jobs": len(plan.jobs),
+        "ran": len(todo),
+        "skipped": len(plan.jobs) - len(todo),
+        "status": dict(counts),
+        "plans": n_plans,
+        "results": str(st.results),
+        "seconds": time.perf_counter() - started,
+    }
 
 
-def _split_stored(existing: Optional[pa.Table], stale: Optional[pa.Table], wanted: set, retry_failed: bool,
-                  schema: pa.Schema) -> tuple[pa.Table, Optional[pa.Table]]:
+def _split_stored(
+    existing: Optional[pa.Table], stale: Optional[pa.Table], wanted: set, retry_failed: bool, schema: pa.Schema
+) -> tuple[pa.Table, Optional[pa.Table]]:
     """(stored rows this sweep reuses, the new stale table or None if unchanged).
 
     A stored row is reused when its key is a job of this sweep (same config, same code), from
     the results or from the stale rows (a grid shrunk, then grown again); other rows go to
     stale. With ``retry_failed``, error and timeout rows are not reused (they go to stale too).
     """
+
     def reusable(t: pa.Table) -> list[bool]:
-        return [k in wanted and not (retry_failed and st in ("error", "timeout"))
-                for k, st in zip(t.column("job_key").to_pylist(), t.column("status").to_pylist())]
+        return [
+            k in wanted and not (retry_failed and st in ("error", "timeout"))
+            for k, st in zip(t.column("job_key").to_pylist(), t.column("status").to_pylist())
+        ]
 
     parts, leftover, changed = [], [], False
     for t, is_stale in ((stale, True), (existing, False)):  # results last: their row of a key wins
@@ -319,8 +353,10 @@ def _split_stored(existing: Optional[pa.Table], stale: Optional[pa.Table], wante
 def summary_line(summary: dict) -> str:
     """The one line printed after a sweep."""
     counts = ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items()))
-    return (f"{summary['experiment']}: {summary['jobs']} jobs ({summary['ran']} run, {summary['skipped']} already done): "
-            f"{counts} -> {summary['results']} ({summary['seconds']:.1f} s)")
+    return (
+        f"{summary['experiment']}: {summary['jobs']} jobs ({summary['ran']} run, {summary['skipped']} already done): "
+        f"{counts} -> {summary['results']} ({summary['seconds']:.1f} s)"
+    )
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -206,18 +206,25 @@ class FCParams:
         """
         speed = float(self.speed)
         t_d = diagonal_time(instance, speed)
-        hand = (default_handoff_point(instance) if self.handoff_point is None
-                else _point("handoff_point", self.handoff_point))
+        hand = (
+            default_handoff_point(instance)
+            if self.handoff_point is None
+            else _point("handoff_point", self.handoff_point)
+        )
         for k in (0, 1):
             if not instance.reaches(k, hand):
                 a, b = instance.reach[k]
-                raise TimingError(f"handoff point ({hand[0]:g}, {hand[1]:g}) is not reached by arm {k} "
-                                  f"(x in [{a:g}, {b:g}])")
+                raise TimingError(
+                    f"handoff point ({hand[0]:g}, {hand[1]:g}) is not reached by arm {k} (x in [{a:g}, {b:g}])"
+                )
         if not instance.inside_table(hand):
-            raise TimingError(f"handoff point ({hand[0]:g}, {hand[1]:g}) is not inside the "
-                              f"{instance.width:g} x {instance.height:g} table (radius {instance.radius:g})")
-        t_grasp, t_release, t_handoff = (t_d if v is None else float(v)
-                                         for v in (self.t_grasp, self.t_release, self.t_handoff))
+            raise TimingError(
+                f"handoff point ({hand[0]:g}, {hand[1]:g}) is not inside the "
+                f"{instance.width:g} x {instance.height:g} table (radius {instance.radius:g})"
+            )
+        t_grasp, t_release, t_handoff = (
+            t_d if v is None else float(v) for v in (self.t_grasp, self.t_release, self.t_handoff)
+        )
         return ResolvedFC(speed, t_grasp, t_release, t_handoff, rest_points(instance, self.rest_margin), hand)
 
 
@@ -251,9 +258,14 @@ class ResolvedFC:
         >>> ResolvedFC(0.5, 2.0, 2.0, 2.0, ((-0.1, 0.3), (0.9, 0.3)), (0.4, 0.3)).as_meta()["rest_points"]
         [[-0.1, 0.3], [0.9, 0.3]]
         """
-        return {"speed": self.speed, "t_grasp": self.t_grasp, "t_release": self.t_release,
-                "t_handoff": self.t_handoff, "rest_points": [list(p) for p in self.rest_points],
-                "handoff_point": list(self.handoff_point)}
+        return {
+            "speed": self.speed,
+            "t_grasp": self.t_grasp,
+            "t_release": self.t_release,
+            "t_handoff": self.t_handoff,
+            "rest_points": [list(p) for p in self.rest_points],
+            "handoff_point": list(self.handoff_point),
+        }
 
     @classmethod
     def from_meta(cls, meta: Any) -> "ResolvedFC":
@@ -339,8 +351,10 @@ def fc_timeline(instance: Instance, plan: Plan, params: FCParams = FCParams()) -
     acts = plan.actions
     orders = plan_orders(instance, acts)
     tm = _event_times(acts, orders, fc)
-    timed = tuple(a.with_times(tm.lift[i], tm.end[i], (tm.ex0[i], tm.ex1[i]) if a.is_handoff else None)
-                  for i, a in enumerate(acts))
+    timed = tuple(
+        a.with_times(tm.lift[i], tm.end[i], (tm.ex0[i], tm.ex1[i]) if a.is_handoff else None)
+        for i, a in enumerate(acts)
+    )
     segments = tuple(_segments(acts, orders.arm_seq[k], k, tm, fc) for k in (0, 1))
     makespan = max((s[-1].t1 for s in segments if s), default=0.0)
     meta = {**plan.meta, "fc": {**fc.as_meta(), "makespan": makespan}}
@@ -355,10 +369,10 @@ class PlanOrders:
     they agree on what may happen before what.
     """
 
-    arm_seq: tuple[list[int], list[int]]   # (a) each arm's actions in order
+    arm_seq: tuple[list[int], list[int]]  # (a) each arm's actions in order
     prev_on_arm: dict[tuple[int, int], int]  # (action, arm) -> the arm's previous action
-    prev_obj: dict[int, int]               # (b) action -> its object's previous action
-    vacates: list[list[int]]               # (c) action -> the actions whose lift its place waits for
+    prev_obj: dict[int, int]  # (b) action -> its object's previous action
+    vacates: list[list[int]]  # (c) action -> the actions whose lift its place waits for
 
 
 def plan_orders(instance: Instance, acts: Sequence[Action]) -> PlanOrders:
@@ -393,16 +407,16 @@ def plan_orders(instance: Instance, acts: Sequence[Action]) -> PlanOrders:
 class _Times:
     """Per action: the instants of its timeline (NaN where they do not apply)."""
 
-    arrive: list[float]      # at the pick pose
-    pick0: list[float]       # pick begins
-    lift: list[float]        # pick ends: the object leaves the table
+    arrive: list[float]  # at the pick pose
+    pick0: list[float]  # pick begins
+    lift: list[float]  # pick ends: the object leaves the table
     at_h_giver: list[float]  # handoffs: giver at the handoff point
-    at_h_recv: list[float]   # handoffs: receiver at the handoff point
-    ex0: list[float]         # handoffs: exchange begins
-    ex1: list[float]         # handoffs: exchange ends, the giver is free
-    at_target: list[float]   # the placing arm above the target
-    place0: list[float]      # place begins
-    end: list[float]         # place ends: the object rests
+    at_h_recv: list[float]  # handoffs: receiver at the handoff point
+    ex0: list[float]  # handoffs: exchange begins
+    ex1: list[float]  # handoffs: exchange ends, the giver is free
+    at_target: list[float]  # the placing arm above the target
+    place0: list[float]  # place begins
+    end: list[float]  # place ends: the object rests
 
 
 def _gives(a: Action, k: int) -> bool:
@@ -472,8 +486,9 @@ def _event_times(acts: Sequence[Action], orders: PlanOrders, fc: ResolvedFC) -> 
             tm.ex0[i] = max(tm.at_h_giver[i], tm.at_h_recv[i])
             tm.ex1[i] = tm.ex0[i] + fc.t_handoff
         else:
-            tm.at_target[i] = (tm.ex1[i] + fc.travel(hand, a.to)) if a.is_handoff \
-                else (tm.lift[i] + fc.travel(a.from_, a.to))
+            tm.at_target[i] = (
+                (tm.ex1[i] + fc.travel(hand, a.to)) if a.is_handoff else (tm.lift[i] + fc.travel(a.from_, a.to))
+            )
             tm.place0[i] = max([tm.at_target[i]] + [tm.lift[d] for d in vacates[i]])
             tm.end[i] = tm.place0[i] + fc.t_release
         for v in succ[e]:

@@ -62,7 +62,7 @@ from cdar.plan import CLOCKS, Plan, PlanMetrics, plan_metrics
 #: tie-break between violations found at the same time on the same action.
 RULES: dict[str, str] = {
     "instance": "The instance is valid: start and goal are feasible arrangements reached by an arm, "
-                "and every point of [r, W - r] is reached by at least one arm.",
+    "and every point of [r, W - r] is reached by at least one arm.",
     "clock": 'The plan\'s clock is "steps" (the MC metric) or "seconds" (the FC metric).',
     "times-finite": "Every time, `exchange` included, is a finite number.",
     "times-non-negative": "Every time, `exchange` included, is non-negative: time 0 is the moment the plan begins.",
@@ -75,11 +75,11 @@ RULES: dict[str, str] = {
     "reach-to": "`to` must be reached by k (pick-n-place) or by the receiver q (handoff).",
     "arm-busy": "An arm holds one object at a time: its busy intervals must not overlap.",
     "object-overlap-in-time": "An object is in at most one action at a time: "
-                              "its next action starts no earlier than the previous one ends.",
+    "its next action starts no earlier than the previous one ends.",
     "from-position": "`from` must be the object's current position (within tol = 1e-6 * max(W, H)).",
     "to-inside-table": "At its set-down, `to` must lie inside the table.",
     "to-collision": "At its set-down, `to` must not overlap any disc on the table at that instant "
-                    "(every set-down at t happens before every lift at t).",
+    "(every set-down at t happens before every lift at t).",
     "simultaneous-set-down": "At its set-down, `to` must not overlap another disc set down at the same instant.",
     "final-goal": "After the last action every object is at its goal (within tol).",
 }
@@ -119,8 +119,7 @@ class Violation:
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready fields of this violation (non-finite times become ``None``)."""
         t = None if self.time is None or not math.isfinite(self.time) else _plain(self.time)
-        return {"rule": self.rule, "action": self.action, "object": self.object, "time": t,
-                "message": self.message}
+        return {"rule": self.rule, "action": self.action, "object": self.object, "time": t, "message": self.message}
 
 
 @dataclass(frozen=True)
@@ -137,16 +136,25 @@ class ValidationReport:
             m = self.metrics
             head = "valid plan" + (f" ({clock} clock)" if clock else "")
             mc = f", MC makespan {m.mc_makespan}" if m is not None and m.mc_makespan is not None else ""
-            counts = "" if m is None else (f", {_plural(m.n_actions, 'action')}, {_plural(m.buffer_moves, 'buffer move')}, "
-                                           f"{_plural(m.handoffs, 'handoff')}")
+            counts = (
+                ""
+                if m is None
+                else (
+                    f", {_plural(m.n_actions, 'action')}, {_plural(m.buffer_moves, 'buffer move')}, "
+                    f"{_plural(m.handoffs, 'handoff')}"
+                )
+            )
             return f"{head}{mc}{counts}"
         more = len(self.violations) - 1
         return str(self.violations[0]) + (f" ... and {_plural(more, 'more violation')}" if more else "")
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form: ``ok``, ``violations`` (dicts) and ``metrics`` (dict or ``None``)."""
-        return {"ok": self.ok, "violations": [v.as_dict() for v in self.violations],
-                "metrics": self.metrics.as_dict() if self.metrics is not None else None}
+        return {
+            "ok": self.ok,
+            "violations": [v.as_dict() for v in self.violations],
+            "metrics": self.metrics.as_dict() if self.metrics is not None else None,
+        }
 
 
 def validate_plan(instance: Instance, plan: Plan) -> ValidationReport:
@@ -185,9 +193,9 @@ def validate_plan(instance: Instance, plan: Plan) -> ValidationReport:
 class _Shape:
     """What the per-action checks found, for the arm and timeline checks that follow."""
 
-    timed: list[bool]        # start < end, both finite: the action has a place on the timeline
-    indexed: list[bool]      # 0 <= object < n
-    arms_ok: list[bool]      # arms is [k] or [g, q], g != q, in {0, 1}
+    timed: list[bool]  # start < end, both finite: the action has a place on the timeline
+    indexed: list[bool]  # 0 <= object < n
+    arms_ok: list[bool]  # arms is [k] or [g, q], g != q, in {0, 1}
     exchange_ok: list[bool]  # exchange absent, or a valid span of a handoff
 
 
@@ -213,8 +221,11 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
         finite = [(name, _time(t)) for name, t in times if math.isfinite(_time(t))]
         negative = [(name, t) for name, t in finite if t < 0]
         if negative:
-            report("times-non-negative", "times must be >= 0 (time 0 is the moment the plan begins), got "
-                   + _fmt_fields(negative), min(t for _, t in negative))
+            report(
+                "times-non-negative",
+                "times must be >= 0 (time 0 is the moment the plan begins), got " + _fmt_fields(negative),
+                min(t for _, t in negative),
+            )
         if steps:
             odd = [(name, t) for name, t in finite if not t.is_integer()]
             if odd:
@@ -234,13 +245,19 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
             ex = list(a.exchange)
             if len(arms) != 2:
                 exchange_ok = False
-                report("exchange-span", f"exchange {_fmt_list(ex)} given on a pick-n-place (arms {list(a.arms)}): handoffs only")
+                report(
+                    "exchange-span",
+                    f"exchange {_fmt_list(ex)} given on a pick-n-place (arms {list(a.arms)}): handoffs only",
+                )
             elif not all(math.isfinite(_time(t)) for t in [a.start, a.end, *ex]):
                 exchange_ok = False  # reported as times-finite
             elif len(ex) != 2 or not (t0 <= _time(ex[0]) <= _time(ex[1]) <= t1):
                 exchange_ok = False
-                report("exchange-span", f"exchange {_fmt_list(ex)} must satisfy start <= a <= b <= end "
-                                        f"with start {_fmt_num(t0)}, end {_fmt_num(t1)}")
+                report(
+                    "exchange-span",
+                    f"exchange {_fmt_list(ex)} must satisfy start <= a <= b <= end "
+                    f"with start {_fmt_num(t0)}, end {_fmt_num(t1)}",
+                )
 
         if not indexed:
             report("object-index", f"object {a.object} is not an index of the instance's {n} objects")
@@ -248,11 +265,18 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
         if arms_ok:
             lifter, placer = arms[0], arms[-1]
             if not instance.reaches(lifter, a.from_):
-                report("reach-from", f"arm {lifter} lifts at {_fmt_point(a.from_)} but reaches only "
-                                     f"x in {_fmt_list(instance.reach[lifter])}")
+                report(
+                    "reach-from",
+                    f"arm {lifter} lifts at {_fmt_point(a.from_)} but reaches only "
+                    f"x in {_fmt_list(instance.reach[lifter])}",
+                )
             if not instance.reaches(placer, a.to):
-                report("reach-to", f"arm {placer} sets down at {_fmt_point(a.to)} but reaches only "
-                                   f"x in {_fmt_list(instance.reach[placer])}", _finite_or_none(t1))
+                report(
+                    "reach-to",
+                    f"arm {placer} sets down at {_fmt_point(a.to)} but reaches only "
+                    f"x in {_fmt_list(instance.reach[placer])}",
+                    _finite_or_none(t1),
+                )
         shape.timed.append(timed)
         shape.indexed.append(indexed)
         shape.arms_ok.append(arms_ok)
@@ -278,11 +302,16 @@ def _check_arms(plan: Plan, shape: _Shape, found: list[Violation]) -> None:
         for t0, t1, i in sorted(intervals):
             if holder is not None and t0 < holder[1]:
                 h0, h1, j = holder
-                found.append(Violation(
-                    "arm-busy", i, t0,
-                    f"arm {arm} is needed on [{_fmt_num(t0)}, {_fmt_num(t1)}) but holds action {j} "
-                    f"(object {plan.actions[j].object}) on [{_fmt_num(h0)}, {_fmt_num(h1)})",
-                    _index(plan.actions[i].object)))
+                found.append(
+                    Violation(
+                        "arm-busy",
+                        i,
+                        t0,
+                        f"arm {arm} is needed on [{_fmt_num(t0)}, {_fmt_num(t1)}) but holds action {j} "
+                        f"(object {plan.actions[j].object}) on [{_fmt_num(h0)}, {_fmt_num(h1)})",
+                        _index(plan.actions[i].object),
+                    )
+                )
             if holder is None or t1 > holder[1]:
                 holder = (t0, t1, i)
 
@@ -323,21 +352,44 @@ def _check_timeline(instance: Instance, plan: Plan, shape: _Shape, found: list[V
             a = actions[i]
             obj, to = _index(a.object), np.array(a.to, dtype=float)
             if not instance.inside_table(to):
-                found.append(Violation("to-inside-table", i, t, f"set-down at {_fmt_point(to)} is not inside the "
-                                       f"{instance.width:g} x {instance.height:g} table (radius {instance.radius:g})", obj))
+                found.append(
+                    Violation(
+                        "to-inside-table",
+                        i,
+                        t,
+                        f"set-down at {_fmt_point(to)} is not inside the "
+                        f"{instance.width:g} x {instance.height:g} table (radius {instance.radius:g})",
+                        obj,
+                    )
+                )
             d = np.hypot(pos[:, 0] - to[0], pos[:, 1] - to[1])
             hit = np.flatnonzero(resting & (d < limit))
             if hit.size:
                 j = int(hit[np.argmin(d[hit])])
                 more = f" (and {_plural(hit.size - 1, 'more object')})" if hit.size > 1 else ""
-                found.append(Violation("to-collision", i, t, f"set-down at {_fmt_point(to)} overlaps object {j} "
-                                       f"resting at {_fmt_point(pos[j])}{more}", obj))
+                found.append(
+                    Violation(
+                        "to-collision",
+                        i,
+                        t,
+                        f"set-down at {_fmt_point(to)} overlaps object {j} resting at {_fmt_point(pos[j])}{more}",
+                        obj,
+                    )
+                )
             clash = [(o, p, h) for o, p, h in landed if math.hypot(p[0] - to[0], p[1] - to[1]) < limit]
             if clash:
                 o, p, h = clash[0]
                 more = f" (and {_plural(len(clash) - 1, 'more')})" if len(clash) > 1 else ""
-                found.append(Violation("simultaneous-set-down", i, t, f"set-down at {_fmt_point(to)} overlaps object {o} "
-                                       f"set down at {_fmt_point(p)} by action {h} at the same instant{more}", obj))
+                found.append(
+                    Violation(
+                        "simultaneous-set-down",
+                        i,
+                        t,
+                        f"set-down at {_fmt_point(to)} overlaps object {o} "
+                        f"set down at {_fmt_point(p)} by action {h} at the same instant{more}",
+                        obj,
+                    )
+                )
             landed.append((obj, to, i))
         for obj, to, i in landed:
             pos[obj], resting[obj], held_by[obj], placed_by[obj] = to, True, -1, i
@@ -348,30 +400,58 @@ def _check_timeline(instance: Instance, plan: Plan, shape: _Shape, found: list[V
             obj = _index(a.object)
             if held_by[obj] >= 0:
                 j = held_by[obj]
-                found.append(Violation("object-overlap-in-time", i, t, f"object {obj} is still held by action {j} "
-                                       f"until t={_fmt_num(_float(actions[j].end))}", obj))
+                found.append(
+                    Violation(
+                        "object-overlap-in-time",
+                        i,
+                        t,
+                        f"object {obj} is still held by action {j} until t={_fmt_num(_float(actions[j].end))}",
+                        obj,
+                    )
+                )
                 dropped.add(i)
                 continue
             gap = math.hypot(pos[obj][0] - a.from_[0], pos[obj][1] - a.from_[1])
             if gap > tol:
-                found.append(Violation("from-position", i, t, f"lift at {_fmt_point(a.from_)} but object {obj} rests at "
-                                       f"{_fmt_point(pos[obj])} ({gap:.3g} away, tol {tol:.3g})", obj))
+                found.append(
+                    Violation(
+                        "from-position",
+                        i,
+                        t,
+                        f"lift at {_fmt_point(a.from_)} but object {obj} rests at "
+                        f"{_fmt_point(pos[obj])} ({gap:.3g} away, tol {tol:.3g})",
+                        obj,
+                    )
+                )
             resting[obj], held_by[obj] = False, i
 
     t_end = max((_float(actions[i].end) for i in live), default=0.0)
     goal = instance.goal
     off = np.hypot(pos[:, 0] - goal[:, 0], pos[:, 1] - goal[:, 1])
     for obj in np.flatnonzero(off > tol).tolist():
-        found.append(Violation("final-goal", placed_by.get(obj), t_end, f"object {obj} ends at {_fmt_point(pos[obj])} "
-                               f"but its goal is {_fmt_point(goal[obj])} ({off[obj]:.3g} away)", obj))
+        found.append(
+            Violation(
+                "final-goal",
+                placed_by.get(obj),
+                t_end,
+                f"object {obj} ends at {_fmt_point(pos[obj])} "
+                f"but its goal is {_fmt_point(goal[obj])} ({off[obj]:.3g} away)",
+                obj,
+            )
+        )
 
 
 def _order(v: Violation) -> tuple:
     """Sort key: plan-level rules, then the timeline by (time, action, rule), then the final arrangement."""
     phase = 0 if v.rule in _PLAN_LEVEL else 2 if v.rule == "final-goal" else 1
     t = -math.inf if v.time is None else (math.inf if math.isnan(v.time) else v.time)
-    return (phase, t, math.inf if v.action is None else v.action, _RULE_ORDER.get(v.rule, len(RULES)),
-            -1 if v.object is None else v.object)
+    return (
+        phase,
+        t,
+        math.inf if v.action is None else v.action,
+        _RULE_ORDER.get(v.rule, len(RULES)),
+        -1 if v.object is None else v.object,
+    )
 
 
 # -- small helpers -----------------------------------------------------------------------
@@ -413,8 +493,10 @@ def _fmt_num(v: float) -> str:
 
 def _fmt_fields(fields: Sequence[tuple[str, Any]]) -> str:
     """``start -1, exchange[0] nan``: each named time with its value (non-numbers as their repr)."""
-    return ", ".join(f"{name} {_fmt_num(t) if isinstance(t, numbers.Real) and not isinstance(t, bool) else repr(t)}"
-                     for name, t in fields)
+    return ", ".join(
+        f"{name} {_fmt_num(t) if isinstance(t, numbers.Real) and not isinstance(t, bool) else repr(t)}"
+        for name, t in fields
+    )
 
 
 def _fmt_point(p: Sequence[float]) -> str:
@@ -435,8 +517,8 @@ def _parser() -> argparse.ArgumentParser:
     return argparse.ArgumentParser(
         prog="python -m cdar.validate",
         description="Check a cdar-plan/1 plan against a cdar-instance/1 instance: every rule of the "
-                    "interchange formats (reach, busy arms, collisions at every instant, goals). "
-                    "Exit status: 0 valid plan, 1 invalid plan, 2 unreadable or invalid input file.",
+        "interchange formats (reach, busy arms, collisions at every instant, goals). "
+        "Exit status: 0 valid plan, 1 invalid plan, 2 unreadable or invalid input file.",
         epilog="rules checked:\n" + rules,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -42,8 +42,16 @@ from cdar.formats import PathLike, atomic_write_bytes
 from cdar.model import Instance
 from cdar.plan import Action, Plan, plan_metrics
 
-__all__ = ["draw_arrangement", "draw_instance", "draw_dependency_graph", "instance_figure",
-           "action_kind", "count_cycles", "draw_plan_timeline", "save_figure"]
+__all__ = [
+    "draw_arrangement",
+    "draw_instance",
+    "draw_dependency_graph",
+    "instance_figure",
+    "action_kind",
+    "count_cycles",
+    "draw_plan_timeline",
+    "save_figure",
+]
 
 START_COLOR = "#3a9d3a"
 GOAL_COLOR = "#f28e1c"
@@ -108,8 +116,9 @@ def _table_axes(instance: Instance, ax: Axes, table: bool = True) -> float:
     """Fix limits and aspect to the table, draw it (if ``table``); return points per data unit."""
     W, H = instance.width, instance.height
     if table:
-        ax.add_patch(Rectangle((0, 0), W, H, facecolor="#f7f4ee", edgecolor="#555555",
-                               linewidth=1.2, zorder=0, gid="table"))
+        ax.add_patch(
+            Rectangle((0, 0), W, H, facecolor="#f7f4ee", edgecolor="#555555", linewidth=1.2, zorder=0, gid="table")
+        )
     else:
         ax.set_xticks([])
         ax.set_yticks([])
@@ -156,9 +165,15 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 # -- instance ----------------------------------------------------------------
-def draw_arrangement(instance: Instance, positions: np.ndarray, ax: Axes, kind: str = "start",
-                     labels: bool = True, fontsize: Optional[float] = None,
-                     label_offsets: Optional[np.ndarray] = None) -> list[Circle]:
+def draw_arrangement(
+    instance: Instance,
+    positions: np.ndarray,
+    ax: Axes,
+    kind: str = "start",
+    labels: bool = True,
+    fontsize: Optional[float] = None,
+    label_offsets: Optional[np.ndarray] = None,
+) -> list[Circle]:
     """Draw one disc of ``instance.radius`` per row of ``positions`` on ``ax``.
 
     ``kind`` picks the style (``"start"`` or ``"goal"``, see ``DISC_STYLES``);
@@ -183,8 +198,17 @@ def draw_arrangement(instance: Instance, positions: np.ndarray, ax: Axes, kind: 
         circles.append(circle)
         if labels:
             size = fontsize if fontsize is not None else 8.0
-            ax.text(x + shift[i, 0], y + shift[i, 1], str(i), ha="center", va="center", fontsize=size,
-                    color=LABEL_COLORS[kind], zorder=4, clip_on=True)
+            ax.text(
+                x + shift[i, 0],
+                y + shift[i, 1],
+                str(i),
+                ha="center",
+                va="center",
+                fontsize=size,
+                color=LABEL_COLORS[kind],
+                zorder=4,
+                clip_on=True,
+            )
     return circles
 
 
@@ -193,16 +217,37 @@ def _draw_reach(instance: Instance, ax: Axes) -> None:
     W, H = instance.width, instance.height
     (_, b0), (a1, _) = instance.reach
     if a1 < b0:
-        ax.add_patch(Rectangle((max(a1, 0.0), 0), min(b0, W) - max(a1, 0.0), H, facecolor="#999999",
-                               alpha=0.12, linewidth=0, zorder=1, gid="shared-strip"))
+        ax.add_patch(
+            Rectangle(
+                (max(a1, 0.0), 0),
+                min(b0, W) - max(a1, 0.0),
+                H,
+                facecolor="#999999",
+                alpha=0.12,
+                linewidth=0,
+                zorder=1,
+                gid="shared-strip",
+            )
+        )
     for arm, x in ((0, b0), (1, a1)):
-        ax.add_line(Line2D([x, x], [0, H], color=ARM_COLORS[arm], linestyle="--", linewidth=1.6,
-                           zorder=5, gid=f"reach-{arm}"))
+        ax.add_line(
+            Line2D([x, x], [0, H], color=ARM_COLORS[arm], linestyle="--", linewidth=1.6, zorder=5, gid=f"reach-{arm}")
+        )
     for arm, x in ((0, -0.045 * W), (1, 1.045 * W)):
-        ax.plot([x], [H / 2], marker="s", markersize=11, color=ARM_COLORS[arm], clip_on=False,
-                zorder=5, gid=f"base-{arm}")
-        ax.text(x, H / 2 - 0.06 * H, f"arm {arm}", ha="center", va="top", fontsize=7,
-                color=ARM_COLORS[arm], rotation=90, clip_on=False)
+        ax.plot(
+            [x], [H / 2], marker="s", markersize=11, color=ARM_COLORS[arm], clip_on=False, zorder=5, gid=f"base-{arm}"
+        )
+        ax.text(
+            x,
+            H / 2 - 0.06 * H,
+            f"arm {arm}",
+            ha="center",
+            va="top",
+            fontsize=7,
+            color=ARM_COLORS[arm],
+            rotation=90,
+            clip_on=False,
+        )
 
 
 def _instance_title(instance: Instance) -> str:
@@ -216,17 +261,32 @@ def _instance_title(instance: Instance) -> str:
 
 def _instance_legend(ax: Axes) -> None:
     handles = [
-        Line2D([], [], marker="o", linestyle="", markersize=9, markerfacecolor=START_COLOR,
-               markeredgecolor="#1f5f1f", label="start $O_i$"),
-        Line2D([], [], marker="o", linestyle="", markersize=9, markerfacecolor=GOAL_COLOR + "55",
-               markeredgecolor="#b35c00", label="goal $G_i$"),
+        Line2D(
+            [],
+            [],
+            marker="o",
+            linestyle="",
+            markersize=9,
+            markerfacecolor=START_COLOR,
+            markeredgecolor="#1f5f1f",
+            label="start $O_i$",
+        ),
+        Line2D(
+            [],
+            [],
+            marker="o",
+            linestyle="",
+            markersize=9,
+            markerfacecolor=GOAL_COLOR + "55",
+            markeredgecolor="#b35c00",
+            label="goal $G_i$",
+        ),
         Line2D([], [], color=ARM_COLORS[0], linestyle="--", label="arm 0 reach bound"),
         Line2D([], [], color=ARM_COLORS[1], linestyle="--", label="arm 1 reach bound"),
         Line2D([], [], marker="s", linestyle="", color=ARM_COLORS[0], label="arm 0 base"),
         Line2D([], [], marker="s", linestyle="", color=ARM_COLORS[1], label="arm 1 base"),
     ]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3,
-              fontsize=7.5, frameon=False)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize=7.5, frameon=False)
 
 
 def draw_instance(instance: Instance, ax: Optional[Axes] = None, labels: bool = True) -> Figure:
@@ -293,8 +353,10 @@ def _graph_title(graph: nx.DiGraph, cyclic: list[list[int]]) -> str:
     if not cyclic:
         return f"dependency graph: monotone (acyclic), {arcs}"
     cycles = count_cycles(graph)
-    return (f"dependency graph: non-monotone, {arcs}\n{_count(len(cyclic), 'cyclic component')}, "
-            f"{_count(cycles, 'cycle', capped=cycles >= MAX_CYCLES_COUNTED)}")
+    return (
+        f"dependency graph: non-monotone, {arcs}\n{_count(len(cyclic), 'cyclic component')}, "
+        f"{_count(cycles, 'cycle', capped=cycles >= MAX_CYCLES_COUNTED)}"
+    )
 
 
 def draw_dependency_graph(instance: Instance, ax: Optional[Axes] = None, layout: str = "start") -> Figure:
@@ -322,28 +384,59 @@ def draw_dependency_graph(instance: Instance, ax: Optional[Axes] = None, layout:
     nodes = list(graph.nodes)
     if nodes:
         colors = [CYCLE_COLOR if i in component else START_COLOR for i in nodes]
-        drawn = nx.draw_networkx_nodes(graph, pos, nodelist=nodes, node_size=diameter ** 2,
-                                       node_color=colors, edgecolors="#333333", linewidths=0.6, ax=ax)
+        drawn = nx.draw_networkx_nodes(
+            graph,
+            pos,
+            nodelist=nodes,
+            node_size=diameter**2,
+            node_color=colors,
+            edgecolors="#333333",
+            linewidths=0.6,
+            ax=ax,
+        )
         drawn.set_gid("nodes")
         drawn.set_zorder(3)
-        nx.draw_networkx_labels(graph, pos, font_size=max(_MIN_FONT, _fit_font(0.85 * diameter, str(nodes[-1]), 9.0)),
-                                font_color="white", ax=ax)
+        nx.draw_networkx_labels(
+            graph,
+            pos,
+            font_size=max(_MIN_FONT, _fit_font(0.85 * diameter, str(nodes[-1]), 9.0)),
+            font_color="white",
+            ax=ax,
+        )
     edges = list(graph.edges)
     if edges:
         # An arc lies on a cycle iff both ends are in the same cyclic component.
         cyc = [component.get(i, -1) == component.get(j, -2) for i, j in edges]
         # Curved arcs: the two arcs of a 2-cycle would otherwise lie on top of each other.
-        nx.draw_networkx_edges(graph, pos, edgelist=edges, ax=ax, node_size=diameter ** 2,
-                               edge_color=[CYCLE_COLOR if c else "#666666" for c in cyc],
-                               width=[1.6 if c else 0.9 for c in cyc], arrowsize=10,
-                               connectionstyle="arc3,rad=0.15", arrows=True)
+        nx.draw_networkx_edges(
+            graph,
+            pos,
+            edgelist=edges,
+            ax=ax,
+            node_size=diameter**2,
+            edge_color=[CYCLE_COLOR if c else "#666666" for c in cyc],
+            width=[1.6 if c else 0.9 for c in cyc],
+            arrowsize=10,
+            connectionstyle="arc3,rad=0.15",
+            arrows=True,
+        )
     if layout == "start":
         # networkx hides the ticks; table coordinates are worth keeping.
         ax.tick_params(left=True, bottom=True, labelleft=True, labelbottom=True)
-    handles = [Line2D([], [], marker="o", linestyle="", markersize=8, markerfacecolor=c, markeredgecolor="#333333",
-                      label=lab) for c, lab in ((CYCLE_COLOR, "in a cycle"), (START_COLOR, "not in a cycle"))]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=2, fontsize=7.5,
-              frameon=False, title="arc i → j: goal i overlaps start j", title_fontsize=7.5)
+    handles = [
+        Line2D([], [], marker="o", linestyle="", markersize=8, markerfacecolor=c, markeredgecolor="#333333", label=lab)
+        for c, lab in ((CYCLE_COLOR, "in a cycle"), (START_COLOR, "not in a cycle"))
+    ]
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.06),
+        ncol=2,
+        fontsize=7.5,
+        frameon=False,
+        title="arc i → j: goal i overlaps start j",
+        title_fontsize=7.5,
+    )
     ax.set_title(_graph_title(graph, cyclic), fontsize=10)
     return _root_figure(ax)
 
@@ -396,11 +489,12 @@ def _plan_rows(plan: Plan) -> list[int]:
 
 def _plan_title(instance: Instance, plan: Plan) -> str:
     m = plan_metrics(instance, plan)
-    span = (f"MC makespan {m.mc_makespan}" if plan.clock == "steps"
-            else f"last set-down {plan.makespan:.3g} s")
+    span = f"MC makespan {m.mc_makespan}" if plan.clock == "steps" else f"last set-down {plan.makespan:.3g} s"
     head = f"{plan.meta['planner']}: " if isinstance(plan.meta.get("planner"), str) else ""
-    return (f"{head}{span}, {_count(m.n_actions, 'action')}, {_count(m.buffer_moves, 'buffer move')}, "
-            f"{_count(m.handoffs, 'handoff')}")
+    return (
+        f"{head}{span}, {_count(m.n_actions, 'action')}, {_count(m.buffer_moves, 'buffer move')}, "
+        f"{_count(m.handoffs, 'handoff')}"
+    )
 
 
 def _time_span(plan: Plan) -> tuple[float, float]:
@@ -450,8 +544,17 @@ def _faulty_bars(bars: list[tuple[int, float, float, str, str]]) -> set[int]:
 def _draw_bar(ax: Axes, row: float, t0: float, t1: float, kind: str, faulty: bool) -> None:
     edge, width = (INVALID_COLOR, 2.2) if faulty else ("#333333", 0.7)
     # Faulty bars are translucent so an overlapped bar still shows through.
-    ax.barh(row, t1 - t0, left=t0, height=BAR_HEIGHT, color=KIND_COLORS[kind], edgecolor=edge,
-            linewidth=width, alpha=0.6 if faulty else 1.0, zorder=2)[0].set_gid("busy")
+    ax.barh(
+        row,
+        t1 - t0,
+        left=t0,
+        height=BAR_HEIGHT,
+        color=KIND_COLORS[kind],
+        edgecolor=edge,
+        linewidth=width,
+        alpha=0.6 if faulty else 1.0,
+        zorder=2,
+    )[0].set_gid("busy")
 
 
 def _draw_exchanges(ax: Axes, plan: Plan, row_of: dict[int, int]) -> bool:
@@ -461,8 +564,19 @@ def _draw_exchanges(ax: Axes, plan: Plan, row_of: dict[int, int]) -> bool:
         if action.is_handoff and action.exchange is not None:
             a, b = action.exchange
             for arm in action.arms:
-                ax.add_patch(Rectangle((a, row_of[int(arm)] - BAR_HEIGHT / 2), b - a, BAR_HEIGHT, facecolor="none",
-                                       edgecolor="#333333", hatch="////", linewidth=0, zorder=3, gid="exchange"))
+                ax.add_patch(
+                    Rectangle(
+                        (a, row_of[int(arm)] - BAR_HEIGHT / 2),
+                        b - a,
+                        BAR_HEIGHT,
+                        facecolor="none",
+                        edgecolor="#333333",
+                        hatch="////",
+                        linewidth=0,
+                        zorder=3,
+                        gid="exchange",
+                    )
+                )
                 drawn = True
     return drawn
 
@@ -506,8 +620,7 @@ def draw_plan_timeline(instance: Instance, plan: Plan, ax: Optional[Axes] = None
         _draw_bar(ax, row_of[arm], t0, t1, kind, i in faulty)
         font = _fit_font(abs(t1 - t0) * pts_per_time, text, min(10.0, 0.7 * bar_pts))
         if font >= _MIN_FONT:
-            ax.text((t0 + t1) / 2, row_of[arm], text, ha="center", va="center", fontsize=font, zorder=4,
-                    clip_on=True)
+            ax.text((t0 + t1) / 2, row_of[arm], text, ha="center", va="center", fontsize=font, zorder=4, clip_on=True)
     hatched = _draw_exchanges(ax, plan, row_of)
     _timeline_axes(ax, plan, {b[3] for b in bars}, hatched, bool(faulty))
     ax.set_title(_plan_title(instance, plan), fontsize=10)
@@ -524,18 +637,30 @@ def _timeline_axes(ax: Axes, plan: Plan, kinds: set, hatched: bool, faulty: bool
     ax.grid(axis="x", color="#dddddd", zorder=0)
     ax.set_axisbelow(True)
     if not plan.actions:
-        ax.text(0.5, 0.5, "no actions", transform=ax.transAxes, ha="center", va="center", fontsize=11,
-                color="#666666", gid="no-actions")
+        ax.text(
+            0.5,
+            0.5,
+            "no actions",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=11,
+            color="#666666",
+            gid="no-actions",
+        )
         return
-    handles: list = [Patch(facecolor=KIND_COLORS[k], edgecolor="#333333", label=KIND_LABELS[k])
-                     for k in KIND_COLORS if k in kinds]
+    handles: list = [
+        Patch(facecolor=KIND_COLORS[k], edgecolor="#333333", label=KIND_LABELS[k]) for k in KIND_COLORS if k in kinds
+    ]
     if hatched:
         handles.append(Patch(facecolor="white", edgecolor="#333333", hatch="////", label="exchange (both hold)"))
     if faulty:
-        handles.append(Patch(facecolor="white", edgecolor=INVALID_COLOR, linewidth=2,
-                             label="invalid (overlap, end <= start)"))
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=len(handles),
-              fontsize=8, frameon=False)
+        handles.append(
+            Patch(facecolor="white", edgecolor=INVALID_COLOR, linewidth=2, label="invalid (overlap, end <= start)")
+        )
+    ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=len(handles), fontsize=8, frameon=False
+    )
 
 
 # -- output ----------------------------------------------------------------
@@ -552,5 +677,3 @@ def save_figure(fig: Figure, path: PathLike, dpi: int = PNG_DPI) -> None:
     The folder is created if missing; the file is PNG whatever its suffix.
     """
     atomic_write_bytes(path, figure_png(fig, dpi))
-
-

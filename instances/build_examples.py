@@ -33,8 +33,15 @@ def fig2_left() -> Instance:
     W, H, r = 1.0, 0.6, 0.05
     start = [[0.44, 0.30], [0.56, 0.30], [0.15, 0.30]]  # O1, O2 shared strip; O3 arm 0 only
     goal = [[0.56, 0.33], [0.44, 0.27], [0.85, 0.30]]  # G1 on O2, G2 on O1 (2-cycle); G3 arm 1 only
-    return Instance(W, H, r, strip_reach(W, 0.3), start, goal,
-                    {"name": "fig2_left", "source": "paper Fig. 2 [Left], rebuilt", "overlap": 0.3})
+    return Instance(
+        W,
+        H,
+        r,
+        strip_reach(W, 0.3),
+        start,
+        goal,
+        {"name": "fig2_left", "source": "paper Fig. 2 [Left], rebuilt", "overlap": 0.3},
+    )
 
 
 def fig2_right() -> Instance:
@@ -50,16 +57,30 @@ def fig2_right() -> Instance:
     turned = c + R * np.c_[np.cos(ang + np.deg2rad(145.0)), np.sin(ang + np.deg2rad(145.0))]
     start += tri.round(4).tolist()
     goal += turned.round(4).tolist()
-    return Instance(W, H, r, strip_reach(W, 1.0), start, goal,
-                    {"name": "fig2_right", "source": "paper Fig. 2 [Right], rebuilt", "overlap": 1.0})
+    return Instance(
+        W,
+        H,
+        r,
+        strip_reach(W, 1.0),
+        start,
+        goal,
+        {"name": "fig2_right", "source": "paper Fig. 2 [Right], rebuilt", "overlap": 1.0},
+    )
 
 
 def fig5_top() -> Instance:
     W, H, r = 1.0, 0.6, 0.05
     start = [[0.78, 0.30], [0.90, 0.30], [0.15, 0.30]]  # O1, O2 arm 1 only; O3 arm 0 only
     goal = [[0.89, 0.34], [0.79, 0.26], [0.82, 0.50]]  # G1 on O2, G2 on O1; G3 arm 1 only, free
-    return Instance(W, H, r, strip_reach(W, 0.3), start, goal,
-                    {"name": "fig5_top", "source": "paper Fig. 5 [Top], rebuilt", "overlap": 0.3})
+    return Instance(
+        W,
+        H,
+        r,
+        strip_reach(W, 0.3),
+        start,
+        goal,
+        {"name": "fig5_top", "source": "paper Fig. 5 [Top], rebuilt", "overlap": 0.3},
+    )
 
 
 def small_test_set() -> dict[str, Instance]:

@@ -21,8 +21,9 @@ def small_instances(per_rho: int, sizes, density: float, seed0: int, keep=lambda
     for rho in (0.0, 0.5, 1.0):
         seed, found = 0, 0
         while found < per_rho:
-            inst = random_instance(n=sizes[seed % len(sizes)], density=density, overlap=rho, seed=seed0 + seed,
-                                   goal="random")
+            inst = random_instance(
+                n=sizes[seed % len(sizes)], density=density, overlap=rho, seed=seed0 + seed, goal="random"
+            )
             seed += 1
             if has_cycle_or_crossing(inst) and keep(inst):
                 out.append((rho, inst))

@@ -18,10 +18,19 @@ NOTEBOOKS = ["fig7", "fig8", "fig9", "fig11"]
 def fixture_sweep(tmp_path_factory):
     """A tiny real sweep with every planner of the figures at three overlaps (executor none)."""
     out = tmp_path_factory.mktemp("sweep")
-    argv = ["experiment=fig8_small", "executor=none", "progress=false", f"out={out}", "n_jobs=2",
-            "experiment.grid.planner=[mchs,split,greedy,fchs,single]", "experiment.grid.instance.overlap=[0.3,0.5,0.7,1.0]",
-            "experiment.grid.instance.density=[0.3]", "experiment.grid.instance.n=[4,5]",
-            "experiment.grid.instance.seed=[0]", "planner.time_limit=5"]
+    argv = [
+        "experiment=fig8_small",
+        "executor=none",
+        "progress=false",
+        f"out={out}",
+        "n_jobs=2",
+        "experiment.grid.planner=[mchs,split,greedy,fchs,single]",
+        "experiment.grid.instance.overlap=[0.3,0.5,0.7,1.0]",
+        "experiment.grid.instance.density=[0.3]",
+        "experiment.grid.instance.n=[4,5]",
+        "experiment.grid.instance.seed=[0]",
+        "planner.time_limit=5",
+    ]
     assert sweep.main(argv) == 0
     df = pd.read_parquet(out / "results.parquet")
     assert len(df) == 40 and (df[df.planner == "single"].status == "error").sum() == 6  # rho < 1
@@ -48,8 +57,12 @@ def test_figure_notebook_writes_its_png_and_names_what_is_missing(fixture_sweep,
 
 
 def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
-    proc = subprocess.run([sys.executable, str(REPO / "analysis" / "claims.py"), str(fixture_sweep), str(tmp_path)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "analysis" / "claims.py"), str(fixture_sweep), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     claims = pd.read_csv(tmp_path / "claims.csv").set_index("claim")
     assert (tmp_path / "claims.md").read_text().startswith("| claim | paper | cdar | note |")

@@ -65,12 +65,22 @@ REACH = strip_reach(1.0, 0.5)
 HAND = Instance(1.0, 1.0, 0.1, REACH, [[0.15, 0.5], [0.5, 0.5], [0.5, 0.8]], [[0.85, 0.5], [0.5, 0.2], [0.5, 0.5]])
 # Object 0 crosses by a handoff (both arms, step 0); object 1 clears object 2's goal (step 1), which
 # object 2 then fills (step 2). The seconds-clock variant has an exchange span, which reversal mirrors.
-HAND_PLAN = Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1),
-                           act(1, [0], (0.5, 0.5), (0.5, 0.2), 1, 2),
-                           act(2, [1], (0.5, 0.8), (0.5, 0.5), 2, 3)))
-HAND_SECONDS = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 3.0, (1.0, 2.0)),
-                                act(1, [0], (0.5, 0.5), (0.5, 0.2), 2.0, 4.0),
-                                act(2, [1], (0.5, 0.8), (0.5, 0.5), 4.0, 5.0)))
+HAND_PLAN = Plan(
+    "steps",
+    (
+        act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1),
+        act(1, [0], (0.5, 0.5), (0.5, 0.2), 1, 2),
+        act(2, [1], (0.5, 0.8), (0.5, 0.5), 2, 3),
+    ),
+)
+HAND_SECONDS = Plan(
+    "seconds",
+    (
+        act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 3.0, (1.0, 2.0)),
+        act(1, [0], (0.5, 0.5), (0.5, 0.2), 2.0, 4.0),
+        act(2, [1], (0.5, 0.8), (0.5, 0.5), 4.0, 5.0),
+    ),
+)
 
 
 @pytest.mark.parametrize("plan", [HAND_PLAN, HAND_SECONDS], ids=["steps", "seconds-exchange"])
@@ -102,8 +112,9 @@ def test_reversal_over_a_longer_duration_pads_the_start_and_a_shorter_one_is_ref
 
 def test_a_reversed_invalid_plan_stays_invalid():
     # Object 2 lands on object 1 at the instant 1 is lifted: set-downs come first, both ways in time.
-    bad = Plan("steps", (HAND_PLAN.actions[0], HAND_PLAN.actions[2].with_times(1, 2),
-                         HAND_PLAN.actions[1].with_times(2, 3)))
+    bad = Plan(
+        "steps", (HAND_PLAN.actions[0], HAND_PLAN.actions[2].with_times(1, 2), HAND_PLAN.actions[1].with_times(2, 3))
+    )
     assert first_rule(validate_plan(HAND, bad)) == "to-collision"
     back = Plan("steps", tuple(reverse_actions(bad.actions)))
     assert first_rule(validate_plan(swapped(HAND), back)) == "to-collision"
@@ -211,7 +222,7 @@ def test_connect_joins_the_prefix_to_a_complete_plan_and_reports_its_trees():
     prefix = between(inst.start, inst.goal)
     assert not prefix.complete and prefix.actions  # this seed keeps a non-empty prefix
     actions, stats = connect(inst, prefix, between, budget, rng)
-    assert actions[:len(prefix.actions)] == sorted(prefix.actions, key=lambda a: (a.start, a.end, a.object))
+    assert actions[: len(prefix.actions)] == sorted(prefix.actions, key=lambda a: (a.start, a.end, a.object))
     assert validate_plan(inst, Plan("steps", tuple(actions))).ok
     assert stats["connected_from"] in ("start", "goal") and stats["rounds"] >= 1
     assert stats["start_nodes"] >= 1 and stats["goal_nodes"] >= 1
@@ -238,8 +249,9 @@ def test_mchs_fallback_is_deterministic_for_a_seed():
     a, b = BlindMchs(time_limit=30, seed=3).solve(inst), BlindMchs(time_limit=30, seed=3).solve(inst)
     assert a.success and a.stats["fallback_used"]
     assert a.plan.actions == b.plan.actions
-    assert {k: v for k, v in a.stats.items() if k.startswith("bidir_")} == \
-           {k: v for k, v in b.stats.items() if k.startswith("bidir_")}
+    assert {k: v for k, v in a.stats.items() if k.startswith("bidir_")} == {
+        k: v for k, v in b.stats.items() if k.startswith("bidir_")
+    }
 
 
 def test_too_small_a_budget_never_gives_an_invalid_success():

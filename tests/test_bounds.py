@@ -7,8 +7,14 @@ from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan
 from cdar.planners.actions import G, Problem
 from cdar.planners.base import Budget
-from cdar.planners.heuristic import (BufferBound, CyclePackingBound, cost_counts, h_of_counts, mc_lower_bound,
-                                     strongly_connected)
+from cdar.planners.heuristic import (
+    BufferBound,
+    CyclePackingBound,
+    cost_counts,
+    h_of_counts,
+    mc_lower_bound,
+    strongly_connected,
+)
 from cdar.planners.search import astar
 from cdar.validate import validate_plan
 from exhaustive import bfs_optimum
@@ -16,9 +22,14 @@ from exhaustive import bfs_optimum
 
 def three_cycle() -> Instance:
     """Objects 0 -> 1 -> 2 -> 0 in a row, each goal just above the next start; object 3 crosses the table."""
-    return Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.5),
-                    start=[[0.1, 0.1], [0.3, 0.1], [0.5, 0.1], [0.1, 0.45]],
-                    goal=[[0.3, 0.17], [0.5, 0.17], [0.1, 0.17], [0.9, 0.45]])
+    return Instance(
+        1.0,
+        0.6,
+        0.05,
+        strip_reach(1.0, 0.5),
+        start=[[0.1, 0.1], [0.3, 0.1], [0.5, 0.1], [0.1, 0.45]],
+        goal=[[0.3, 0.17], [0.5, 0.17], [0.1, 0.17], [0.9, 0.45]],
+    )
 
 
 def packed_in_one_component(prob) -> list:
@@ -35,8 +46,14 @@ def packed_in_one_component(prob) -> list:
 def cyclic_instances():
     """Random n <= 7 instances where the packing beats BufferBound (some hold two 3-cycles in one component)."""
     picked = []
-    for n, rho, seeds in [(6, 0.0, (3, 352)), (7, 0.0, (1, 4, 62)), (6, 0.5, (1, 4, 648)), (7, 0.5, (2, 6, 57)),
-                          (6, 1.0, (0,)), (7, 1.0, (15,))]:
+    for n, rho, seeds in [
+        (6, 0.0, (3, 352)),
+        (7, 0.0, (1, 4, 62)),
+        (6, 0.5, (1, 4, 648)),
+        (7, 0.5, (2, 6, 57)),
+        (6, 1.0, (0,)),
+        (7, 1.0, (15,)),
+    ]:
         for seed in seeds:
             picked.append(random_instance(n, 0.5, rho, seed=seed, goal="random"))
     return [three_cycle()] + picked
@@ -85,12 +102,23 @@ def test_a_handoff_held_across_steps_breaks_a_cycle_with_a_crossing_object_for_f
     Arm 0 lifts object 1 at 0 and passes it to arm 1 at 1 (exchange [1, 1]); arm 1 meanwhile
     moves object 0 onto 1's old start, arm 0 then moves object 2: two steps.
     """
-    inst = Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.0),
-                    start=[[0.80, 0.36], [0.42, 0.3], [0.5, 0.1]], goal=[[0.51, 0.3], [0.80, 0.3], [0.5, 0.5]])
+    inst = Instance(
+        1.0,
+        0.6,
+        0.05,
+        strip_reach(1.0, 0.0),
+        start=[[0.80, 0.36], [0.42, 0.3], [0.5, 0.1]],
+        goal=[[0.51, 0.3], [0.80, 0.3], [0.5, 0.5]],
+    )
     s, g = inst.start.tolist(), inst.goal.tolist()
-    plan = Plan("steps", (Action(1, (0, 1), tuple(s[1]), tuple(g[1]), 0, 2, (1, 1)),
-                          Action(0, (1,), tuple(s[0]), tuple(g[0]), 0, 1),
-                          Action(2, (0,), tuple(s[2]), tuple(g[2]), 1, 2)))
+    plan = Plan(
+        "steps",
+        (
+            Action(1, (0, 1), tuple(s[1]), tuple(g[1]), 0, 2, (1, 1)),
+            Action(0, (1,), tuple(s[0]), tuple(g[0]), 0, 1),
+            Action(2, (0,), tuple(s[2]), tuple(g[2]), 1, 2),
+        ),
+    )
     assert validate_plan(inst, plan).ok and plan.makespan == 2
     prob = Problem.from_instance(inst)
     start = prob.start_state()
@@ -114,12 +142,22 @@ def test_a_handoff_with_an_idle_giver_beats_algorithm_1_but_not_mc_lower_bound()
     Each step, arm 0 hands one object over to arm 1 while arm 1 hands one over to arm 0; each arm is
     busy only as a receiver, so four crossings take two steps where Algorithm 1 charges four.
     """
-    inst = Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.0),
-                    start=[[0.2, 0.15], [0.2, 0.45], [0.8, 0.15], [0.8, 0.45]],
-                    goal=[[0.7, 0.15], [0.7, 0.45], [0.3, 0.15], [0.3, 0.45]])
+    inst = Instance(
+        1.0,
+        0.6,
+        0.05,
+        strip_reach(1.0, 0.0),
+        start=[[0.2, 0.15], [0.2, 0.45], [0.8, 0.15], [0.8, 0.45]],
+        goal=[[0.7, 0.15], [0.7, 0.45], [0.3, 0.15], [0.3, 0.45]],
+    )
     s, g = inst.start.tolist(), inst.goal.tolist()
-    plan = Plan("steps", tuple(Action(i, (0, 1) if i < 2 else (1, 0), tuple(s[i]), tuple(g[i]), t, t + 1, (t, t))
-                               for i, t in ((0, 0), (2, 0), (1, 1), (3, 1))))
+    plan = Plan(
+        "steps",
+        tuple(
+            Action(i, (0, 1) if i < 2 else (1, 0), tuple(s[i]), tuple(g[i]), t, t + 1, (t, t))
+            for i, t in ((0, 0), (2, 0), (1, 1), (3, 1))
+        ),
+    )
     assert validate_plan(inst, plan).ok and plan.makespan == 2
     prob = Problem.from_instance(inst)
     assert h_of_counts(*cost_counts(prob, prob.start_state())) == 4

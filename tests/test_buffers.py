@@ -33,8 +33,17 @@ def resting_intervals(instance, actions):
             t, pose = a.end, a.to
         spans.append((t, math.inf, pose))
         goal = tuple(instance.goal[i])
-        out[i] = [(t0, t1, p, "goal" if math.dist(p, goal) <= 1e-9 else
-                   ("start" if math.dist(p, instance.start[i]) <= 1e-9 else "buffer")) for t0, t1, p in spans]
+        out[i] = [
+            (
+                t0,
+                t1,
+                p,
+                "goal"
+                if math.dist(p, goal) <= 1e-9
+                else ("start" if math.dist(p, instance.start[i]) <= 1e-9 else "buffer"),
+            )
+            for t0, t1, p in spans
+        ]
     return out
 
 
@@ -64,16 +73,26 @@ def assert_buffers_clear(instance, actions):
                     if c <= b and a <= d:  # closed intervals that share an instant
                         assert math.dist(p, q) >= clearance, (
                             f"buffer of object {j} at {q} over [{a}, {b}] is {math.dist(p, q):.4f} from object "
-                            f"{i} resting at {p} over [{c}, {d}]")
+                            f"{i} resting at {p} over [{c}, {d}]"
+                        )
     return checked
 
 
 #: (n, D, rho, goal, seed): sparse enough that most schedules' buffers find poses, dense enough that
 #: some do not (their feasible prefixes are checked too).
-CASES = [(n, D, rho, goal, seed) for seed in range(4) for n, D, rho, goal in
-         ((10, 0.3, 0.5, "ordered"), (12, 0.3, 1.0, "ordered"), (15, 0.3, 0.5, "ordered"),
-          (10, 0.3, 0.5, "random"), (12, 0.35, 0.0, "random"), (12, 0.3, 1.0, "random"),
-          (10, 0.4, 0.5, "ordered"))]
+CASES = [
+    (n, D, rho, goal, seed)
+    for seed in range(4)
+    for n, D, rho, goal in (
+        (10, 0.3, 0.5, "ordered"),
+        (12, 0.3, 1.0, "ordered"),
+        (15, 0.3, 0.5, "ordered"),
+        (10, 0.3, 0.5, "random"),
+        (12, 0.35, 0.0, "random"),
+        (12, 0.3, 1.0, "random"),
+        (10, 0.4, 0.5, "ordered"),
+    )
+]
 
 
 @pytest.mark.parametrize("n, density, rho, goal, seed", CASES)
@@ -117,8 +136,13 @@ def test_the_check_catches_a_buffer_on_an_occupied_pose():
     take = next(b for b in alloc.actions if b.object == a.object and b.start >= a.end)
     lo = max(inst.reach[a.arms[-1]][0], inst.reach[take.arms[0]][0])
     hi = min(inst.reach[a.arms[-1]][1], inst.reach[take.arms[0]][1])
-    still = next(i for i in range(inst.n) if i != a.object and lo <= inst.start[i][0] <= hi and
-                 all(b.start >= a.end for b in alloc.actions if b.object == i))
+    still = next(
+        i
+        for i in range(inst.n)
+        if i != a.object
+        and lo <= inst.start[i][0] <= hi
+        and all(b.start >= a.end for b in alloc.actions if b.object == i)
+    )
     bad = list(alloc.actions)
     bad[k] = a.__class__(a.object, a.arms, a.from_, tuple(inst.start[still]), a.start, a.end, a.exchange)
     with pytest.raises(AssertionError, match=f"from object {still} resting"):

@@ -37,8 +37,14 @@ def compose_cfg(*overrides):
 def cli(tmp_path, *overrides):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.run([sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=120,
+    )
     return proc, out
 
 
@@ -90,10 +96,12 @@ def test_conflicts_on_keep_the_arms_apart_and_account_for_every_second(name, ins
 def crossing():
     """rho = 1, 0.6 x 0.6: arm 0 moves object 0 from bottom left to top right while arm 1 moves
     object 1 from bottom right to top left, both in step 0: the two carries cross mid-table."""
-    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.15, 0.15], [0.45, 0.15]],
-                    [[0.45, 0.45], [0.15, 0.45]]).checked()
-    plan = Plan("steps", (Action(0, (0,), (0.15, 0.15), (0.45, 0.45), 0, 1),
-                          Action(1, (1,), (0.45, 0.15), (0.15, 0.45), 0, 1)))
+    inst = Instance(
+        0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.15, 0.15], [0.45, 0.15]], [[0.45, 0.45], [0.15, 0.45]]
+    ).checked()
+    plan = Plan(
+        "steps", (Action(0, (0,), (0.15, 0.15), (0.45, 0.45), 0, 1), Action(1, (1,), (0.45, 0.15), (0.15, 0.45), 0, 1))
+    )
     assert validate_plan(inst, plan).ok
     return inst, plan
 
@@ -123,11 +131,22 @@ def test_the_arm_whose_motion_began_earlier_keeps_priority():
     # Arm 1 sets off at t = 0 for a far pick; arm 0 first makes a short move and sets off for its
     # second action (bottom right) at 1.17 s, across arm 1's path: arm 0, despite being arm 0, yields
     # (it waits, then takes a detour).
-    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.1, 0.5], [0.1, 0.1], [0.5, 0.1]],
-                    [[0.1, 0.4], [0.5, 0.5], [0.1, 0.25]]).checked()
-    plan = Plan("steps", (Action(0, (0,), (0.1, 0.5), (0.1, 0.4), 0, 1),
-                          Action(1, (1,), (0.1, 0.1), (0.5, 0.5), 0, 1),
-                          Action(2, (0,), (0.5, 0.1), (0.1, 0.25), 1, 2)))
+    inst = Instance(
+        0.6,
+        0.6,
+        0.04,
+        strip_reach(0.6, 1.0),
+        [[0.1, 0.5], [0.1, 0.1], [0.5, 0.1]],
+        [[0.1, 0.4], [0.5, 0.5], [0.1, 0.25]],
+    ).checked()
+    plan = Plan(
+        "steps",
+        (
+            Action(0, (0,), (0.1, 0.5), (0.1, 0.4), 0, 1),
+            Action(1, (1,), (0.1, 0.1), (0.5, 0.5), 0, 1),
+            Action(2, (0,), (0.5, 0.1), (0.1, 0.25), 1, 2),
+        ),
+    )
     fc = FCParams(speed=0.5, t_grasp=0.2, t_release=0.2, t_handoff=0.2)
     res, trace = KinematicExecutor(fc=fc).run(inst, plan)
     assert res.success and res.meta["contact_time"] == 0.0
@@ -178,8 +197,9 @@ def test_executor_none_leaves_the_execution_columns_null(tmp_path):
 
 
 def test_kinematic_run_writes_execution_figures_and_a_gif(tmp_path):
-    cfg = compose_cfg("instance.n=6", "planner=greedy", "executor=kinematic", "executor.video=run.gif",
-                      "executor.video_frames=5")
+    cfg = compose_cfg(
+        "instance.n=6", "planner=greedy", "executor=kinematic", "executor.video=run.gif", "executor.video_frames=5"
+    )
     executor = build(cfg.executor, "executor")
     assert isinstance(executor, KinematicExecutor) and executor.fc == build(cfg.fc, "fc")
     row = run_job(cfg, tmp_path)
@@ -208,8 +228,13 @@ def test_planner_file_executes_a_plan_made_elsewhere(tmp_path):
     plan = GreedyPlanner(time_limit=20).solve(inst).plan
     save_instance(inst, tmp_path / "inst.json")
     save_plan(plan, tmp_path / "plan.json")
-    cfg = compose_cfg("instance=file", f"instance.path={tmp_path / 'inst.json'}", "planner=file",
-                      f"plan.path={tmp_path / 'plan.json'}", "executor=kinematic")
+    cfg = compose_cfg(
+        "instance=file",
+        f"instance.path={tmp_path / 'inst.json'}",
+        "planner=file",
+        f"plan.path={tmp_path / 'plan.json'}",
+        "executor=kinematic",
+    )
     out = tmp_path / "job"
     row = run_job(cfg, out)
     assert row["planner"] == "file" and row["status"] == "success" and row["exec_success"] is True
@@ -222,8 +247,9 @@ def test_cli_refuses_a_plan_invalid_for_its_instance(tmp_path):
     save_instance(inst, tmp_path / "inst.json")
     bad = Plan("steps", (plan.actions[0],))
     save_plan(bad, tmp_path / "bad.json")
-    proc, out = cli(tmp_path, "instance=file", "instance.path=inst.json", "planner=file", "plan.path=bad.json",
-                    "executor=kinematic")
+    proc, out = cli(
+        tmp_path, "instance=file", "instance.path=inst.json", "planner=file", "plan.path=bad.json", "executor=kinematic"
+    )
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
     lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in proc.stderr

@@ -149,13 +149,16 @@ def test_the_plan_is_timed_with_the_planners_own_fc_parameters():
     assert slow.stats["fc_makespan"] == pytest.approx(4 * fast.stats["fc_makespan"])
 
 
-@pytest.mark.parametrize("kwargs, words", [
-    ({"speed": 0}, "speed"),
-    ({"speed": -1}, "speed"),
-    ({"t_grasp": 0}, "t_grasp"),
-    ({"t_handoff": -2}, "t_handoff"),
-    ({"stay_weights": []}, "stay_weights"),
-])
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"speed": 0}, "speed"),
+        ({"speed": -1}, "speed"),
+        ({"t_grasp": 0}, "t_grasp"),
+        ({"t_handoff": -2}, "t_handoff"),
+        ({"stay_weights": []}, "stay_weights"),
+    ],
+)
 def test_bad_parameters_fail_at_construction(kwargs, words):
     with pytest.raises((TimingError, ValueError), match=words):
         FchsPlanner(time_limit=5, **kwargs).fc.resolve(load_instance_file("fig2_left"))

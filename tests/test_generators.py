@@ -43,18 +43,25 @@ def assert_generated_instance(inst, n, density, overlap, gap=GAP):
 
 # -- random goals: feasibility, clearance ----------------------------------------------
 @settings(max_examples=100, deadline=None)
-@given(n=st.integers(10, 40), density=st.floats(0.05, 0.6), overlap=st.floats(0.0, 1.0),
-       seed=st.integers(0, 2**32 - 1))
+@given(n=st.integers(10, 40), density=st.floats(0.05, 0.6), overlap=st.floats(0.0, 1.0), seed=st.integers(0, 2**32 - 1))
 def test_random_goal_instances_are_feasible_with_the_gap(n, density, overlap, seed):
     inst = gen.random_instance(n, density, overlap, seed=seed, goal="random")
     assert_generated_instance(inst, n, density, overlap)
     assert (inst.width, inst.height) == gen.default_table(overlap)
-    assert inst.meta == {"generator": "random", "n": n, "density": density, "overlap": overlap, "seed": seed,
-                         "goal": "random", "min_gap": GAP}
+    assert inst.meta == {
+        "generator": "random",
+        "n": n,
+        "density": density,
+        "overlap": overlap,
+        "seed": seed,
+        "goal": "random",
+        "min_gap": GAP,
+    }
 
 
-@pytest.mark.parametrize("n,overlap,seed", [(10, 0.5, 0), (17, 0.0, 1), (25, 1.0, 2), (33, 0.3, 3), (40, 0.5, 4),
-                                            (40, 1.0, 5)])
+@pytest.mark.parametrize(
+    "n,overlap,seed", [(10, 0.5, 0), (17, 0.0, 1), (25, 1.0, 2), (33, 0.3, 3), (40, 0.5, 4), (40, 1.0, 5)]
+)
 def test_density_06_random_goals_generate(n, overlap, seed):
     inst = gen.random_instance(n, 0.6, overlap, seed=seed, goal="random")
     assert_generated_instance(inst, n, 0.6, overlap)
@@ -102,8 +109,9 @@ def grid_rows(points: np.ndarray) -> list[np.ndarray]:
 
 
 @settings(max_examples=60, deadline=None)
-@given(n=st.integers(10, 40), fraction=st.floats(0.05, 1.0), overlap=st.floats(0.0, 1.0),
-       seed=st.integers(0, 2**32 - 1))
+@given(
+    n=st.integers(10, 40), fraction=st.floats(0.05, 1.0), overlap=st.floats(0.0, 1.0), seed=st.integers(0, 2**32 - 1)
+)
 def test_ordered_goal_instances(n, fraction, overlap, seed):
     width, height = gen.default_table(overlap)
     limit = gen.max_ordered_density(n, width, height, GAP)
@@ -156,11 +164,13 @@ def brute_force_ordered_density(n, width, height, gap):
     return best
 
 
-@pytest.mark.parametrize("n,width,height,gap", [(3, 0.9, 0.6, GAP), (5, 0.9, 0.6, GAP), (7, 0.6, 0.6, 0.01),
-                                                (6, 1.0, 1.0, 0.0)])
+@pytest.mark.parametrize(
+    "n,width,height,gap", [(3, 0.9, 0.6, GAP), (5, 0.9, 0.6, GAP), (7, 0.6, 0.6, 0.01), (6, 1.0, 1.0, 0.0)]
+)
 def test_ordered_limit_matches_brute_force(n, width, height, gap):
-    assert math.isclose(gen.max_ordered_density(n, width, height, gap),
-                        brute_force_ordered_density(n, width, height, gap), rel_tol=1e-6)
+    assert math.isclose(
+        gen.max_ordered_density(n, width, height, gap), brute_force_ordered_density(n, width, height, gap), rel_tol=1e-6
+    )
 
 
 def test_ordered_limit_known_value():
@@ -183,7 +193,9 @@ def test_ordered_limit_is_where_generation_stops(n, overlap):
 
 
 def test_ordered_example_message():
-    with pytest.raises(GenerationError, match=r"density D=0.8 exceeds the ordered-goal limit 0.574 for n=10 on a 0.9 x 0.6 table"):
+    with pytest.raises(
+        GenerationError, match=r"density D=0.8 exceeds the ordered-goal limit 0.574 for n=10 on a 0.9 x 0.6 table"
+    ):
         gen.random_instance(10, 0.8, 0.5, goal="ordered")
 
 
@@ -198,7 +210,11 @@ def test_random_limit_is_where_generation_stops(n):
     with pytest.raises(GenerationError) as err:
         gen.random_instance(n, limit * 1.001, 0.5, goal="random")
     message = str(err.value)
-    assert f"random-arrangement limit {limit:.4g}" in message and f"n={n}" in message and f"D={limit * 1.001:.4g}" in message
+    assert (
+        f"random-arrangement limit {limit:.4g}" in message
+        and f"n={n}" in message
+        and f"D={limit * 1.001:.4g}" in message
+    )
 
 
 def test_random_limit_falls_with_the_gap():
@@ -221,14 +237,30 @@ def test_same_seed_same_instance_other_seed_other_instance(n, density, seed, goa
 
 
 # -- parameters ------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs", [
-    {"n": 0}, {"n": -3}, {"n": 2.5}, {"n": True},
-    {"density": 0.0}, {"density": -0.1}, {"density": float("nan")}, {"density": float("inf")},
-    {"overlap": -0.1}, {"overlap": 1.5},
-    {"width": 0.0}, {"width": -1.0}, {"height": 0.0}, {"height": float("nan")},
-    {"min_gap": -0.001}, {"goal": "grid"}, {"seed": -1}, {"seed": "7"},
-    {"density": 0.95, "goal": "random"},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"n": 0},
+        {"n": -3},
+        {"n": 2.5},
+        {"n": True},
+        {"density": 0.0},
+        {"density": -0.1},
+        {"density": float("nan")},
+        {"density": float("inf")},
+        {"overlap": -0.1},
+        {"overlap": 1.5},
+        {"width": 0.0},
+        {"width": -1.0},
+        {"height": 0.0},
+        {"height": float("nan")},
+        {"min_gap": -0.001},
+        {"goal": "grid"},
+        {"seed": -1},
+        {"seed": "7"},
+        {"density": 0.95, "goal": "random"},
+    ],
+)
 def test_bad_parameters_raise(kwargs):
     params = {"n": 10, "density": 0.3, "overlap": 0.5, "seed": 0, "goal": "ordered", **kwargs}
     with pytest.raises(CdarError) as err:
@@ -236,12 +268,19 @@ def test_bad_parameters_raise(kwargs):
     assert "\n" not in str(err.value)
 
 
-@pytest.mark.parametrize("call", [
-    lambda: gen.ordered_arrangement(0, 0.1, 1, 1, 0), lambda: gen.ordered_arrangement(3, -0.1, 1, 1, 0),
-    lambda: gen.ordered_arrangement(3, 0.3, 1, 1, 0), lambda: gen.random_arrangement(3, 0.1, 1, 0, 0, rng=0),
-    lambda: gen.random_arrangement(3, 0.1, 1, 1, -1, rng=0), lambda: gen.max_ordered_density(0, 1, 1, 0),
-    lambda: gen.max_random_density(5, 1, -1, 0), lambda: gen.default_table(2.0),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: gen.ordered_arrangement(0, 0.1, 1, 1, 0),
+        lambda: gen.ordered_arrangement(3, -0.1, 1, 1, 0),
+        lambda: gen.ordered_arrangement(3, 0.3, 1, 1, 0),
+        lambda: gen.random_arrangement(3, 0.1, 1, 0, 0, rng=0),
+        lambda: gen.random_arrangement(3, 0.1, 1, 1, -1, rng=0),
+        lambda: gen.max_ordered_density(0, 1, 1, 0),
+        lambda: gen.max_random_density(5, 1, -1, 0),
+        lambda: gen.default_table(2.0),
+    ],
+)
 def test_bad_parameters_of_the_parts_raise(call):
     with pytest.raises(GenerationError):
         call()
@@ -303,8 +342,15 @@ def write_cell(root, points_by_k, radius=1.0, side=10):
     cell = root / "D=0.2" / "n=2"
     cell.mkdir(parents=True)
     for k, points in points_by_k.items():
-        doc = {"Object_Radius": radius, "Object_Shape": "disc", "Workspace_Density": 0.2, "Workspace_Height": side,
-               "Workspace_Width": side, "number_of_objects": len(points), "point_list": points}
+        doc = {
+            "Object_Radius": radius,
+            "Object_Shape": "disc",
+            "Workspace_Density": 0.2,
+            "Workspace_Height": side,
+            "Workspace_Width": side,
+            "number_of_objects": len(points),
+            "point_list": points,
+        }
         (cell / f"{k}_2_0.2.json").write_text(json.dumps(doc))
 
 

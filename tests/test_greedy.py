@@ -172,8 +172,13 @@ def test_infeasible_instance_is_refused():
 
 
 @settings(max_examples=25, deadline=None)
-@given(n=st.integers(1, 25), density=st.sampled_from([0.1, 0.2, 0.3]), rho=st.sampled_from(RHOS),
-       seed=st.integers(0, 10_000), planner_seed=st.integers(0, 3))
+@given(
+    n=st.integers(1, 25),
+    density=st.sampled_from([0.1, 0.2, 0.3]),
+    rho=st.sampled_from(RHOS),
+    seed=st.integers(0, 10_000),
+    planner_seed=st.integers(0, 3),
+)
 def test_every_reported_success_is_valid(n, density, rho, seed, planner_seed):
     inst = generated(n, density, rho, seed)
     result = GreedyPlanner(seed=planner_seed).solve(inst)

@@ -61,7 +61,7 @@ def test_algorithm1_is_admissible_and_consistent_on_random_states(n, rho, seed, 
         for _, nxt in succ:
             assert h <= 1 + mc_heuristic(prob, nxt)  # consistency with unit step cost
         state = succ[rng.integers(len(succ))][1]
-    assert (mc_heuristic(prob, prob.goal_state()) == 0)
+    assert mc_heuristic(prob, prob.goal_state()) == 0
     assert all(mc_heuristic(prob, s) > 0 for s in [prob.start_state()] if s != prob.goal_state())
 
 

@@ -68,8 +68,10 @@ def placeable(inst, prob, points, path) -> bool:
             if fill.get(j, math.inf) <= t_out:
                 ok &= np.hypot(*(points - inst.goal[j]).T) >= gap
         options.append(ok)
-    meets = [[j for j in range(k + 1, len(stays)) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
-             for k in range(len(stays))]
+    meets = [
+        [j for j in range(k + 1, len(stays)) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
+        for k in range(len(stays))
+    ]
 
     def dfs(k, domains):  # forward checking: a choice removes the points too near it from later stays
         if k == len(stays):

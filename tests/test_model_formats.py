@@ -7,11 +7,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cdar.dependency import (cyclic_components, dependency_graph, is_monotone,
-                             strongly_connected_components)
+from cdar.dependency import cyclic_components, dependency_graph, is_monotone, strongly_connected_components
 from cdar.errors import FormatError, InstanceError
-from cdar.formats import (instance_from_dict, instance_to_dict, load_instance, load_plan, plan_from_dict,
-                          plan_to_dict, save_instance, save_plan)
+from cdar.formats import (
+    instance_from_dict,
+    instance_to_dict,
+    load_instance,
+    load_plan,
+    plan_from_dict,
+    plan_to_dict,
+    save_instance,
+    save_plan,
+)
 from cdar.model import ARM0, ARM1, BOTH, Instance, instance_problems, strip_reach
 from cdar.plan import Action, Plan, plan_metrics
 
@@ -64,8 +71,9 @@ def test_dependency_arcs_match_brute_force():
         n, r = 12, 0.05
         start, goal = rng.uniform(r, 1 - r, (n, 2)), rng.uniform(r, 1 - r, (n, 2))
         inst = Instance(1.0, 1.0, r, strip_reach(1.0, 1.0), start, goal)
-        brute = {(i, j) for i in range(n) for j in range(n)
-                 if i != j and np.hypot(*(goal[i] - start[j])) < 2 * r - inst.eps}
+        brute = {
+            (i, j) for i in range(n) for j in range(n) if i != j and np.hypot(*(goal[i] - start[j])) < 2 * r - inst.eps
+        }
         assert set(dependency_graph(inst).edges) == brute
 
 
@@ -82,8 +90,15 @@ def test_monotone_and_components():
 @given(st.integers(1, 8), st.integers(0, 10_000))
 def test_instance_round_trip(n, seed):
     rng = np.random.default_rng(seed)
-    inst = Instance(2.0, 1.0, 0.01, strip_reach(2.0, 0.4), rng.uniform(0.1, 0.9, (n, 2)),
-                    rng.uniform(0.1, 0.9, (n, 2)), {"seed": seed})
+    inst = Instance(
+        2.0,
+        1.0,
+        0.01,
+        strip_reach(2.0, 0.4),
+        rng.uniform(0.1, 0.9, (n, 2)),
+        rng.uniform(0.1, 0.9, (n, 2)),
+        {"seed": seed},
+    )
     back = instance_from_dict(json.loads(json.dumps(instance_to_dict(inst))), check=False)
     assert np.array_equal(back.start, inst.start) and np.array_equal(back.goal, inst.goal)
     assert back.reach == inst.reach and back.meta == {"seed": seed}
@@ -91,9 +106,15 @@ def test_instance_round_trip(n, seed):
 
 def test_plan_round_trip_and_metrics(tmp_path):
     inst = make([[0.2, 0.5], [0.2, 0.2]], [[0.8, 0.5], [0.5, 0.2]], rho=0.2)
-    plan = Plan("steps", (Action(0, (0, 1), (0.2, 0.5), (0.8, 0.5), 0, 1),
-                          Action(1, (0,), (0.2, 0.2), (0.45, 0.4), 0, 1),
-                          Action(1, (0,), (0.45, 0.4), (0.5, 0.2), 1, 2)), {"planner": "hand"})
+    plan = Plan(
+        "steps",
+        (
+            Action(0, (0, 1), (0.2, 0.5), (0.8, 0.5), 0, 1),
+            Action(1, (0,), (0.2, 0.2), (0.45, 0.4), 0, 1),
+            Action(1, (0,), (0.45, 0.4), (0.5, 0.2), 1, 2),
+        ),
+        {"planner": "hand"},
+    )
     save_instance(inst, tmp_path / "i.json")
     save_plan(plan, tmp_path / "p.json")
     assert load_plan(tmp_path / "p.json") == plan
@@ -106,13 +127,34 @@ def test_plan_round_trip_and_metrics(tmp_path):
     assert plan_metrics(inst, timed).mc_makespan is None
 
 
-@pytest.mark.parametrize("doc, match", [
-    ({"format": "cdar-instance/2"}, "cdar-instance/1"),
-    ({"format": "cdar-instance/1", "workspace": {"width": 1, "height": 1}, "radius": -1,
-      "reach": [[0, 1], [0, 1]], "start": [[0.5, 0.5]], "goal": [[0.5, 0.5]]}, "radius"),
-    ({"format": "cdar-instance/1", "workspace": {"width": 1, "height": 1}, "radius": 0.1,
-      "reach": [[0, 1], [0, 1]], "start": [[0.5, 0.5]], "goal": [[0.5]]}, "goal"),
-])
+@pytest.mark.parametrize(
+    "doc, match",
+    [
+        ({"format": "cdar-instance/2"}, "cdar-instance/1"),
+        (
+            {
+                "format": "cdar-instance/1",
+                "workspace": {"width": 1, "height": 1},
+                "radius": -1,
+                "reach": [[0, 1], [0, 1]],
+                "start": [[0.5, 0.5]],
+                "goal": [[0.5, 0.5]],
+            },
+            "radius",
+        ),
+        (
+            {
+                "format": "cdar-instance/1",
+                "workspace": {"width": 1, "height": 1},
+                "radius": 0.1,
+                "reach": [[0, 1], [0, 1]],
+                "start": [[0.5, 0.5]],
+                "goal": [[0.5]],
+            },
+            "goal",
+        ),
+    ],
+)
 def test_schema_failures_are_one_line_format_errors(doc, match):
     with pytest.raises(FormatError, match=match) as info:
         instance_from_dict(doc)
@@ -125,14 +167,17 @@ def _plan_doc(**action):
     return {"format": "cdar-plan/1", "clock": "steps", "actions": [a]}
 
 
-@pytest.mark.parametrize("action, where, message", [
-    ({"object": 2.0}, "actions/0/object", "2.0 is not of type 'integer'"),
-    ({"object": 1.5}, "actions/0/object", "1.5 is not of type 'integer'"),
-    ({"object": True}, "actions/0/object", "True is not of type 'integer'"),
-    ({"object": -1}, "actions/0/object", "-1 is less than the minimum of 0"),
-    ({"arms": [0.0]}, "actions/0/arms/0", "0.0 is not of type 'integer'"),
-    ({"start": "0"}, "actions/0/start", "'0' is not of type 'number'"),
-])
+@pytest.mark.parametrize(
+    "action, where, message",
+    [
+        ({"object": 2.0}, "actions/0/object", "2.0 is not of type 'integer'"),
+        ({"object": 1.5}, "actions/0/object", "1.5 is not of type 'integer'"),
+        ({"object": True}, "actions/0/object", "True is not of type 'integer'"),
+        ({"object": -1}, "actions/0/object", "-1 is less than the minimum of 0"),
+        ({"arms": [0.0]}, "actions/0/arms/0", "0.0 is not of type 'integer'"),
+        ({"start": "0"}, "actions/0/start", "'0' is not of type 'number'"),
+    ],
+)
 def test_plan_indices_are_integer_literals(action, where, message):
     # JSON Schema counts 2.0 as an integer; the plan format's indices are integer literals.
     with pytest.raises(FormatError) as info:

@@ -60,23 +60,30 @@ def criteria(g, h, f):
     plain = lambda c0, c1, cs: g + 1 + h(c0, c1, cs)  # noqa: E731
     weighted = lambda c0, c1, cs: g + 1 + 1.5 * h(c0, c1, cs)  # noqa: E731
     out = []
-    for f_of, bounds in ((plain, (f - 1, f, f + 1, f + 2, f + 4)),
-                         (weighted, (g + 1.5 * (f - g), g + 1.5 * (f - g) + 1.5))):
+    for f_of, bounds in (
+        (plain, (f - 1, f, f + 1, f + 2, f + 4)),
+        (weighted, (g + 1.5 * (f - g), g + 1.5 * (f - g) + 1.5)),
+    ):
         for t in bounds:
             pred = lambda *c, t=t, f_of=f_of: f_of(*c) <= t  # noqa: E731
             out += [(pred, f_of, pred), (t, f_of, pred)]
-    for pred in ((lambda *c: True), (lambda *c: False),
-                 # not monotone in f: kept classes scattered among left-out ones
-                 (lambda c0, c1, cs: (3 * c0 + c1 + 2 * cs) % 3 == 0)):
+    for pred in (
+        (lambda *c: True),
+        (lambda *c: False),
+        # not monotone in f: kept classes scattered among left-out ones
+        (lambda c0, c1, cs: (3 * c0 + c1 + 2 * cs) % 3 == 0),
+    ):
         out.append((pred, plain, pred))
     return out
 
 
-CONFIGS = [(n, density, rho, goal, arms)
-           for n, density in ((4, 0.2), (8, 0.5), (12, 0.3), (20, 0.4), (30, 0.25), (40, 0.4))
-           for rho in (0.0, 0.5, 1.0)
-           for goal in ("ordered", "random")
-           for arms in ((0, 1), (0,))]
+CONFIGS = [
+    (n, density, rho, goal, arms)
+    for n, density in ((4, 0.2), (8, 0.5), (12, 0.3), (20, 0.4), (30, 0.25), (40, 0.4))
+    for rho in (0.0, 0.5, 1.0)
+    for goal in ("ordered", "random")
+    for arms in ((0, 1), (0,))
+]
 
 
 @pytest.mark.parametrize("n,density,rho,goal,arms", CONFIGS)
@@ -125,8 +132,9 @@ def test_keep_none_reports_least_f():
 
 def test_hand_built_problem_with_handoffs_and_relays():
     # Object 0 starts in arm 0's side and ends in arm 1's; object 1 the reverse; 2 sits on 0's goal.
-    prob = Problem(n=3, start_mask=(1, 2, 2), goal_mask=(2, 1, 3), blockers=((2,), (), ()),
-                   blocking=((), (), (0,)), shared=True)
+    prob = Problem(
+        n=3, start_mask=(1, 2, 2), goal_mask=(2, 1, 3), blockers=((2,), (), ()), blocking=((), (), (0,)), shared=True
+    )
     table = contribution_table(prob)
     for state in [(S, S, S), (BS, S, S), (S, S, G), (BS, G, S)]:
         counts = counts_of(table, state)
@@ -136,8 +144,7 @@ def test_hand_built_problem_with_handoffs_and_relays():
             keep = lambda *c, t=t: f_of(*c) <= t  # noqa: E731
             assert selected_successors(prob, state, table, counts, keep, f_of) == reference(every, keep, f_of)
     handoff = Move(0, (0, 1), S, G)
-    kept, _ = selected_successors(prob, (S, S, G), table, counts_of(table, (S, S, G)),
-                                  lambda *c: True, lambda *c: 0)
+    kept, _ = selected_successors(prob, (S, S, G), table, counts_of(table, (S, S, G)), lambda *c: True, lambda *c: 0)
     assert any(step == (handoff,) for step, _, _ in kept)
     assert any(m.dst == BS for step, _, _ in kept for m in step)
     assert all(nxt[0] == G for step, nxt, _ in kept if step == (handoff,))
@@ -157,8 +164,7 @@ def test_cache_follows_the_problem():
 def test_object_blocking_its_own_goal():
     # Not produced by from_instance (no self-dependency), but a Problem may be built by hand:
     # then a coordinated step moves one object twice and the later move decides the state.
-    prob = Problem(n=2, start_mask=(3, 3), goal_mask=(3, 3), blockers=((0,), (0,)),
-                   blocking=((0, 1), ()), shared=True)
+    prob = Problem(n=2, start_mask=(3, 3), goal_mask=(3, 3), blockers=((0,), (0,)), blocking=((0, 1), ()), shared=True)
     table = contribution_table(prob)
     for state in [(S, S), (S, G)]:
         counts = counts_of(table, state)
@@ -167,12 +173,20 @@ def test_object_blocking_its_own_goal():
         for t in range(0, 4):
             f_of = lambda *c: 1 + h_of_counts(*c)  # noqa: E731
             assert selected_successors(prob, state, table, counts, t, f_of) == reference(
-                every, lambda *c, t=t: f_of(*c) <= t, f_of)
+                every, lambda *c, t=t: f_of(*c) <= t, f_of
+            )
 
 
-@pytest.mark.parametrize("n, density, rho, seed, room", [(10, 0.4, 0.5, 0, True), (20, 0.4, 0.5, 1, True),
-                                                         (20, 0.3, 0.5, 2, False), (12, 0.45, 1.0, 3, True),
-                                                         (15, 0.4, 0.0, 4, False)])
+@pytest.mark.parametrize(
+    "n, density, rho, seed, room",
+    [
+        (10, 0.4, 0.5, 0, True),
+        (20, 0.4, 0.5, 1, True),
+        (20, 0.3, 0.5, 2, False),
+        (12, 0.45, 1.0, 3, True),
+        (15, 0.4, 0.0, 4, False),
+    ],
+)
 def test_astar_with_operator_selection_expands_exactly_what_the_plain_search_expands(n, density, rho, seed, room):
     from cdar.planners.base import Budget
     from cdar.planners.heuristic import CyclePackingBound
@@ -181,8 +195,16 @@ def test_astar_with_operator_selection_expands_exactly_what_the_plain_search_exp
 
     inst = random_instance(n=n, density=density, overlap=rho, seed=seed)
     prob = Problem.from_instance(inst)
-    runs = [astar(prob, Budget(60), cycle_bound=CyclePackingBound(prob), room=BufferRoom(inst) if room else None,
-                  select=select) for select in (False, True)]
+    runs = [
+        astar(
+            prob,
+            Budget(60),
+            cycle_bound=CyclePackingBound(prob),
+            room=BufferRoom(inst) if room else None,
+            select=select,
+        )
+        for select in (False, True)
+    ]
     (plain, plain_stats), (selected, selected_stats) = runs
     assert selected == plain
     assert selected_stats["expanded"] == plain_stats["expanded"]

@@ -15,8 +15,11 @@ CASES = [(8, 0.3, 0.5, 0), (12, 0.4, 0.5, 1), (10, 0.4, 1.0, 2), (14, 0.35, 1.0,
 RUNS = [(p, mode, case) for p in ("mchs", "single") for mode in MODES for case in CASES if p == "mchs" or case[2] == 1]
 
 
-@pytest.mark.parametrize("planner, mode, case", RUNS,
-                         ids=[f"{p}-{','.join(f'{k}={v}' for k, v in m.items()) or 'exact'}-{c}" for p, m, c in RUNS])
+@pytest.mark.parametrize(
+    "planner, mode, case",
+    RUNS,
+    ids=[f"{p}-{','.join(f'{k}={v}' for k, v in m.items()) or 'exact'}-{c}" for p, m, c in RUNS],
+)
 def test_every_mode_validates_and_states_its_bound(planner, mode, case):
     n, density, rho, seed = case
     inst = random_instance(n=n, density=density, overlap=rho, seed=seed)

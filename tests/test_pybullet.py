@@ -28,7 +28,10 @@ def test_urdf_tool_frame_matches_dh_forward_kinematics():
     cid = p.connect(p.DIRECT)
     try:
         body = p.loadURDF(ur5e.urdf_path(), useFixedBase=True, physicsClientId=cid)
-        names = [p.getJointInfo(body, j, physicsClientId=cid)[12].decode() for j in range(p.getNumJoints(body, physicsClientId=cid))]
+        names = [
+            p.getJointInfo(body, j, physicsClientId=cid)[12].decode()
+            for j in range(p.getNumJoints(body, physicsClientId=cid))
+        ]
         tool0, tcp = names.index("tool0"), names.index("tcp")
         rng = np.random.default_rng(3)
         for q in [np.zeros(6), [0, -math.pi / 2, 0, -math.pi / 2, 0, 0], *rng.uniform(-math.pi, math.pi, (6, 6))]:
@@ -55,14 +58,25 @@ def test_ik_reaches_its_target_or_says_how_far_it_is():
 
 def _handoff_instance():
     # rho = 0.5 on the default 0.9 x 0.6 table: arm 0 reaches x <= 0.675, arm 1 x >= 0.225.
-    return Instance(0.9, 0.6, 0.04, strip_reach(0.9, 0.5),
-                    [[0.1, 0.15], [0.8, 0.45], [0.45, 0.5]], [[0.8, 0.15], [0.6, 0.45], [0.3, 0.5]])
+    return Instance(
+        0.9,
+        0.6,
+        0.04,
+        strip_reach(0.9, 0.5),
+        [[0.1, 0.15], [0.8, 0.45], [0.45, 0.5]],
+        [[0.8, 0.15], [0.6, 0.45], [0.3, 0.5]],
+    )
 
 
 def _handoff_plan():
-    return Plan("steps", (Action(0, (0, 1), (0.1, 0.15), (0.8, 0.15), 0, 1),
-                          Action(1, (1,), (0.8, 0.45), (0.6, 0.45), 1, 2),
-                          Action(2, (0,), (0.45, 0.5), (0.3, 0.5), 1, 2)))
+    return Plan(
+        "steps",
+        (
+            Action(0, (0, 1), (0.1, 0.15), (0.8, 0.15), 0, 1),
+            Action(1, (1,), (0.8, 0.45), (0.6, 0.45), 1, 2),
+            Action(2, (0,), (0.45, 0.5), (0.3, 0.5), 1, 2),
+        ),
+    )
 
 
 def test_valid_plan_leaves_every_object_at_its_goal_within_5mm():
@@ -97,8 +111,9 @@ def test_unreachable_target_is_a_failed_execution_with_a_reason():
 def test_arms_crossing_the_same_region_conflict_and_one_yields():
     # rho = 1 (0.6 x 0.6 table): both arms carry an object across the middle at the same time.
     inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.1, 0.3], [0.5, 0.25]], [[0.5, 0.35], [0.1, 0.2]])
-    plan = Plan("steps", (Action(0, (0,), (0.1, 0.3), (0.5, 0.35), 0, 1),
-                          Action(1, (1,), (0.5, 0.25), (0.1, 0.2), 0, 1)))
+    plan = Plan(
+        "steps", (Action(0, (0,), (0.1, 0.3), (0.5, 0.35), 0, 1), Action(1, (1,), (0.5, 0.25), (0.1, 0.2), 0, 1))
+    )
     res = PybulletExecutor().execute(inst, plan)
     assert res.n_yields >= 1 and len(res.meta["yields"]) == res.n_yields
     for y in res.meta["yields"]:
@@ -158,7 +173,8 @@ def test_video_writes_an_animated_gif(tmp_path):
     inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.2, 0.2]], [[0.4, 0.4]])
     out = tmp_path / "sub" / "run.gif"
     res = PybulletExecutor(video=str(out), video_fps=3, video_width=64, video_height=48).execute(
-        inst, Plan("steps", (Action(0, (1,), (0.2, 0.2), (0.4, 0.4), 0, 1),)))
+        inst, Plan("steps", (Action(0, (1,), (0.2, 0.2), (0.4, 0.4), 0, 1),))
+    )
     assert res.success, res.message
     with Image.open(out) as gif:
         assert gif.format == "GIF" and gif.size == (64, 48) and gif.n_frames >= 3
@@ -181,8 +197,9 @@ def test_a_knocked_over_or_lost_object_is_a_failed_execution():
     try:
         sim.build()
         assert sim.result("", 0.0).success  # an empty plan on a solved instance
-        p.resetBasePositionAndOrientation(sim.objects[1], [0.4, 0.4, 0.04], p.getQuaternionFromEuler([1.5, 0, 0]),
-                                          physicsClientId=sim.cid)
+        p.resetBasePositionAndOrientation(
+            sim.objects[1], [0.4, 0.4, 0.04], p.getQuaternionFromEuler([1.5, 0, 0]), physicsClientId=sim.cid
+        )
         res = sim.result("", 0.0)
         assert not res.success and res.message == "object 1 knocked over"
         p.resetBasePositionAndOrientation(sim.objects[1], [0.7, 0.4, 0.03], [0, 0, 0, 1], physicsClientId=sim.cid)
@@ -233,8 +250,12 @@ def test_plan_whose_giver_yields_at_the_handoff_pose_executes():
 
     def spy(sim, arm):
         op = arm.op
-        if op is not None and op.label == "hold" and sim.acts[op.action].is_handoff \
-                and sim.acts[op.action].arms[0] == arm.k:
+        if (
+            op is not None
+            and op.label == "hold"
+            and sim.acts[op.action].is_handoff
+            and sim.acts[op.action].arms[0] == arm.k
+        ):
             left.append(arm.k)  # a giver holding at the handoff pose
         start_yield(sim, arm)
 

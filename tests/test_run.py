@@ -31,8 +31,14 @@ def cli(tmp_path, *overrides, cwd=None):
     """Run ``python -m cdar.run`` in a subprocess from ``cwd`` (default: an empty folder)."""
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.run([sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
-                          capture_output=True, text=True, cwd=cwd or tmp_path, env=env, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
+        capture_output=True,
+        text=True,
+        cwd=cwd or tmp_path,
+        env=env,
+        timeout=120,
+    )
     return proc, out
 
 
@@ -75,8 +81,12 @@ def test_default_job_from_another_directory_writes_three_valid_files(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "mchs: success" in proc.stdout and len(proc.stdout.strip().splitlines()) == 1
     assert {"instance.json", "plan.json", "result.parquet"} <= {p.name for p in out.iterdir()}
-    check = subprocess.run([sys.executable, "-m", "cdar.validate", str(out / "instance.json"), str(out / "plan.json")],
-                           capture_output=True, text=True, timeout=60)
+    check = subprocess.run(
+        [sys.executable, "-m", "cdar.validate", str(out / "instance.json"), str(out / "plan.json")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert check.returncode == 0, check.stdout + check.stderr
 
 
@@ -125,26 +135,32 @@ def test_malformed_json_fails_cleanly(tmp_path):
     assert_clean_failure(proc, out, "malformed JSON")
 
 
-@pytest.mark.parametrize("overrides, needle", [
-    (["instance.overlap=1.5"], "rho=1.5"),
-    (["instance.density=0"], "density"),
-    (["instance.density=-0.2"], "density"),
-    (["instance.n=0"], "n"),
-    (["instance.n=10", "instance.density=0.95", "instance.goal=random"], "0.95"),
-    (["instance.n=10", "instance.density=0.8"], "ordered"),
-    (["planner.time_limit=0"], "time limit"),
-    (["instance=trlb", "instance.k=19"], "k"),
-])
+@pytest.mark.parametrize(
+    "overrides, needle",
+    [
+        (["instance.overlap=1.5"], "rho=1.5"),
+        (["instance.density=0"], "density"),
+        (["instance.density=-0.2"], "density"),
+        (["instance.n=0"], "n"),
+        (["instance.n=10", "instance.density=0.95", "instance.goal=random"], "0.95"),
+        (["instance.n=10", "instance.density=0.8"], "ordered"),
+        (["planner.time_limit=0"], "time limit"),
+        (["instance=trlb", "instance.k=19"], "k"),
+    ],
+)
 def test_bad_parameters_fail_with_one_line_and_no_outputs(tmp_path, overrides, needle):
     proc, out = cli(tmp_path, *overrides)
     assert_clean_failure(proc, out, needle)
 
 
-@pytest.mark.parametrize("overrides", [
-    ["planner=greedy", "instance.n=30", "instance.density=0.4", "instance.overlap=0.5"],
-    ["planner=greedy", "instance=trlb", "instance.density=0.4", "instance.n=20"],
-    ["planner=mchs", "instance.n=20", "instance.density=0.4"],
-])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["planner=greedy", "instance.n=30", "instance.density=0.4", "instance.overlap=0.5"],
+        ["planner=greedy", "instance=trlb", "instance.density=0.4", "instance.n=20"],
+        ["planner=mchs", "instance.n=20", "instance.density=0.4"],
+    ],
+)
 def test_readme_commands_write_valid_plans(tmp_path, overrides):
     proc, out = cli(tmp_path, *overrides)
     assert proc.returncode == 0, proc.stderr
@@ -176,17 +192,51 @@ CERT_JOBS = {
     "fchs": ["planner=fchs", "instance.n=4", "planner.time_limit=20"],
     "greedy": ["planner=greedy", "instance.n=6"],
 }
-UNITS = {"plan_time": "s", "mc_makespan": "steps", "fc_makespan": "s", "width": "m", "height": "m", "radius": "m",
-         "exec_time": "s", "exec_busy0": "s", "exec_busy1": "s", "exec_yield0": "s", "exec_yield1": "s",
-         "exec_idle0": "s", "exec_idle1": "s", "exec_wall_time": "s", "max_pose_error": "m",
-         "mc_lower_bound": "steps", "model_lower_bound": "steps", "schedule_steps": "steps",
-         "time_to_first": "s", "fc_lower_bound": "s"}
-CERT_TYPES = {"mc_lower_bound": pa.int64(), "gap": pa.float64(), "model_lower_bound": pa.int64(),
-              "model_optimal": pa.bool_(), "bound_factor": pa.float64(), "schedule_steps": pa.int64(),
-              "fallback_used": pa.bool_(), "repairs": pa.int64(), "generated": pa.int64(),
-              "time_to_first": pa.float64(), "fc_lower_bound": pa.float64()}
-MODEL_COLUMNS = ["model_lower_bound", "model_optimal", "bound_factor", "schedule_steps", "fallback_used",
-                 "repairs", "generated", "time_to_first"]
+UNITS = {
+    "plan_time": "s",
+    "mc_makespan": "steps",
+    "fc_makespan": "s",
+    "width": "m",
+    "height": "m",
+    "radius": "m",
+    "exec_time": "s",
+    "exec_busy0": "s",
+    "exec_busy1": "s",
+    "exec_yield0": "s",
+    "exec_yield1": "s",
+    "exec_idle0": "s",
+    "exec_idle1": "s",
+    "exec_wall_time": "s",
+    "max_pose_error": "m",
+    "mc_lower_bound": "steps",
+    "model_lower_bound": "steps",
+    "schedule_steps": "steps",
+    "time_to_first": "s",
+    "fc_lower_bound": "s",
+}
+CERT_TYPES = {
+    "mc_lower_bound": pa.int64(),
+    "gap": pa.float64(),
+    "model_lower_bound": pa.int64(),
+    "model_optimal": pa.bool_(),
+    "bound_factor": pa.float64(),
+    "schedule_steps": pa.int64(),
+    "fallback_used": pa.bool_(),
+    "repairs": pa.int64(),
+    "generated": pa.int64(),
+    "time_to_first": pa.float64(),
+    "fc_lower_bound": pa.float64(),
+}
+MODEL_COLUMNS = [
+    "model_lower_bound",
+    "model_optimal",
+    "bound_factor",
+    "schedule_steps",
+    "fallback_used",
+    "repairs",
+    "generated",
+    "time_to_first",
+]
 
 
 @pytest.fixture(scope="module")
@@ -266,11 +316,14 @@ def test_fchs_uses_the_runs_fc_model(tmp_path):
     assert planner.fc.speed == 0.25
 
 
-@pytest.mark.parametrize("overrides, needle", [
-    (["planner=fchs", "fc.speed=0"], "speed"),
-    (["planner=fchs", "fc.t_handoff=-1"], "t_handoff"),
-    (["planner=fchs", "fc.handoff_point=[0.02,0.3]"], "handoff"),
-])
+@pytest.mark.parametrize(
+    "overrides, needle",
+    [
+        (["planner=fchs", "fc.speed=0"], "speed"),
+        (["planner=fchs", "fc.t_handoff=-1"], "t_handoff"),
+        (["planner=fchs", "fc.handoff_point=[0.02,0.3]"], "handoff"),
+    ],
+)
 def test_bad_fc_parameters_fail_at_start(tmp_path, overrides, needle):
     proc, out = cli(tmp_path, *overrides)
     assert_clean_failure(proc, out, needle)

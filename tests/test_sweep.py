@@ -22,9 +22,15 @@ from cdar.sweeps import grid as gridlib
 REPO = Path(__file__).resolve().parent.parent
 
 # A small fig8-like grid: 2 planners x 2 n x 2 seeds = 8 jobs of well under a second each.
-SMALL = ["experiment=fig8_small", "executor=none", "progress=false", "'experiment.grid.planner=[mchs,greedy]'",
-         "'experiment.grid.instance.n=[5,7]'", "'experiment.grid.instance.density=[0.3]'",
-         "experiment.grid.instance.seed=[0,1]"]
+SMALL = [
+    "experiment=fig8_small",
+    "executor=none",
+    "progress=false",
+    "'experiment.grid.planner=[mchs,greedy]'",
+    "'experiment.grid.instance.n=[5,7]'",
+    "'experiment.grid.instance.density=[0.3]'",
+    "experiment.grid.instance.seed=[0,1]",
+]
 
 
 def args(*extra, base=SMALL):
@@ -33,8 +39,9 @@ def args(*extra, base=SMALL):
 
 def cli(*argv, cwd=None, timeout=120):
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    return subprocess.run([sys.executable, "-m", "cdar.sweep", *argv], capture_output=True, text=True,
-                          cwd=cwd, env=env, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "cdar.sweep", *argv], capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout
+    )
 
 
 def test_small_sweep_writes_one_typed_row_per_job_then_resumes(tmp_path, capsys):
@@ -146,9 +153,17 @@ def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, c
     # `single` on a rho = 0.5 table raises a PlannerError inside the job; FCHS at n = 12 runs for
     # many seconds (it would stop itself at its 10 s time limit), past the 2 s watchdog; MCHS
     # finishes in a fraction of a second. Nothing stops the sweep.
-    rc = sweep.main(args(f"out={out}", "'experiment.grid.planner=[single,fchs,mchs]'",
-                         "'experiment.grid.instance.n=[12]'", "experiment.grid.instance.seed=[0]",
-                         "experiment.timeout=2.0", "n_jobs=1", "progress=true"))
+    rc = sweep.main(
+        args(
+            f"out={out}",
+            "'experiment.grid.planner=[single,fchs,mchs]'",
+            "'experiment.grid.instance.n=[12]'",
+            "experiment.grid.instance.seed=[0]",
+            "experiment.timeout=2.0",
+            "n_jobs=1",
+            "progress=true",
+        )
+    )
     assert rc == 0
     captured = capsys.readouterr()
     assert "error 1, success 1, timeout 1" in captured.out
@@ -161,9 +176,20 @@ def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, c
     assert df.loc["mchs", "status"] == "success"
     # the failed jobs count as done; retry_failed=true runs them again (here: `single`; FCHS leaves the grid)
     rows = pd.read_parquet(out / "results.parquet").set_index("planner")
-    assert sweep.main(args(f"out={out}", "'experiment.grid.planner=[single,mchs]'",
-                           "'experiment.grid.instance.n=[12]'", "experiment.grid.instance.seed=[0]",
-                           "experiment.timeout=2.0", "retry_failed=true", "n_jobs=1")) == 0
+    assert (
+        sweep.main(
+            args(
+                f"out={out}",
+                "'experiment.grid.planner=[single,mchs]'",
+                "'experiment.grid.instance.n=[12]'",
+                "experiment.grid.instance.seed=[0]",
+                "experiment.timeout=2.0",
+                "retry_failed=true",
+                "n_jobs=1",
+            )
+        )
+        == 0
+    )
     again = pd.read_parquet(out / "results.parquet").set_index("planner")
     assert sorted(again.index) == ["mchs", "single"] and again.loc["single", "status"] == "error"
     assert again.loc["single", "wall_time"] != rows.loc["single", "wall_time"]  # ran again
@@ -174,11 +200,21 @@ def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, c
 def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(tmp_path):
     out = tmp_path / "s"
     # 16 jobs of about 0.1 s each on one worker, the table rewritten after every row.
-    argv = args(f"out={out}", "'experiment.grid.instance.n=[8,10]'", "'experiment.grid.instance.seed=[0,1,2,3]'",
-                "n_jobs=1", "flush_every=0")
+    argv = args(
+        f"out={out}",
+        "'experiment.grid.instance.n=[8,10]'",
+        "'experiment.grid.instance.seed=[0,1,2,3]'",
+        "n_jobs=1",
+        "flush_every=0",
+    )
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.Popen([sys.executable, "-m", "cdar.sweep", *argv], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=env, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cdar.sweep", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        start_new_session=True,
+    )
     results = out / "results.parquet"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
@@ -212,17 +248,20 @@ def test_unknown_experiment_fails_with_one_line_and_exit_2(tmp_path):
     assert proc.stdout == "" and not (tmp_path / "a").exists()
 
 
-@pytest.mark.parametrize("bad, says", [
-    ("+experiment.grid.instance.nn=[1,2]", "bad grid key 'instance.nn'"),
-    ("experiment.grid.instance.nn=[1,2]", "no such key"),
-    ("instance.n=4", "both a grid axis and an override"),
-    ("planner.time_limt=4", "experiment fig8_small: cannot compose"),
-    ('experiment.grid.instance.seed="range(x)"', "cannot read 'range(x)'"),
-    ("n_jobs=many", "bad sweep option"),
-    ("n_jobs=0", "n_jobs must not be 0"),
-    ("experiment.name=???", "incomplete sweep or experiment config"),
-    ("--verbose", "is not of the form key=value"),
-])
+@pytest.mark.parametrize(
+    "bad, says",
+    [
+        ("+experiment.grid.instance.nn=[1,2]", "bad grid key 'instance.nn'"),
+        ("experiment.grid.instance.nn=[1,2]", "no such key"),
+        ("instance.n=4", "both a grid axis and an override"),
+        ("planner.time_limt=4", "experiment fig8_small: cannot compose"),
+        ('experiment.grid.instance.seed="range(x)"', "cannot read 'range(x)'"),
+        ("n_jobs=many", "bad sweep option"),
+        ("n_jobs=0", "n_jobs must not be 0"),
+        ("experiment.name=???", "incomplete sweep or experiment config"),
+        ("--verbose", "is not of the form key=value"),
+    ],
+)
 def test_bad_grid_or_option_fails_with_one_line(tmp_path, capsys, bad, says):
     assert sweep.main(args(f"out={tmp_path / 's'}", bad)) == 2
     err = capsys.readouterr().err
@@ -251,17 +290,35 @@ def test_a_results_path_that_is_not_a_cdar_table_is_left_alone(tmp_path, capsys)
 def test_hydra_multirun_with_joblib_collects_one_table(tmp_path):
     sweep_dir = tmp_path / "mr"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.run([sys.executable, "-m", "cdar.run", "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-                           "planner=greedy,single", "instance.n=5", "instance.seed=range(0,2)",
-                           f"hydra.sweep.dir={sweep_dir}"],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cdar.run",
+            "-m",
+            "hydra/launcher=joblib",
+            "hydra.launcher.n_jobs=2",
+            "planner=greedy,single",
+            "instance.n=5",
+            "instance.seed=range(0,2)",
+            f"hydra.sweep.dir={sweep_dir}",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     df = pd.read_parquet(sweep_dir / "results.parquet")
     assert len(df) == 4 and sorted(df.job_num) == list(range(4))
     assert set(zip(df.planner, df["instance.n"], df["instance.seed"])) == {
-        (p, 5, s) for p in ("greedy", "single") for s in (0, 1)}
+        (p, 5, s) for p in ("greedy", "single") for s in (0, 1)
+    }
     # `single` on a rho = 0.5 table is bad input: in a multirun an error row, and the other jobs go on
-    assert (df[df.planner == "single"].status == "error").all() and (df[df.planner == "greedy"].status == "success").all()
+    assert (df[df.planner == "single"].status == "error").all() and (
+        df[df.planner == "greedy"].status == "success"
+    ).all()
     assert df[df.planner == "single"].message.str.contains("rho = 1").all()
     assert set(RESULT_SCHEMA.names) <= set(df.columns)
     assert units(pq.read_schema(sweep_dir / "results.parquet")) == units(RESULT_SCHEMA)
@@ -269,8 +326,9 @@ def test_hydra_multirun_with_joblib_collects_one_table(tmp_path):
 
 def test_dask_backend_on_a_local_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
         out = tmp_path / "s"
         rc = sweep.main(args(f"out={out}", "backend=dask", f"scheduler={cluster.scheduler_address}"))
         assert rc == 0
@@ -279,19 +337,24 @@ def test_dask_backend_on_a_local_cluster(tmp_path):
 
 
 def test_a_scheduler_that_does_not_answer_is_bad_input(tmp_path, capsys):
-    assert sweep.main(args(f"out={tmp_path / 's'}", "backend=dask", "scheduler=tcp://127.0.0.1:9",
-                           "scheduler_timeout=1")) == 2
+    assert (
+        sweep.main(args(f"out={tmp_path / 's'}", "backend=dask", "scheduler=tcp://127.0.0.1:9", "scheduler_timeout=1"))
+        == 2
+    )
     err = capsys.readouterr().err
     assert err.startswith("error: the dask scheduler at tcp://127.0.0.1:9 does not answer")
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "s").exists()
 
 
-@pytest.mark.parametrize("name, planners, rhos, densities, ns", [
-    ("fig7", {"fchs", "mchs"}, {0.5}, {0.3}, {10, 15, 20, 25, 30}),
-    ("fig8", {"mchs", "split", "greedy"}, {0.5}, {0.2, 0.3, 0.4}, {10, 15, 20, 25, 30}),
-    ("fig9", {"mchs"}, {0.2, 0.35, 0.5, 0.65, 0.8}, {0.3}, {10, 15, 20, 25, 30}),
-    ("fig11", {"mchs", "single"}, {1.0}, {0.3}, {10, 15, 20, 25, 30}),
-])
+@pytest.mark.parametrize(
+    "name, planners, rhos, densities, ns",
+    [
+        ("fig7", {"fchs", "mchs"}, {0.5}, {0.3}, {10, 15, 20, 25, 30}),
+        ("fig8", {"mchs", "split", "greedy"}, {0.5}, {0.2, 0.3, 0.4}, {10, 15, 20, 25, 30}),
+        ("fig9", {"mchs"}, {0.2, 0.35, 0.5, 0.65, 0.8}, {0.3}, {10, 15, 20, 25, 30}),
+        ("fig11", {"mchs", "single"}, {1.0}, {0.3}, {10, 15, 20, 25, 30}),
+    ],
+)
 def test_paper_experiments_compose_to_their_grids(name, planners, rhos, densities, ns):
     # one seed here (the files have 20: checked on the small variant below); executor none until the executors land
     plan = sweep.prepare([f"experiment={name}", "executor=none", "experiment.grid.instance.seed=[0]"])
@@ -310,12 +373,29 @@ def test_paper_experiments_compose_to_their_grids(name, planners, rhos, densitie
 def test_an_experiment_from_another_folder_via_hydra_searchpath(tmp_path):
     exp = tmp_path / "conf" / "experiment"
     exp.mkdir(parents=True)
-    (exp / "tiny.yaml").write_text("defaults:\n  - base_experiment\nname: tiny\n"
-                                   "overrides: [executor=none, planner.time_limit=5]\n"
-                                   "grid:\n  planner: [greedy]\n  instance:\n    n: [4, 5]\n    goal: [ordered, random]\n")
+    (exp / "tiny.yaml").write_text(
+        "defaults:\n  - base_experiment\nname: tiny\n"
+        "overrides: [executor=none, planner.time_limit=5]\n"
+        "grid:\n  planner: [greedy]\n  instance:\n    n: [4, 5]\n    goal: [ordered, random]\n"
+    )
     out = tmp_path / "s"
-    assert sweep.main([f"hydra.searchpath=[file://{tmp_path / 'conf'}]", "experiment=tiny", f"out={out}",
-                       "progress=false", "n_jobs=1"]) == 0
+    assert (
+        sweep.main(
+            [
+                f"hydra.searchpath=[file://{tmp_path / 'conf'}]",
+                "experiment=tiny",
+                f"out={out}",
+                "progress=false",
+                "n_jobs=1",
+            ]
+        )
+        == 0
+    )
     df = pd.read_parquet(out / "results.parquet")
-    assert sorted(zip(df["instance.n"], df["instance.goal"])) == [(4, "ordered"), (4, "random"), (5, "ordered"), (5, "random")]
+    assert sorted(zip(df["instance.n"], df["instance.goal"])) == [
+        (4, "ordered"),
+        (4, "random"),
+        (5, "ordered"),
+        (5, "random"),
+    ]
     assert (df.experiment == "tiny").all() and (df["executor.name"] == "none").all()

@@ -17,8 +17,17 @@ from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan
 from cdar.planners.greedy import GreedyPlanner
-from cdar.timing import (DEFAULT_SPEED, SEGMENT_KINDS, FCParams, ResolvedFC, TimingError, fc_makespan,
-                         fc_makespan_from_meta, fc_schedule, fc_timeline)
+from cdar.timing import (
+    DEFAULT_SPEED,
+    SEGMENT_KINDS,
+    FCParams,
+    ResolvedFC,
+    TimingError,
+    fc_makespan,
+    fc_makespan_from_meta,
+    fc_schedule,
+    fc_timeline,
+)
 from cdar.validate import validate_plan
 
 UNIT = FCParams(speed=1.0, t_grasp=1.0, t_release=1.0, t_handoff=1.0)
@@ -61,8 +70,13 @@ def test_single_pick_n_place():
     # travel 0.3, pick 1, carry 0.4, place 1, return 0.7
     assert times(tl, 0) == pytest.approx((1.3, 2.7))
     assert tl.makespan == pytest.approx(3.4)
-    assert kinds(tl, 0) == [("travel", 0, 0.3), ("pick", 0.3, 1.3), ("carry", 1.3, 1.7),
-                            ("place", 1.7, 2.7), ("return", 2.7, 3.4)]
+    assert kinds(tl, 0) == [
+        ("travel", 0, 0.3),
+        ("pick", 0.3, 1.3),
+        ("carry", 1.3, 1.7),
+        ("place", 1.7, 2.7),
+        ("return", 2.7, 3.4),
+    ]
     assert tl.segments[1] == () and tl.finish(1) == 0.0
     assert fc_schedule(inst, tl.plan, UNIT)[1] == tl.makespan == fc_makespan(inst, tl.plan, UNIT)
 
@@ -93,10 +107,21 @@ def test_handoff():
     tl = timed(inst, [act(0, (0, 1), 0.1, 0.9, 0, 1)])
     # giver: travel 0.2, pick 1, carry 0.4 to the handoff point; receiver there at 0.6
     assert times(tl, 0) == pytest.approx((1.2, 1.6, 2.6, 4.0))
-    assert kinds(tl, 0) == [("travel", 0, 0.2), ("pick", 0.2, 1.2), ("carry", 1.2, 1.6),
-                            ("handoff", 1.6, 2.6), ("return", 2.6, 3.2)]
-    assert kinds(tl, 1) == [("travel", 0, 0.6), ("wait", 0.6, 1.6), ("handoff", 1.6, 2.6),
-                            ("carry", 2.6, 3.0), ("place", 3.0, 4.0), ("return", 4.0, 4.2)]
+    assert kinds(tl, 0) == [
+        ("travel", 0, 0.2),
+        ("pick", 0.2, 1.2),
+        ("carry", 1.2, 1.6),
+        ("handoff", 1.6, 2.6),
+        ("return", 2.6, 3.2),
+    ]
+    assert kinds(tl, 1) == [
+        ("travel", 0, 0.6),
+        ("wait", 0.6, 1.6),
+        ("handoff", 1.6, 2.6),
+        ("carry", 2.6, 3.0),
+        ("place", 3.0, 4.0),
+        ("return", 4.0, 4.2),
+    ]
     assert tl.makespan == pytest.approx(4.2)
     assert tl.segments[1][1].p0 == tl.fc.handoff_point == (0.5, 0.3)
 
@@ -113,11 +138,16 @@ def test_handoff_giver_holds_while_the_receiver_is_busy():
 
 def test_three_actions_mixing_a_wait_for_a_lift_and_a_handoff():
     inst = table([0.7, 0.9, 0.4], [0.1, 0.7, 0.3])
-    tl = timed(inst, [act(0, (0,), 0.7, 0.1, 0, 1),      # arm 0: travel 0.8, lifts at 1.8
-                      act(1, (1,), 0.9, 0.7, 0, 1),      # arm 1 covers what arm 0 lifts
-                      act(2, (1, 0), 0.4, 0.3, 1, 2)])   # arm 1 hands object 2 to arm 0
+    tl = timed(
+        inst,
+        [
+            act(0, (0,), 0.7, 0.1, 0, 1),  # arm 0: travel 0.8, lifts at 1.8
+            act(1, (1,), 0.9, 0.7, 0, 1),  # arm 1 covers what arm 0 lifts
+            act(2, (1, 0), 0.4, 0.3, 1, 2),
+        ],
+    )  # arm 1 hands object 2 to arm 0
     assert times(tl, 0) == pytest.approx((1.8, 3.4))
-    assert times(tl, 1) == pytest.approx((1.2, 2.8))    # above 0.7 at 1.4, holds until 1.8
+    assert times(tl, 1) == pytest.approx((1.2, 2.8))  # above 0.7 at 1.4, holds until 1.8
     # giver (arm 1): free 2.8 at 0.7, at 0.4 at 3.1, lifts 4.1, at the point 4.2;
     # receiver (arm 0): free 3.4 at 0.1, at the point 3.8, waits; then 0.2 to 0.3 and places
     assert times(tl, 2) == pytest.approx((4.1, 4.2, 5.2, 6.4))
@@ -172,16 +202,19 @@ def test_rest_margin_and_handoff_point_are_configurable():
     assert times(tl, 0) == pytest.approx((1.2, 1.4, 2.4, 4.0))  # receiver: 0.8 to the point, 0.6 to place
 
 
-@pytest.mark.parametrize("kwargs, words", [
-    ({"speed": 0}, "speed = 0"),
-    ({"speed": -1.0}, "speed = -1.0"),
-    ({"speed": math.nan}, "speed = nan"),
-    ({"t_grasp": -1.0}, "t_grasp = -1.0"),
-    ({"t_release": 0}, "t_release = 0"),
-    ({"t_handoff": "slow"}, "t_handoff = 'slow'"),
-    ({"rest_margin": -0.1}, "rest_margin = -0.1"),
-    ({"handoff_point": (0.5,)}, "handoff_point"),
-])
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"speed": 0}, "speed = 0"),
+        ({"speed": -1.0}, "speed = -1.0"),
+        ({"speed": math.nan}, "speed = nan"),
+        ({"t_grasp": -1.0}, "t_grasp = -1.0"),
+        ({"t_release": 0}, "t_release = 0"),
+        ({"t_handoff": "slow"}, "t_handoff = 'slow'"),
+        ({"rest_margin": -0.1}, "rest_margin = -0.1"),
+        ({"handoff_point": (0.5,)}, "handoff_point"),
+    ],
+)
 def test_bad_parameters_raise_with_one_line(kwargs, words):
     with pytest.raises(TimingError) as err:
         FCParams(**kwargs)
@@ -189,11 +222,14 @@ def test_bad_parameters_raise_with_one_line(kwargs, words):
     assert isinstance(err.value, CdarError)
 
 
-@pytest.mark.parametrize("point, words", [
-    ((0.1, 0.3), "not reached by arm 1"),
-    ((0.9, 0.3), "not reached by arm 0"),
-    ((0.5, 0.58), "not inside the 1 x 0.6 table"),
-])
+@pytest.mark.parametrize(
+    "point, words",
+    [
+        ((0.1, 0.3), "not reached by arm 1"),
+        ((0.9, 0.3), "not reached by arm 0"),
+        ((0.5, 0.58), "not inside the 1 x 0.6 table"),
+    ],
+)
 def test_handoff_point_outside_a_reach_region_or_the_table_raises(point, words):
     inst = table([0.1], [0.9])
     with pytest.raises(TimingError) as err:
@@ -213,8 +249,11 @@ def test_an_invalid_plan_is_refused():
 # -- meta.fc --------------------------------------------------------------------------
 def test_makespan_is_recomputable_from_the_two_files(tmp_path):
     inst = table([0.7, 0.9, 0.4], [0.1, 0.7, 0.3])
-    step = Plan("steps", (act(0, (0,), 0.7, 0.1, 0, 1), act(1, (1,), 0.9, 0.7, 0, 1),
-                          act(2, (1, 0), 0.4, 0.3, 1, 2)), {"planner": "hand"})
+    step = Plan(
+        "steps",
+        (act(0, (0,), 0.7, 0.1, 0, 1), act(1, (1,), 0.9, 0.7, 0, 1), act(2, (1, 0), 0.4, 0.3, 1, 2)),
+        {"planner": "hand"},
+    )
     plan, makespan = fc_schedule(inst, step, FCParams(speed=0.7))
     fc = plan.meta["fc"]
     assert plan.meta["planner"] == "hand" and fc["makespan"] == makespan
@@ -244,8 +283,13 @@ def test_recomputing_needs_a_seconds_plan_with_meta_fc():
 
 # -- random plans ----------------------------------------------------------------------
 def arm_order(plan, arm):
-    return [i for i in sorted((i for i, a in enumerate(plan.actions) if arm in a.arms),
-                              key=lambda i: (*plan.actions[i].busy_interval(arm), i))]
+    return [
+        i
+        for i in sorted(
+            (i for i, a in enumerate(plan.actions) if arm in a.arms),
+            key=lambda i: (*plan.actions[i].busy_interval(arm), i),
+        )
+    ]
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
@@ -259,7 +303,7 @@ def test_greedy_plans_get_valid_fc_timelines(n, rho, seed):
     tl = fc_timeline(inst, result.plan)
     fc = tl.fc
     bound = [0.0, 0.0]  # each arm's pick, place and handoff durations
-    path = [0.0, 0.0]   # and its straight-line path, rest to rest
+    path = [0.0, 0.0]  # and its straight-line path, rest to rest
     for a in plan.actions:
         if not a.is_handoff:
             bound[a.arms[0]] += fc.t_grasp + fc.t_release

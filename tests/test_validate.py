@@ -61,11 +61,14 @@ def test_coordinated_swap_in_one_step_is_valid():
 def test_handoff_with_exchange_span_on_seconds_clock_is_valid():
     # The giver (arm 0) is free from b = 2.0 on, the receiver (arm 1) busy only from a = 1.0.
     i = inst([[0.15, 0.5], [0.85, 0.2], [0.15, 0.2]], [[0.85, 0.5], [0.85, 0.8], [0.15, 0.8]])
-    plan = Plan("seconds", (
-        act(1, [1], (0.85, 0.2), (0.85, 0.8), 0.0, 0.9),
-        act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.2, 3.0, exchange=(1.0, 2.0)),
-        act(2, [0], (0.15, 0.2), (0.15, 0.8), 2.0, 2.7),
-    ))
+    plan = Plan(
+        "seconds",
+        (
+            act(1, [1], (0.85, 0.2), (0.85, 0.8), 0.0, 0.9),
+            act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.2, 3.0, exchange=(1.0, 2.0)),
+            act(2, [0], (0.15, 0.2), (0.15, 0.8), 2.0, 2.7),
+        ),
+    )
     report = validate_plan(i, plan)
     assert report.ok, report.violations
     assert report.metrics.mc_makespan is None and report.metrics.handoffs == 1
@@ -98,7 +101,11 @@ BAD_PLANS = {
     "clock": lambda: (BASE, replace(GOOD, clock="minutes"), None),
     "times-finite": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1, math.nan))), 2),
     # The whole of GOOD two steps earlier: otherwise valid, but it begins before time 0.
-    "times-non-negative": lambda: (BASE, Plan("steps", tuple(a.with_times(a.start - 2, a.end - 2) for a in GOOD.actions)), 0),
+    "times-non-negative": lambda: (
+        BASE,
+        Plan("steps", tuple(a.with_times(a.start - 2, a.end - 2) for a in GOOD.actions)),
+        0,
+    ),
     "times-integer": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1.5, 2))), 2),
     "start-before-end": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(2, 2))), 2),
     "exchange-span": lambda: (BASE, Plan("steps", (A0, A1, A2.with_times(1, 2, exchange=(1, 2)))), 2),
@@ -113,8 +120,11 @@ BAD_PLANS = {
     # Arm 1 lifts object 1 while arm 0 is holding it.
     "object-overlap-in-time": lambda: (BASE, Plan("steps", (A0, A1, A2, replace(A2, arms=(1,)))), 3),
     "from-position": lambda: (BASE, Plan("steps", (A0, A1, replace(A2, from_=(0.5, 0.45)))), 2),
-    "to-inside-table": lambda: (BASE, Plan("steps", (A0, A1, replace(A2, to=(0.5, 0.05)),
-                                                     act(1, [0], (0.5, 0.05), (0.5, 0.2), 2, 3))), 2),
+    "to-inside-table": lambda: (
+        BASE,
+        Plan("steps", (A0, A1, replace(A2, to=(0.5, 0.05)), act(1, [0], (0.5, 0.05), (0.5, 0.2), 2, 3))),
+        2,
+    ),
     # Object 1 set down 0.1 from object 0 resting at its goal (0.15, 0.8).
     "to-collision": lambda: (BASE, Plan("steps", (A0, A1, replace(A2, to=(0.25, 0.8)))), 2),
     # Objects 0 and 2 set down 0.15 apart in the same step, both in free space.
@@ -156,8 +166,13 @@ def test_earliest_broken_rule_comes_first_whatever_the_action_order():
     # from nor its to, and is busy with action 1) breaks its rules from t=0: those come first.
     plan = Plan("steps", (replace(A2, to=(0.25, 0.8)), A0, replace(A1, arms=(0,))))
     found = [(v.rule, v.action, v.time) for v in validate_plan(BASE, plan).violations]
-    assert found == [("reach-from", 2, 0), ("arm-busy", 2, 0), ("reach-to", 2, 1), ("to-collision", 0, 2),
-                     ("final-goal", 0, 2)]
+    assert found == [
+        ("reach-from", 2, 0),
+        ("arm-busy", 2, 0),
+        ("reach-to", 2, 1),
+        ("to-collision", 0, 2),
+        ("final-goal", 0, 2),
+    ]
 
 
 def test_empty_plan_on_moved_goals_blames_no_action():
@@ -174,8 +189,13 @@ def test_exchange_out_of_order_on_a_handoff():
 def test_exchange_bounds_the_busy_intervals():
     # The giver is free from b = 2.0 (above); an arm-0 action from 1.9 would overlap its [0.2, 2.0).
     i = inst([[0.15, 0.5], [0.15, 0.2]], [[0.85, 0.5], [0.15, 0.8]])
-    plan = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.2, 3.0, exchange=(1.0, 2.0)),
-                            act(1, [0], (0.15, 0.2), (0.15, 0.8), 1.9, 2.7)))
+    plan = Plan(
+        "seconds",
+        (
+            act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.2, 3.0, exchange=(1.0, 2.0)),
+            act(1, [0], (0.15, 0.2), (0.15, 0.8), 1.9, 2.7),
+        ),
+    )
     v = first(validate_plan(i, plan))
     assert (v.rule, v.action, v.time) == ("arm-busy", 1, 1.9)
 
@@ -184,8 +204,13 @@ def test_an_empty_busy_interval_holds_no_arm():
     # exchange = (3, 3) = end: the receiver's busy interval [3, 3) is empty, so arm 1 may be
     # busy with another action across t = 3 (the half-open semantics of Action.busy_interval).
     i = inst([[0.15, 0.5], [0.85, 0.2]], [[0.85, 0.5], [0.85, 0.8]])
-    plan = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 3.0, exchange=(3.0, 3.0)),
-                            act(1, [1], (0.85, 0.2), (0.85, 0.8), 2.0, 3.5)))
+    plan = Plan(
+        "seconds",
+        (
+            act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 3.0, exchange=(3.0, 3.0)),
+            act(1, [1], (0.85, 0.2), (0.85, 0.8), 2.0, 3.5),
+        ),
+    )
     assert validate_plan(i, plan).ok
     overlapping = replace(plan, actions=(plan.actions[0].with_times(0.0, 3.0, exchange=(2.9, 3.0)), plan.actions[1]))
     assert (first(validate_plan(i, overlapping)).rule, first(validate_plan(i, overlapping)).action) == ("arm-busy", 0)
@@ -203,7 +228,8 @@ def test_fractional_exchange_alone_on_step_clock():
     i = inst([[0.15, 0.5]], [[0.85, 0.5]])
     plan = Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1, exchange=(0, 0.5)),))
     assert [str(v) for v in validate_plan(i, plan).violations] == [
-        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[1] 0.5"]
+        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[1] 0.5"
+    ]
     assert validate_plan(i, replace(plan, clock="seconds")).ok
 
 
@@ -213,9 +239,14 @@ def test_plan_shifted_before_time_zero_is_rejected_action_by_action():
     report = validate_plan(BASE, shifted)
     assert report.metrics is None
     assert [(v.rule, v.action, v.time) for v in report.violations] == [
-        ("times-non-negative", 0, -2), ("times-non-negative", 1, -2), ("times-non-negative", 2, -1)]
-    assert str(report.violations[0]) == ("rule times-non-negative at action 0 (object 0, t=-2): times must be >= 0 "
-                                         "(time 0 is the moment the plan begins), got start -2, end -1")
+        ("times-non-negative", 0, -2),
+        ("times-non-negative", 1, -2),
+        ("times-non-negative", 2, -1),
+    ]
+    assert str(report.violations[0]) == (
+        "rule times-non-negative at action 0 (object 0, t=-2): times must be >= 0 "
+        "(time 0 is the moment the plan begins), got start -2, end -1"
+    )
     assert str(report.violations[2]).endswith("got start -1")  # action 2 runs from -1 to 0: its end is fine
 
 
@@ -224,7 +255,8 @@ def test_negative_start_alone_is_rejected():
     plan = Plan("steps", (A0.with_times(-1, 1), A1, A2.with_times(1, 2)))
     assert [str(v) for v in validate_plan(BASE, plan).violations] == [
         "rule times-non-negative at action 0 (object 0, t=-1): times must be >= 0 "
-        "(time 0 is the moment the plan begins), got start -1"]
+        "(time 0 is the moment the plan begins), got start -1"
+    ]
     assert validate_plan(BASE, Plan("steps", (A0.with_times(0, 1), A1, A2))).ok  # t=0 itself is allowed
 
 
@@ -237,7 +269,9 @@ def test_negative_exchange_is_rejected():
     # Start at 0 and an exchange before it: negative and outside the action's span.
     early = Plan("seconds", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0.0, 1.0, exchange=(-0.5, 0.5)),))
     assert [(v.rule, v.time) for v in validate_plan(i, early).violations] == [
-        ("times-non-negative", -0.5), ("exchange-span", 0.0)]
+        ("times-non-negative", -0.5),
+        ("exchange-span", 0.0),
+    ]
     assert "got exchange[0] -0.5" in first(validate_plan(i, early)).message
 
 
@@ -254,10 +288,15 @@ def test_non_finite_times_of_python_plans_are_rejected(field, bad):
         report = validate_plan(i, plan)
         v = first(report)
         assert (v.rule, v.action, v.time) == ("times-finite", 0, None), str(v)
-        assert v.message == f"rule times-finite at action 0 (object 0): times must be finite numbers, got {name} {float(bad)}"
+        assert (
+            v.message
+            == f"rule times-finite at action 0 (object 0): times must be finite numbers, got {name} {float(bad)}"
+        )
         # Reported once: no other per-action rule repeats the non-finite time.
         rules = [w.rule for w in report.violations]
-        assert rules.count("times-finite") == 1 and not {"times-integer", "start-before-end", "exchange-span"} & set(rules)
+        assert rules.count("times-finite") == 1 and not {"times-integer", "start-before-end", "exchange-span"} & set(
+            rules
+        )
         assert "nan" not in "".join(w.message for w in report.violations[1:])
         assert json.dumps(report.as_dict(), allow_nan=False)
 
@@ -271,14 +310,18 @@ def test_non_numeric_time_is_named_with_its_repr(bad, shown):
 
 def test_violation_str_format():
     v = Violation("to-collision", 3, 1, "set-down at (0.1, 0.2) overlaps object 5 at (0.12, 0.2)", object=2)
-    assert str(v) == "rule to-collision at action 3 (object 2, t=1): set-down at (0.1, 0.2) overlaps object 5 at (0.12, 0.2)"
+    assert (
+        str(v)
+        == "rule to-collision at action 3 (object 2, t=1): set-down at (0.1, 0.2) overlaps object 5 at (0.12, 0.2)"
+    )
     assert str(Violation("clock", None, None, "bad")) == "rule clock: bad"
 
 
 def test_collision_message_names_poses_and_objects():
     _, plan, _ = BAD_PLANS["to-collision"]()
     assert str(first(validate_plan(BASE, plan))) == (
-        "rule to-collision at action 2 (object 1, t=2): set-down at (0.25, 0.8) overlaps object 0 resting at (0.15, 0.8)")
+        "rule to-collision at action 2 (object 1, t=2): set-down at (0.25, 0.8) overlaps object 0 resting at (0.15, 0.8)"
+    )
 
 
 # -- edge cases ---------------------------------------------------------------------------
@@ -294,7 +337,9 @@ def test_nearly_touching_discs_overlap():
     v = first(validate_plan(near, Plan("steps", (act(0, [0], (0.3, 0.5), (0.5 + 1e-6, 0.5), 0, 1),))))
     assert (v.rule, v.action) == ("instance", None)  # the goal itself overlaps: not a valid instance
     inside = inst([[0.3, 0.5], [0.7, 0.5]], [[0.3, 0.5], [0.7, 0.5]])
-    plan = Plan("steps", (act(0, [0], (0.3, 0.5), (0.5 + 1e-6, 0.5), 0, 1), act(0, [0], (0.5 + 1e-6, 0.5), (0.3, 0.5), 1, 2)))
+    plan = Plan(
+        "steps", (act(0, [0], (0.3, 0.5), (0.5 + 1e-6, 0.5), 0, 1), act(0, [0], (0.5 + 1e-6, 0.5), (0.3, 0.5), 1, 2))
+    )
     v = first(validate_plan(inside, plan))
     assert (v.rule, v.action, v.time) == ("to-collision", 0, 1)
 
@@ -310,14 +355,18 @@ def test_set_down_into_space_vacated_at_the_same_instant_is_rejected():
 
 
 def test_set_down_into_space_vacated_at_the_same_instant_is_rejected_on_seconds_clock():
-    plan = Plan("seconds", (act(1, [1], (0.7, 0.5), (0.3, 0.5), 0.0, 1.25), act(0, [0], (0.3, 0.5), (0.3, 0.8), 1.25, 2.0)))
+    plan = Plan(
+        "seconds", (act(1, [1], (0.7, 0.5), (0.3, 0.5), 0.0, 1.25), act(0, [0], (0.3, 0.5), (0.3, 0.8), 1.25, 2.0))
+    )
     assert (first(validate_plan(VACATE, plan)).rule, first(validate_plan(VACATE, plan)).action) == ("to-collision", 0)
 
 
 def test_set_down_into_space_vacated_earlier_is_accepted():
     steps = Plan("steps", (act(0, [0], (0.3, 0.5), (0.3, 0.8), 0, 1), act(1, [1], (0.7, 0.5), (0.3, 0.5), 1, 2)))
     held = Plan("steps", (act(0, [0], (0.3, 0.5), (0.3, 0.8), 1, 2), act(1, [1], (0.7, 0.5), (0.3, 0.5), 0, 2)))
-    seconds = Plan("seconds", (act(1, [1], (0.7, 0.5), (0.3, 0.5), 0.0, 1.25), act(0, [0], (0.3, 0.5), (0.3, 0.8), 1.2, 2.0)))
+    seconds = Plan(
+        "seconds", (act(1, [1], (0.7, 0.5), (0.3, 0.5), 0.0, 1.25), act(0, [0], (0.3, 0.5), (0.3, 0.8), 1.2, 2.0))
+    )
     for plan in (steps, held, seconds):
         assert validate_plan(VACATE, plan).ok, plan
 
@@ -399,6 +448,7 @@ def files(tmp_path):
         save_instance(instance, ip)
         save_plan(plan, pp)
         return str(ip), str(pp)
+
     return write
 
 
@@ -422,7 +472,11 @@ def test_cli_invalid_plan_prints_first_rule(files, capsys):
     assert main([*paths, "--all"]) == 1
     out, _ = capsys.readouterr()
     assert [line.split()[1] for line in out.strip().splitlines()] == [
-        "to-collision", "from-position", "final-goal", "final-goal"]
+        "to-collision",
+        "from-position",
+        "final-goal",
+        "final-goal",
+    ]
 
 
 def test_cli_json_report(files, capsys):
@@ -494,7 +548,8 @@ def test_cli_step_plan_shifted_before_time_zero_exits_1(files, tmp_path):
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert proc.stdout.splitlines() == [
         "rule times-non-negative at action 0 (object 0, t=-3): times must be >= 0 "
-        "(time 0 is the moment the plan begins), got start -3, end -2 ... and 2 more violations"]
+        "(time 0 is the moment the plan begins), got start -3, end -2 ... and 2 more violations"
+    ]
     assert proc.stderr == "" and "Traceback" not in proc.stdout
 
 
@@ -505,7 +560,8 @@ def test_cli_fractional_exchange_in_step_plan_file_exits_1(tmp_path, capsys):
     save_plan(Plan("steps", (act(0, [0, 1], (0.15, 0.5), (0.85, 0.5), 0, 1, exchange=(0.25, 1)),)), pp)
     assert main([str(ip), str(pp)]) == 1
     assert capsys.readouterr().out.strip() == (
-        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[0] 0.25")
+        "rule times-integer at action 0 (object 0, t=0): step-clock times must be integers, got exchange[0] 0.25"
+    )
 
 
 def test_file_planner_refuses_a_plan_before_time_zero_with_the_validators_message(tmp_path):

@@ -36,13 +36,16 @@ def plan(inst) -> Plan:
     """Three steps: the coordinated swap, a buffer move and the handoff, then 3 from its buffer."""
     s, g = inst.start, inst.goal
     buffer = (0.8, 0.4)
-    return Plan("steps", (
-        Action(0, (0,), tuple(s[0]), tuple(g[0]), 0, 1),
-        Action(1, (1,), tuple(s[1]), tuple(g[1]), 0, 1),
-        Action(3, (1,), tuple(s[3]), buffer, 1, 2),
-        Action(2, (0, 1), tuple(s[2]), tuple(g[2]), 2, 3),
-        Action(3, (1,), buffer, tuple(g[3]), 3, 4),
-    ))
+    return Plan(
+        "steps",
+        (
+            Action(0, (0,), tuple(s[0]), tuple(g[0]), 0, 1),
+            Action(1, (1,), tuple(s[1]), tuple(g[1]), 0, 1),
+            Action(3, (1,), tuple(s[3]), buffer, 1, 2),
+            Action(2, (0, 1), tuple(s[2]), tuple(g[2]), 2, 3),
+            Action(3, (1,), buffer, tuple(g[3]), 3, 4),
+        ),
+    )
 
 
 def circles(ax) -> list[Circle]:
@@ -157,8 +160,7 @@ def test_dependency_graph_nodes_at_starts_and_cycle_highlighted(inst):
     assert colors[0] == colors[1] == to_rgba(viz.CYCLE_COLOR)
     assert colors[2] == colors[3] == to_rgba(viz.START_COLOR)
     assert sum(isinstance(p, FancyArrowPatch) for p in ax.patches) == 2
-    assert ax.get_title() == ("dependency graph: non-monotone, 2 arcs\n"
-                              "1 cyclic component, 1 cycle")
+    assert ax.get_title() == ("dependency graph: non-monotone, 2 arcs\n1 cyclic component, 1 cycle")
 
 
 def test_dependency_graph_of_a_monotone_instance(inst):
@@ -173,6 +175,7 @@ def test_spring_layout_is_deterministic_and_on_the_table(inst):
     def offsets():
         ax = viz.draw_dependency_graph(inst, layout="spring").axes[0]
         return next(c for c in ax.collections if c.get_gid() == "nodes").get_offsets()
+
     first = offsets()
     assert np.array_equal(first, offsets())
     assert (first >= 0).all() and (first[:, 0] <= inst.width).all() and (first[:, 1] <= inst.height).all()
@@ -182,6 +185,7 @@ def test_spring_layout_is_deterministic_and_on_the_table(inst):
 
 def test_count_cycles_is_capped():
     import networkx as nx
+
     complete = nx.complete_graph(6, create_using=nx.DiGraph)
     assert viz.count_cycles(complete, cap=10) == 10
     assert viz.count_cycles(nx.DiGraph([(0, 1), (1, 2)])) == 0
@@ -242,12 +246,15 @@ def test_empty_plan_says_no_actions(inst):
 
 def test_invalid_plan_still_draws_and_marks_its_faults(inst):
     s, g = inst.start, inst.goal
-    bad = Plan("steps", (
-        Action(0, (0,), tuple(s[0]), tuple(g[0]), 0, 2),
-        Action(1, (0,), tuple(s[1]), tuple(g[1]), 1, 2),    # overlaps the one above on arm 0
-        Action(9, (2,), (0.5, 0.5), (0.5, 0.5), 3, 1),      # unknown object, unknown arm, end < start
-        Action(3, (1,), tuple(s[3]), tuple(g[3]), 0, 1),    # fine
-    ))
+    bad = Plan(
+        "steps",
+        (
+            Action(0, (0,), tuple(s[0]), tuple(g[0]), 0, 2),
+            Action(1, (0,), tuple(s[1]), tuple(g[1]), 1, 2),  # overlaps the one above on arm 0
+            Action(9, (2,), (0.5, 0.5), (0.5, 0.5), 3, 1),  # unknown object, unknown arm, end < start
+            Action(3, (1,), tuple(s[3]), tuple(g[3]), 0, 1),  # fine
+        ),
+    )
     ax = viz.draw_plan_timeline(inst, bad).axes[0]
     bars = gid_patches(ax, "busy")
     assert len(bars) == 4
@@ -258,8 +265,13 @@ def test_invalid_plan_still_draws_and_marks_its_faults(inst):
 
 def test_non_finite_times_are_left_out_but_flagged(inst):
     s, g = inst.start, inst.goal
-    odd = Plan("seconds", (Action(0, (0,), tuple(s[0]), tuple(g[0]), float("nan"), 1.0),
-                           Action(3, (1,), tuple(s[3]), tuple(g[3]), 0.0, 2.0)))
+    odd = Plan(
+        "seconds",
+        (
+            Action(0, (0,), tuple(s[0]), tuple(g[0]), float("nan"), 1.0),
+            Action(3, (1,), tuple(s[3]), tuple(g[3]), 0.0, 2.0),
+        ),
+    )
     ax = viz.draw_plan_timeline(inst, odd).axes[0]
     assert len(gid_patches(ax, "busy")) == 1 and ax.get_xlim() == (0.0, 2.0)
     assert "invalid (overlap, end <= start)" in [t.get_text() for t in ax.get_legend().get_texts()]
@@ -273,8 +285,13 @@ def test_handoff_to_a_buffer_is_labelled_on_both_rows(inst):
 
 
 def test_faulty_bars_treat_busy_intervals_as_half_open():
-    bars = [(0, 0.0, 1.0, "goal", "0"), (0, 1.0, 2.0, "goal", "1"), (1, 0.0, 1.5, "goal", "2"),
-            (1, 1.0, 2.0, "goal", "3"), (0, 3.0, 3.0, "goal", "4")]
+    bars = [
+        (0, 0.0, 1.0, "goal", "0"),
+        (0, 1.0, 2.0, "goal", "1"),
+        (1, 0.0, 1.5, "goal", "2"),
+        (1, 1.0, 2.0, "goal", "3"),
+        (0, 3.0, 3.0, "goal", "4"),
+    ]
     assert viz._faulty_bars(bars) == {2, 3, 4}
 
 
@@ -291,16 +308,31 @@ def test_action_kind_uses_the_goal_tolerance(inst):
 @given(st.lists(st.tuples(st.integers(0, 4), st.booleans(), st.booleans()), max_size=6))
 def test_buffer_kinds_agree_with_plan_metrics(moves):
     # Object 4 does not exist: plan_metrics counts it as a buffer move, and so must the picture.
-    inst = Instance(1.0, 1.0, 0.05, strip_reach(1.0, 0.5), [[0.2, 0.2], [0.4, 0.4], [0.6, 0.6], [0.8, 0.8]],
-                    [[0.8, 0.2], [0.6, 0.4], [0.4, 0.6], [0.2, 0.8]])
+    inst = Instance(
+        1.0,
+        1.0,
+        0.05,
+        strip_reach(1.0, 0.5),
+        [[0.2, 0.2], [0.4, 0.4], [0.6, 0.6], [0.8, 0.8]],
+        [[0.8, 0.2], [0.6, 0.4], [0.4, 0.6], [0.2, 0.8]],
+    )
     actions = tuple(
-        Action(i, (0, 1) if handoff else (0,), (0.1, 0.1),
-               tuple(inst.goal[i]) if to_goal and i < inst.n else (0.5, 0.1), t, t + 1)
-        for t, (i, handoff, to_goal) in enumerate(moves))
+        Action(
+            i,
+            (0, 1) if handoff else (0,),
+            (0.1, 0.1),
+            tuple(inst.goal[i]) if to_goal and i < inst.n else (0.5, 0.1),
+            t,
+            t + 1,
+        )
+        for t, (i, handoff, to_goal) in enumerate(moves)
+    )
     p = Plan("steps", actions)
     assert sum(viz._to_buffer(inst, a) for a in actions) == plan_metrics(inst, p).buffer_moves
     ax = viz.draw_plan_timeline(inst, p).axes[0]
-    buffer_bars = [b for b in gid_patches(ax, "busy") if to_rgba(b.get_facecolor()) == to_rgba(viz.KIND_COLORS["buffer"])]
+    buffer_bars = [
+        b for b in gid_patches(ax, "busy") if to_rgba(b.get_facecolor()) == to_rgba(viz.KIND_COLORS["buffer"])
+    ]
     assert len(buffer_bars) == sum(1 for a in actions if not a.is_handoff and viz._to_buffer(inst, a))
     assert len(gid_patches(ax, "busy")) == sum(len(a.arms) for a in actions)
 
@@ -321,6 +353,7 @@ def test_save_figure_leaves_the_old_file_when_rendering_fails(tmp_path, inst, mo
 
     def broken(*args, **kwargs):
         raise RuntimeError("renderer failed")
+
     monkeypatch.setattr(fig, "savefig", broken)
     with pytest.raises(RuntimeError):
         viz.save_figure(fig, target)

@@ -8,9 +8,27 @@ decorated with :func:`~cdar.executors.base.register`, imported below, plus one
 ``conf/executor/<name>.yaml``.
 """
 
-from cdar.executors.base import (ExecutionResult, Executor, ExecutorError, PlanRefused, check_plan,
-                                 executor_names, get_executor, register, result_columns)
+from cdar.executors.base import (
+    ExecutionResult,
+    Executor,
+    ExecutorError,
+    PlanRefused,
+    check_plan,
+    executor_names,
+    get_executor,
+    register,
+    result_columns,
+)
 from cdar.executors import kinematic, pybullet_exec  # noqa: F401  (importing registers each executor)
 
-__all__ = ["ExecutionResult", "Executor", "ExecutorError", "PlanRefused", "check_plan", "executor_names",
-           "get_executor", "register", "result_columns"]
+__all__ = [
+    "ExecutionResult",
+    "Executor",
+    "ExecutorError",
+    "PlanRefused",
+    "check_plan",
+    "executor_names",
+    "get_executor",
+    "register",
+    "result_columns",
+]

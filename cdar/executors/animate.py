@@ -93,16 +93,25 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
         ax.add_patch(c)
     arms, tools = [], []
     for k in (0, 1):
-        poly = Polygon(np.zeros((3, 2)), closed=True, facecolor=ARM_COLORS[k], alpha=0.45,
-                       edgecolor=ARM_COLORS[k], linewidth=1.2, zorder=6)
+        poly = Polygon(
+            np.zeros((3, 2)),
+            closed=True,
+            facecolor=ARM_COLORS[k],
+            alpha=0.45,
+            edgecolor=ARM_COLORS[k],
+            linewidth=1.2,
+            zorder=6,
+        )
         tool = Circle((0, 0), trace.tool_radius, facecolor="none", edgecolor=ARM_COLORS[k], linewidth=1.2, zorder=7)
         ax.add_patch(poly)
         ax.add_patch(tool)
         ax.plot([trace.bases[k][0]], [trace.bases[k][1]], marker="s", markersize=9, color=ARM_COLORS[k], zorder=8)
         arms.append(poly)
         tools.append(tool)
-    labels = [ax.text(trace.bases[k][0], H * 0.98, "", ha="center", va="top", fontsize=7, color="#7a5c00",
-                      zorder=9) for k in (0, 1)]
+    labels = [
+        ax.text(trace.bases[k][0], H * 0.98, "", ha="center", va="top", fontsize=7, color="#7a5c00", zorder=9)
+        for k in (0, 1)
+    ]
     title = ax.set_title("", fontsize=9)
     times = frame_times(trace, frames)
     ee = [trace.arm_positions(k, times) for k in (0, 1)]
@@ -130,15 +139,22 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
 def _resting(trace: KinematicTrace, i: int, t: float) -> bool:
     """Whether object ``i`` rests on the table at ``t`` (not lifted, or set down since)."""
     state = True
-    for (te, what, _) in trace.objects[i]:
+    for te, what, _ in trace.objects[i]:
         if te > t:
             break
         state = what == "place"
     return state
 
 
-def animate_plan(instance: Instance, plan: Plan, path: PathLike, fc: Optional[FCParams] = None,
-                 frames: int = 120, fps: int = 10, **executor_options):
+def animate_plan(
+    instance: Instance,
+    plan: Plan,
+    path: PathLike,
+    fc: Optional[FCParams] = None,
+    frames: int = 120,
+    fps: int = 10,
+    **executor_options,
+):
     """Execute ``plan`` with the kinematic executor and write its GIF to ``path``; return the result."""
     result, trace = KinematicExecutor(fc=fc, **executor_options).run(instance, plan)
     write_animation(trace, path, frames=frames, fps=fps)

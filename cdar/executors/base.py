@@ -47,18 +47,18 @@ class ExecutorError(CdarError):
 class ExecutionResult:
     """What one execution of a plan measured (times in simulated seconds)."""
 
-    executor: str                 # "kinematic" or "pybullet"
-    success: bool                 # every object at its goal within tolerance, none dropped/knocked over
-    message: str                  # "" on success, else the reason
-    execution_time: float         # seconds (simulated) until both arms are back at rest
-    busy: tuple[float, float]     # per arm: seconds moving, picking, placing, handing off
+    executor: str  # "kinematic" or "pybullet"
+    success: bool  # every object at its goal within tolerance, none dropped/knocked over
+    message: str  # "" on success, else the reason
+    execution_time: float  # seconds (simulated) until both arms are back at rest
+    busy: tuple[float, float]  # per arm: seconds moving, picking, placing, handing off
     yielding: tuple[float, float]  # per arm: seconds spent yielding to the other arm
-    idle: tuple[float, float]     # per arm: execution_time - busy - yielding
-    conflict_proportion: float    # sum(yielding) / (2 * execution_time)  (0 if execution_time == 0)
+    idle: tuple[float, float]  # per arm: execution_time - busy - yielding
+    conflict_proportion: float  # sum(yielding) / (2 * execution_time)  (0 if execution_time == 0)
     n_yields: int
     n_detours: int
     pose_errors: tuple[float, ...]  # per object: final horizontal distance to its goal (m)
-    wall_time: float              # seconds of real time the execution took
+    wall_time: float  # seconds of real time the execution took
     meta: dict = field(default_factory=dict)  # executor-specific extras
 
     @property
@@ -129,19 +129,39 @@ def executor_names() -> list[str]:
 
 
 #: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`.
-RESULT_COLUMNS = ("exec_success", "exec_message", "exec_time", "exec_busy0", "exec_busy1", "exec_yield0",
-                  "exec_yield1", "exec_idle0", "exec_idle1", "conflict_proportion", "max_pose_error",
-                  "exec_wall_time", "n_yields", "n_detours")
+RESULT_COLUMNS = (
+    "exec_success",
+    "exec_message",
+    "exec_time",
+    "exec_busy0",
+    "exec_busy1",
+    "exec_yield0",
+    "exec_yield1",
+    "exec_idle0",
+    "exec_idle1",
+    "conflict_proportion",
+    "max_pose_error",
+    "exec_wall_time",
+    "n_yields",
+    "n_detours",
+)
 
 
 def result_columns(res: ExecutionResult) -> dict[str, Any]:
     """The result-row columns of an execution (names in :data:`RESULT_COLUMNS`)."""
     return {
-        "exec_success": bool(res.success), "exec_message": str(res.message),
+        "exec_success": bool(res.success),
+        "exec_message": str(res.message),
         "exec_time": float(res.execution_time),
-        "exec_busy0": float(res.busy[0]), "exec_busy1": float(res.busy[1]),
-        "exec_yield0": float(res.yielding[0]), "exec_yield1": float(res.yielding[1]),
-        "exec_idle0": float(res.idle[0]), "exec_idle1": float(res.idle[1]),
-        "conflict_proportion": float(res.conflict_proportion), "max_pose_error": float(res.max_pose_error),
-        "exec_wall_time": float(res.wall_time), "n_yields": int(res.n_yields), "n_detours": int(res.n_detours),
+        "exec_busy0": float(res.busy[0]),
+        "exec_busy1": float(res.busy[1]),
+        "exec_yield0": float(res.yielding[0]),
+        "exec_yield1": float(res.yielding[1]),
+        "exec_idle0": float(res.idle[0]),
+        "exec_idle1": float(res.idle[1]),
+        "conflict_proportion": float(res.conflict_proportion),
+        "max_pose_error": float(res.max_pose_error),
+        "exec_wall_time": float(res.wall_time),
+        "n_yields": int(res.n_yields),
+        "n_detours": int(res.n_detours),
     }

@@ -118,19 +118,19 @@ class KinematicError(ExecutorError):
 class _Phase:
     """One step of an arm's program: a move, an operation or a wait."""
 
-    kind: str                      # MOVES, OPS, GATES, or YIELD_KINDS
+    kind: str  # MOVES, OPS, GATES, or YIELD_KINDS
     action: Optional[int] = None
     target: Optional[Point] = None  # moves: where the end-effector goes
-    dur: float = 0.0                # operations
-    gate: tuple = ()                # waits: events that must have happened
-    emits: tuple = ()               # events that happen when the phase ends
-    via: tuple = ()                 # detours: via points
-    rdv: Optional[int] = None       # part of handoff action i's rendezvous
-    dep: Optional[int] = None       # leaving handoff action i's handoff point
-    begins: bool = False            # first phase of an action (or the return): a new motion
-    base_kind: str = ""             # the plan phase a yield phase stands in for
+    dur: float = 0.0  # operations
+    gate: tuple = ()  # waits: events that must have happened
+    emits: tuple = ()  # events that happen when the phase ends
+    via: tuple = ()  # detours: via points
+    rdv: Optional[int] = None  # part of handoff action i's rendezvous
+    dep: Optional[int] = None  # leaving handoff action i's handoff point
+    begins: bool = False  # first phase of an action (or the return): a new motion
+    base_kind: str = ""  # the plan phase a yield phase stands in for
     obj: Optional[int] = None
-    closes: bool = False            # ends a yield window (arrives where the yielded phase was going)
+    closes: bool = False  # ends a yield window (arrives where the yielded phase was going)
 
 
 @dataclass
@@ -142,7 +142,7 @@ class _Seg:
     p0: Point
     p1: Point
     kind: str
-    cat: str                        # "busy", "yield" or "idle"
+    cat: str  # "busy", "yield" or "idle"
     action: Optional[int] = None
     rdv: Optional[int] = None
     dep: Optional[int] = None
@@ -209,7 +209,7 @@ class KinematicTrace:
         """Every object's centre at time ``t`` (held objects at their arm's end-effector)."""
         out = np.array(self.instance.start, dtype=float)
         for i, events in enumerate(self.objects):
-            for (te, what, where) in events:
+            for te, what, where in events:
                 if te > t:
                     break
                 if what == "place":
@@ -237,8 +237,9 @@ def _point_seg2(px, py, ax, ay, bx, by) -> np.ndarray:
     return ex * ex + ey * ey
 
 
-def arm_clearance(base_a: Point, ee_a: np.ndarray, base_b: Point, ee_b: np.ndarray,
-                  arm_radius: float, tool_radius: float) -> np.ndarray:
+def arm_clearance(
+    base_a: Point, ee_a: np.ndarray, base_b: Point, ee_b: np.ndarray, arm_radius: float, tool_radius: float
+) -> np.ndarray:
     """Gap between two arms' top-view shapes (negative: they overlap), broadcast over samples.
 
     Each arm is the capsule from its base to its end-effector (half-width
@@ -316,10 +317,19 @@ class KinematicExecutor(Executor):
 
     name = "kinematic"
 
-    def __init__(self, fc: Optional[FCParams] = None, conflicts: bool = True, dt: float = DEFAULT_DT,
-                 arm_radius: float = DEFAULT_ARM_RADIUS, clearance: float = DEFAULT_CLEARANCE,
-                 video: Optional[str] = None, video_frames: int = 120, video_fps: int = 10,
-                 max_events: Optional[int] = None, name: str = "kinematic"):
+    def __init__(
+        self,
+        fc: Optional[FCParams] = None,
+        conflicts: bool = True,
+        dt: float = DEFAULT_DT,
+        arm_radius: float = DEFAULT_ARM_RADIUS,
+        clearance: float = DEFAULT_CLEARANCE,
+        video: Optional[str] = None,
+        video_frames: int = 120,
+        video_fps: int = 10,
+        max_events: Optional[int] = None,
+        name: str = "kinematic",
+    ):
         # `name` is the config node's label (cdar.run reads it); it must not say another executor.
         if name != self.name:
             raise KinematicError(f"the kinematic executor was configured with name {name!r}")
@@ -376,7 +386,7 @@ class _Simulation:
         self.arms = [self._arm(k, orders) for k in (0, 1)]
         r, W, H = instance.radius, instance.width, instance.height
         self.via = []
-        for (a, b) in instance.reach:
+        for a, b in instance.reach:
             xs = np.linspace(max(a, r), min(b, W - r), DETOUR_GRID[0])
             ys = np.linspace(r, H - r, DETOUR_GRID[1])
             self.via.append(np.array([(x, y) for x in xs for y in ys]))
@@ -394,27 +404,35 @@ class _Simulation:
             frm, to = tuple(map(float, a.from_)), tuple(map(float, a.to))
             place_gate = tuple(("lift", d) for d in orders.vacates[i])
             if a.is_handoff and a.arms[1] == k:  # receiver
-                prog += [_Phase("travel", i, target=self.hand, emits=(("at_r", i),), rdv=i, dep=dep, begins=True),
-                         _Phase("wait", i, gate=(("at_g", i),), rdv=i),
-                         _Phase("handoff", i, dur=self.fc.t_handoff, emits=(("ex1", i),), rdv=i, obj=a.object),
-                         _Phase("carry", i, target=to, dep=i, obj=a.object),
-                         _Phase("hold", i, gate=place_gate, obj=a.object),
-                         _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object)]
+                prog += [
+                    _Phase("travel", i, target=self.hand, emits=(("at_r", i),), rdv=i, dep=dep, begins=True),
+                    _Phase("wait", i, gate=(("at_g", i),), rdv=i),
+                    _Phase("handoff", i, dur=self.fc.t_handoff, emits=(("ex1", i),), rdv=i, obj=a.object),
+                    _Phase("carry", i, target=to, dep=i, obj=a.object),
+                    _Phase("hold", i, gate=place_gate, obj=a.object),
+                    _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object),
+                ]
                 dep = None
                 continue
             pick_gate = (("end", orders.prev_obj[i]),) if i in orders.prev_obj else ()
-            prog += [_Phase("travel", i, target=frm, dep=dep, begins=True),
-                     _Phase("wait", i, gate=pick_gate),
-                     _Phase("pick", i, dur=self.fc.t_grasp, emits=(("lift", i),), obj=a.object)]
+            prog += [
+                _Phase("travel", i, target=frm, dep=dep, begins=True),
+                _Phase("wait", i, gate=pick_gate),
+                _Phase("pick", i, dur=self.fc.t_grasp, emits=(("lift", i),), obj=a.object),
+            ]
             if a.is_handoff:  # giver
-                prog += [_Phase("carry", i, target=self.hand, emits=(("at_g", i),), rdv=i, obj=a.object),
-                         _Phase("hold", i, gate=(("at_r", i),), rdv=i, obj=a.object),
-                         _Phase("handoff", i, dur=self.fc.t_handoff, emits=(("ex1", i),), rdv=i, obj=a.object)]
+                prog += [
+                    _Phase("carry", i, target=self.hand, emits=(("at_g", i),), rdv=i, obj=a.object),
+                    _Phase("hold", i, gate=(("at_r", i),), rdv=i, obj=a.object),
+                    _Phase("handoff", i, dur=self.fc.t_handoff, emits=(("ex1", i),), rdv=i, obj=a.object),
+                ]
                 dep = i
                 continue
-            prog += [_Phase("carry", i, target=to, obj=a.object),
-                     _Phase("hold", i, gate=place_gate, obj=a.object),
-                     _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object)]
+            prog += [
+                _Phase("carry", i, target=to, obj=a.object),
+                _Phase("hold", i, gate=place_gate, obj=a.object),
+                _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object),
+            ]
             dep = None
         if prog:
             prog.append(_Phase("return", None, target=home, dep=dep, begins=True))
@@ -476,10 +494,31 @@ class _Simulation:
             if other.blocked and all(g in self.events for g in other.cur.gate):
                 other.next_t = t
 
-    def _add_seg(self, arm: _Arm, t0: float, t1: Optional[float], p0: Point, p1: Point, kind: str, cat: str,
-                 action: Optional[int], ph: Optional[_Phase] = None) -> None:
-        arm.segs.append(_Seg(t0, t1, tuple(p0), tuple(p1), kind, cat, action,
-                             ph.rdv if ph is not None else None, ph.dep if ph is not None else None))
+    def _add_seg(
+        self,
+        arm: _Arm,
+        t0: float,
+        t1: Optional[float],
+        p0: Point,
+        p1: Point,
+        kind: str,
+        cat: str,
+        action: Optional[int],
+        ph: Optional[_Phase] = None,
+    ) -> None:
+        arm.segs.append(
+            _Seg(
+                t0,
+                t1,
+                tuple(p0),
+                tuple(p1),
+                kind,
+                cat,
+                action,
+                ph.rdv if ph is not None else None,
+                ph.dep if ph is not None else None,
+            )
+        )
 
     def _start(self, arm: _Arm, ph: _Phase, t: float) -> bool:
         """Start ``ph`` at ``t``; False if it took no time (the next phase starts at once)."""
@@ -540,8 +579,9 @@ class _Simulation:
             if s.t0 <= t:
                 break
         horizon = arm.next_t if math.isfinite(arm.next_t) else t
-        return _Known(np.asarray(tb[::-1], dtype=float), np.asarray(pts[::-1], dtype=float), max(horizon, t),
-                      arm.cur, arm.base)
+        return _Known(
+            np.asarray(tb[::-1], dtype=float), np.asarray(pts[::-1], dtype=float), max(horizon, t), arm.cur, arm.base
+        )
 
     def _proposed(self, arm: _Arm, ph: _Phase, t: float, t_start: float, path: np.ndarray) -> "_Known":
         """``arm`` holding its pose from ``t``, then driving ``path`` from ``t_start`` (as ``ph``)."""
@@ -556,8 +596,16 @@ class _Simulation:
         m = int(math.ceil((t_end - t) / self.ex.dt))
         return np.append(t + self.ex.dt * np.arange(max(m, 1)), t_end)
 
-    def _gaps(self, arm: _Arm, ph: _Phase, cand: np.ndarray, times: np.ndarray, other: "_Known",
-              other_pos: np.ndarray, moving_until: np.ndarray) -> np.ndarray:
+    def _gaps(
+        self,
+        arm: _Arm,
+        ph: _Phase,
+        cand: np.ndarray,
+        times: np.ndarray,
+        other: "_Known",
+        other_pos: np.ndarray,
+        moving_until: np.ndarray,
+    ) -> np.ndarray:
         """Gaps of candidate end-effector paths ``cand`` (``(c, m, 2)``) to ``other`` (``(m, 2)``), masked.
 
         ``moving_until`` (per candidate): when the candidate's move ends; the
@@ -576,12 +624,20 @@ class _Simulation:
         # Leaving a handoff: ignore contact while both are still at the handoff point.
         near = 2.0 * self.tool_radius + self.ex.clearance
         h = np.asarray(self.hand)
-        both = (np.hypot(*np.moveaxis(cand - h, -1, 0)) < near) & \
-               (np.hypot(*np.moveaxis(other_pos - h, -1, 0)) < near)[None]
+        both = (np.hypot(*np.moveaxis(cand - h, -1, 0)) < near) & (np.hypot(*np.moveaxis(other_pos - h, -1, 0)) < near)[
+            None
+        ]
         return np.where(both & during, np.inf, gaps)
 
-    def _check(self, arm: _Arm, ph: _Phase, t: float, paths: np.ndarray, durations: np.ndarray,
-               known: Optional["_Known"] = None) -> np.ndarray:
+    def _check(
+        self,
+        arm: _Arm,
+        ph: _Phase,
+        t: float,
+        paths: np.ndarray,
+        durations: np.ndarray,
+        known: Optional["_Known"] = None,
+    ) -> np.ndarray:
         """Per candidate polyline (``(c, v, 2)``, from ``t``): whether it clears the other arm's known motion."""
         other = known if known is not None else self._known(self.arms[1 - arm.k], t)
         t_end = max(t + float(np.max(durations)), other.horizon)
@@ -594,14 +650,22 @@ class _Simulation:
             # there by the distance the gap can change in half a stride (both arms at full speed)
             # clears everywhere; only the others are sampled finely. Same answer, less work.
             coarse = np.append(times[::COARSE], times[-1])
-            gaps = self._gaps(arm, ph, self._sample(t, paths, coarse), coarse, other,
-                              self._sample_other(other, coarse), until).min(axis=1)
+            gaps = self._gaps(
+                arm, ph, self._sample(t, paths, coarse), coarse, other, self._sample_other(other, coarse), until
+            ).min(axis=1)
             sure = gaps >= self.ex.clearance + self.speed * COARSE * self.ex.dt
             ok[sure] = True
             todo = np.flatnonzero(~sure & (gaps >= self.ex.clearance))
         if len(todo):
-            gaps = self._gaps(arm, ph, self._sample(t, paths[todo], times), times, other,
-                              self._sample_other(other, times), until[todo]).min(axis=1)
+            gaps = self._gaps(
+                arm,
+                ph,
+                self._sample(t, paths[todo], times),
+                times,
+                other,
+                self._sample_other(other, times),
+                until[todo],
+            ).min(axis=1)
             ok[todo] = gaps >= self.ex.clearance
         return ok
 
@@ -610,15 +674,17 @@ class _Simulation:
 
     @staticmethod
     def _sample_other(other: "_Known", times: np.ndarray) -> np.ndarray:
-        return np.stack([np.interp(times, other.tb, other.pts[:, 0]), np.interp(times, other.tb, other.pts[:, 1])],
-                        axis=-1)
+        return np.stack(
+            [np.interp(times, other.tb, other.pts[:, 0]), np.interp(times, other.tb, other.pts[:, 1])], axis=-1
+        )
 
     @staticmethod
     def _masked(ph: _Phase, other: "_Known") -> bool:
         """Whether the handoff exemptions may apply between ``ph`` and the other arm's phase."""
         oph = other.cur
-        return oph is not None and bool({x for x in (ph.rdv, ph.dep) if x is not None}
-                                        & {x for x in (oph.rdv, oph.dep) if x is not None})
+        return oph is not None and bool(
+            {x for x in (ph.rdv, ph.dep) if x is not None} & {x for x in (oph.rdv, oph.dep) if x is not None}
+        )
 
     def _resolve(self, arm: _Arm, ph: _Phase, t: float) -> Optional[_Phase]:
         """Check ``arm``'s move ``ph`` from ``t``; return the phase to drive, or None if the arm yields."""
@@ -673,8 +739,9 @@ class _Simulation:
             arm.program.appendleft(detour)
             return
         tags = dict(rdv=ph.rdv, dep=ph.dep)
-        arm.program.appendleft(replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(),
-                                       begins=False, closes=True))
+        arm.program.appendleft(
+            replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
+        )
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
         q, ok, _ = self._retreat_points(arm, ph, t)
         if not ok.any():
@@ -698,11 +765,18 @@ class _Simulation:
         if not ok.any():
             return None
         best = int(np.flatnonzero(ok)[np.argmin(lengths[ok])])
-        return replace(ph, kind="detour", base_kind=ph.base_kind or ph.kind,
-                       via=(tuple(map(float, via[best])),), begins=False, closes=True)
+        return replace(
+            ph,
+            kind="detour",
+            base_kind=ph.base_kind or ph.kind,
+            via=(tuple(map(float, via[best])),),
+            begins=False,
+            closes=True,
+        )
 
-    def _retreat_points(self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _retreat_points(
+        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Retreat candidates, whether each clears the other arm, their durations.
 
         First the points on the way to rest (nearest first); then, for when that
@@ -737,13 +811,15 @@ class _Simulation:
             if arm.window is None:
                 arm.window = (t, 0.0)
             arm.program.appendleft(ph)  # wait again once back
-            arm.program.appendleft(_Phase("reapproach", ph.action, target=arm.pos, base_kind="travel",
-                                          closes=True, **tags))
+            arm.program.appendleft(
+                _Phase("reapproach", ph.action, target=arm.pos, base_kind="travel", closes=True, **tags)
+            )
         elif ph.kind in MOVES + ("reapproach", "detour"):
             if arm.window is None:
                 arm.window = (t, self.fc.travel(arm.pos, ph.target))
-            arm.program.appendleft(replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(),
-                                           begins=False, closes=True))
+            arm.program.appendleft(
+                replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
+            )
         if ph.kind == "retreat":
             wait = arm.program.popleft()  # its yield-wait is queued already
         else:
@@ -759,8 +835,9 @@ class _Simulation:
             late = None
             for j, d in enumerate(durations):  # nearest first; stop at the first that clears
                 path = np.stack([np.asarray(arm.pos), q[j]])[None]
-                if self._check(arm, rph, t, path, durations[j:j + 1],
-                               self._proposed(by, by_ph, t, t + float(d), by_path))[0]:
+                if self._check(
+                    arm, rph, t, path, durations[j : j + 1], self._proposed(by, by_ph, t, t + float(d), by_path)
+                )[0]:
                     late = j
                     break
             if late is None:
@@ -805,8 +882,7 @@ class _Simulation:
             else:
                 rdv.append(np.full(len(times), -1))
                 dep.append(np.full(len(times), -1))
-        gaps = arm_clearance(self.arms[0].base, pos[0], self.arms[1].base, pos[1], self.ex.arm_radius,
-                             self.tool_radius)
+        gaps = arm_clearance(self.arms[0].base, pos[0], self.arms[1].base, pos[1], self.ex.arm_radius, self.tool_radius)
         near = 2.0 * self.tool_radius + self.ex.clearance
         h = np.asarray(self.hand)
         both_near = (np.hypot(*(pos[0] - h).T) < near) & (np.hypot(*(pos[1] - h).T) < near)
@@ -836,19 +912,44 @@ class _Simulation:
             message = f"object {int(np.argmax(errors))} is {max(errors):.3g} m from its goal"
         yielding = (yld[0], yld[1])
         return ExecutionResult(
-            executor="kinematic", success=not message, message=message, execution_time=T,
-            busy=(busy[0], busy[1]), yielding=yielding, idle=idle,
-            conflict_proportion=conflict_proportion(yielding, T), n_yields=self.n_yields,
-            n_detours=self.n_detours, pose_errors=errors, wall_time=wall,
-            meta={"conflicts": self.ex.conflicts, "dt": self.ex.dt, "arm_radius": self.ex.arm_radius,
-                  "clearance": self.ex.clearance, "unresolved_conflicts": self.unresolved,
-                  "min_gap": min_gap if math.isfinite(min_gap) else None, "min_gap_time": min_gap_time, "contact_time": contact,
-                  "fc": self.fc.as_meta()})
+            executor="kinematic",
+            success=not message,
+            message=message,
+            execution_time=T,
+            busy=(busy[0], busy[1]),
+            yielding=yielding,
+            idle=idle,
+            conflict_proportion=conflict_proportion(yielding, T),
+            n_yields=self.n_yields,
+            n_detours=self.n_detours,
+            pose_errors=errors,
+            wall_time=wall,
+            meta={
+                "conflicts": self.ex.conflicts,
+                "dt": self.ex.dt,
+                "arm_radius": self.ex.arm_radius,
+                "clearance": self.ex.clearance,
+                "unresolved_conflicts": self.unresolved,
+                "min_gap": min_gap if math.isfinite(min_gap) else None,
+                "min_gap_time": min_gap_time,
+                "contact_time": contact,
+                "fc": self.fc.as_meta(),
+            },
+        )
 
     def trace(self) -> KinematicTrace:
-        segs = tuple(tuple((s.t0, s.t1 if s.t1 is not None else s.t0, s.p0, s.p1, s.kind, s.cat) for s in a.segs)
-                     for a in self.arms)
+        segs = tuple(
+            tuple((s.t0, s.t1 if s.t1 is not None else s.t0, s.p0, s.p1, s.kind, s.cat) for s in a.segs)
+            for a in self.arms
+        )
         T = max((s[1] for arm in segs for s in arm), default=0.0)
-        return KinematicTrace(self.inst, (self.arms[0].base, self.arms[1].base), (segs[0], segs[1]),
-                              tuple(tuple(e) for e in self.obj_events), self.ex.arm_radius, self.tool_radius, T,
-                              self.hand)
+        return KinematicTrace(
+            self.inst,
+            (self.arms[0].base, self.arms[1].base),
+            (segs[0], segs[1]),
+            tuple(tuple(e) for e in self.obj_events),
+            self.ex.arm_radius,
+            self.tool_radius,
+            T,
+            self.hand,
+        )

@@ -142,14 +142,14 @@ class _Abort(Exception):
 class _Op:
     """One step of an arm's script."""
 
-    kind: str                       # "move", "wait", "grip"
+    kind: str  # "move", "wait", "grip"
     action: Optional[int]
-    label: str                      # travel, carry, descend, ascend, return, wait, hold, pick, place, exchange
-    target: Optional[Callable[[], np.ndarray]] = None   # move: world tool point (computed at start)
-    ready: Optional[Callable[[], bool]] = None          # wait: condition
-    on_done: Optional[Callable[[], None]] = None        # grip/move: effect at the end
-    duration: float = 0.0                               # grip
-    low: bool = False               # move ends (or starts) low, near the objects
+    label: str  # travel, carry, descend, ascend, return, wait, hold, pick, place, exchange
+    target: Optional[Callable[[], np.ndarray]] = None  # move: world tool point (computed at start)
+    ready: Optional[Callable[[], bool]] = None  # wait: condition
+    on_done: Optional[Callable[[], None]] = None  # grip/move: effect at the end
+    duration: float = 0.0  # grip
+    low: bool = False  # move ends (or starts) low, near the objects
 
 
 @dataclass
@@ -161,26 +161,26 @@ class _Arm:
     base_yaw: float
     ops: list = field(default_factory=list)
     q: np.ndarray = field(default_factory=lambda: np.zeros(6))
-    path: Optional[np.ndarray] = None   # (m, 6) joint waypoints of the current move
+    path: Optional[np.ndarray] = None  # (m, 6) joint waypoints of the current move
     times: Optional[np.ndarray] = None  # (m,) cumulative times along it
-    t_move: float = 0.0                 # time into the current move
-    move_start: float = 0.0             # when the current motion began (priority)
+    t_move: float = 0.0  # time into the current move
+    move_start: float = 0.0  # when the current motion began (priority)
     grip_left: float = 0.0
     started: bool = False
     yielding: bool = False
-    resume_high: bool = False           # after a yield: go back to carry height above the target first
+    resume_high: bool = False  # after a yield: go back to carry height above the target first
     q_rest: Optional[np.ndarray] = None
     retreat_to: Optional[np.ndarray] = None  # yielding: joints straight up, when rest-wards closes the gap
-    tool_q: Optional[np.ndarray] = None     # the joints of the last tool point computed, and the point
+    tool_q: Optional[np.ndarray] = None  # the joints of the last tool point computed, and the point
     tool_at: Optional[np.ndarray] = None
-    ghost_object: int = -1              # the held object's stand-in in the collision-check world
-    ghost_q: Optional[np.ndarray] = None    # the joints last sent to the collision-check world
-    paused: bool = False                # safety stop until the next conflict check
+    ghost_object: int = -1  # the held object's stand-in in the collision-check world
+    ghost_q: Optional[np.ndarray] = None  # the joints last sent to the collision-check world
+    paused: bool = False  # safety stop until the next conflict check
     retreat_up: Optional[np.ndarray] = None  # yielding from low: the joints straight above first
-    op_t0: float = 0.0                  # when the current op started, and where the tool was
+    op_t0: float = 0.0  # when the current op started, and where the tool was
     op_p0: Optional[np.ndarray] = None
     wait_pos: Optional[np.ndarray] = None  # where the last move ended (a wait resumes from there)
-    holding: Optional[int] = None       # object index
+    holding: Optional[int] = None  # object index
     constraint: Optional[int] = None
     offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # held: tool xy - object xy
     busy: float = 0.0
@@ -198,19 +198,38 @@ class PybulletExecutor(Executor):
 
     name = "pybullet"
 
-    def __init__(self, fc: Any = None, gui: bool = False, video: Optional[str] = None, video_fps: float = 4.0,
-                 video_width: int = 320, video_height: int = 240, object_height: float = 0.06,
-                 object_mass: float = 0.1, tolerance: float = 0.005, physics_dt: float = 1.0 / 240.0,
-                 solver_iterations: int = 10, base_offset: float = 0.17, base_height: float = 0.1,
-                 grip_time: float = 0.3, tcp_speed: float = ur5e.TCP_SPEED, joint_speed_deg: float = 180.0,
-                 check_every: int = 6, lookahead: float = 0.3, safety_margin: float = 0.03,
-                 ik_tolerance: float = 1e-3, time_limit: Optional[float] = None, wall_limit: float = 600.0,
-                 name: str = "pybullet"):
+    def __init__(
+        self,
+        fc: Any = None,
+        gui: bool = False,
+        video: Optional[str] = None,
+        video_fps: float = 4.0,
+        video_width: int = 320,
+        video_height: int = 240,
+        object_height: float = 0.06,
+        object_mass: float = 0.1,
+        tolerance: float = 0.005,
+        physics_dt: float = 1.0 / 240.0,
+        solver_iterations: int = 10,
+        base_offset: float = 0.17,
+        base_height: float = 0.1,
+        grip_time: float = 0.3,
+        tcp_speed: float = ur5e.TCP_SPEED,
+        joint_speed_deg: float = 180.0,
+        check_every: int = 6,
+        lookahead: float = 0.3,
+        safety_margin: float = 0.03,
+        ik_tolerance: float = 1e-3,
+        time_limit: Optional[float] = None,
+        wall_limit: float = 600.0,
+        name: str = "pybullet",
+    ):
         if isinstance(fc, FCParams) or fc is None:
             self.fc = fc or FCParams()
         else:
-            self.fc = FCParams(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in dict(fc).items()
-                                  if k != "_target_"})
+            self.fc = FCParams(
+                **{k: (tuple(v) if isinstance(v, list) else v) for k, v in dict(fc).items() if k != "_target_"}
+            )
         self.gui, self.video = bool(gui), video
         self.video_fps, self.video_size = float(video_fps), (int(video_width), int(video_height))
         self.object_height, self.object_mass = float(object_height), float(object_mass)
@@ -222,9 +241,22 @@ class PybulletExecutor(Executor):
         self.check_every, self.lookahead, self.margin = int(check_every), float(lookahead), float(safety_margin)
         self.ik_tolerance = float(ik_tolerance)
         self.time_limit, self.wall_limit = time_limit, float(wall_limit)
-        for nm in ("object_height", "object_mass", "tolerance", "dt", "grip_time", "tcp_speed", "joint_speed",
-                   "ik_tolerance", "wall_limit", "check_every", "lookahead", "margin", "video_fps",
-                   "solver_iterations"):
+        for nm in (
+            "object_height",
+            "object_mass",
+            "tolerance",
+            "dt",
+            "grip_time",
+            "tcp_speed",
+            "joint_speed",
+            "ik_tolerance",
+            "wall_limit",
+            "check_every",
+            "lookahead",
+            "margin",
+            "video_fps",
+            "solver_iterations",
+        ):
             if not getattr(self, nm) > 0:
                 raise ExecutorConfigError(f"pybullet executor: {nm} = {getattr(self, nm)!r} must be > 0")
         if time_limit is not None and not float(time_limit) > 0:
@@ -282,8 +314,10 @@ class _Sim:
         self.at_hand: dict[int, set[int]] = {}
         self.exchanged: set[int] = set()
         if ex.gui and not os.environ.get("DISPLAY"):
-            raise ExecutorConfigError("pybullet executor: gui=true needs a display ($DISPLAY is not set); "
-                                      "use video=PATH.gif to watch a headless run")
+            raise ExecutorConfigError(
+                "pybullet executor: gui=true needs a display ($DISPLAY is not set); "
+                "use video=PATH.gif to watch a headless run"
+            )
         self.cid = p.connect(p.GUI if ex.gui else p.DIRECT)
         if self.cid < 0:
             raise ExecutorConfigError("pybullet executor: cannot open a PyBullet " + ("window" if ex.gui else "world"))
@@ -298,27 +332,36 @@ class _Sim:
         p, ex, inst = self.p, self.ex, self.inst
         c = self.cid
         p.setGravity(0, 0, -9.81, physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=ex.dt, numSolverIterations=ex.solver_iterations,
-                                    physicsClientId=c)
+        p.setPhysicsEngineParameter(fixedTimeStep=ex.dt, numSolverIterations=ex.solver_iterations, physicsClientId=c)
         W, H, r, h = inst.width, inst.height, inst.radius, ex.object_height
         # The table collides as a plane: resting cylinders on a box never fall asleep in Bullet
         # (measured: 0.39 ms a step for 20 of them, against 0.014 ms on a plane). An object
         # beyond the table's edges is caught by the final check instead of by falling.
         table = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
-        tvis = p.createVisualShape(p.GEOM_BOX, halfExtents=[W / 2 + 0.05, H / 2 + 0.05, 0.02],
-                                   visualFramePosition=[W / 2, H / 2, -0.02],
-                                   rgbaColor=[0.85, 0.8, 0.7, 1], physicsClientId=c)
+        tvis = p.createVisualShape(
+            p.GEOM_BOX,
+            halfExtents=[W / 2 + 0.05, H / 2 + 0.05, 0.02],
+            visualFramePosition=[W / 2, H / 2, -0.02],
+            rgbaColor=[0.85, 0.8, 0.7, 1],
+            physicsClientId=c,
+        )
         self.table = p.createMultiBody(0, table, tvis, [0, 0, 0], physicsClientId=c)
         shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
         rng = np.random.default_rng(0)
         for i, (x, y) in enumerate(inst.start):
-            vis = p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=h,
-                                      rgbaColor=[*rng.uniform(0.15, 0.9, 3).tolist(), 1], physicsClientId=c)
+            vis = p.createVisualShape(
+                p.GEOM_CYLINDER,
+                radius=r,
+                length=h,
+                rgbaColor=[*rng.uniform(0.15, 0.9, 3).tolist(), 1],
+                physicsClientId=c,
+            )
             b = p.createMultiBody(ex.object_mass, shape, vis, [float(x), float(y), h / 2], physicsClientId=c)
             # Resting objects may sleep (Bullet skips them until something touches them): most of
             # the table is still most of the time, and that is most of the simulation's cost.
-            p.changeDynamics(b, -1, lateralFriction=0.6, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
-                             physicsClientId=c)
+            p.changeDynamics(
+                b, -1, lateralFriction=0.6, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=c
+            )
             self.objects.append(b)
         path = ur5e.urdf_path()
         for k in (0, 1):
@@ -334,8 +377,13 @@ class _Sim:
                 for link in (4, 5, 6, 7):
                     p.setCollisionFilterPair(body, b, link, -1, 0, physicsClientId=c)
             self.arms.append(_Arm(k, body, ghost, pos, yaw, ghost_object=ghost_object))
-            ped = p.createVisualShape(p.GEOM_CYLINDER, radius=0.08, length=ex.base_height + 0.02,
-                                      rgbaColor=[0.2, 0.2, 0.25, 1], physicsClientId=c)
+            ped = p.createVisualShape(
+                p.GEOM_CYLINDER,
+                radius=0.08,
+                length=ex.base_height + 0.02,
+                rgbaColor=[0.2, 0.2, 0.25, 1],
+                physicsClientId=c,
+            )
             p.createMultiBody(0, -1, ped, [bx, H / 2, ex.base_height / 2 - 0.01], physicsClientId=c)
         # The arms are kinematic: no contacts between them in the physics world (conflicts are the
         # look-ahead checks' job).
@@ -394,8 +442,10 @@ class _Sim:
             if res2 <= self.ex.ik_tolerance and ur5e.elbow_up(q2) or res2 < res:
                 q, res = q2, res2
         if res > self.ex.ik_tolerance:
-            raise _Abort(f"IK residual {res:.3f} m for arm {arm.k} at {what} "
-                         f"(target ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}))")
+            raise _Abort(
+                f"IK residual {res:.3f} m for arm {arm.k} at {what} "
+                f"(target ({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}))"
+            )
         return q
 
     # -- scripts ----------------------------------------------------------------------
@@ -433,39 +483,93 @@ class _Sim:
             receiver = a.is_handoff and a.arms[1] == k
             if receiver:
                 grasp_at = lambda obj=obj, i=i: self._obj_xy(obj) + self._side(k, i)
-                ops.append(_Op("move", i, "travel", target=up(lambda i=i: self.hand + self._side(k, i), HANDOFF_HEIGHT + h),
-                               on_done=lambda i=i: self.at_hand.setdefault(i, set()).add(k)))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=up(lambda i=i: self.hand + self._side(k, i), HANDOFF_HEIGHT + h),
+                        on_done=lambda i=i: self.at_hand.setdefault(i, set()).add(k),
+                    )
+                )
                 ops.append(_Op("wait", i, "wait", ready=lambda i=i: a_giver_there(i)))
-                ops.append(_Op("move", i, "travel", target=lambda obj=obj, grasp_at=grasp_at: np.array(
-                    [*grasp_at(), self._obj_top(obj)])))
-                ops.append(_Op("grip", i, "exchange", duration=self.ex.grip_time,
-                               on_done=lambda i=i, obj=obj: self._exchange(i, obj, k)))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=lambda obj=obj, grasp_at=grasp_at: np.array([*grasp_at(), self._obj_top(obj)]),
+                    )
+                )
+                ops.append(
+                    _Op(
+                        "grip",
+                        i,
+                        "exchange",
+                        duration=self.ex.grip_time,
+                        on_done=lambda i=i, obj=obj: self._exchange(i, obj, k),
+                    )
+                )
             else:
                 # Above where the plan picks (the object may not be there yet); the descent, after
                 # the wait for it, aims at where it really is.
-                ops.append(_Op("move", i, "travel", target=up(lambda i=i: np.asarray(acts[i].from_) + self._side(k, i),
-                                                              CARRY_HEIGHT)))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=up(lambda i=i: np.asarray(acts[i].from_) + self._side(k, i), CARRY_HEIGHT),
+                    )
+                )
                 if i in self.prev_obj:
                     ops.append(_Op("wait", i, "wait", ready=lambda d=self.prev_obj[i]: d in self.placed))
-                ops.append(_Op("move", i, "descend", low=True, target=lambda i=i: np.array(
-                    [*(self._pick_xy(i) + self._side(k, i)), h])))
-                ops.append(_Op("grip", i, "pick", duration=self.ex.grip_time, on_done=lambda obj=obj: self._attach(k, obj)))
-                ops.append(_Op("move", i, "ascend", low=True, target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
-                               on_done=lambda i=i: self.lifted.add(i)))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "descend",
+                        low=True,
+                        target=lambda i=i: np.array([*(self._pick_xy(i) + self._side(k, i)), h]),
+                    )
+                )
+                ops.append(
+                    _Op("grip", i, "pick", duration=self.ex.grip_time, on_done=lambda obj=obj: self._attach(k, obj))
+                )
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "ascend",
+                        low=True,
+                        target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
+                        on_done=lambda i=i: self.lifted.add(i),
+                    )
+                )
                 if a.is_handoff:
                     # The object's centre over the handoff point (the tool is off centre).
                     ops.append(_Op("move", i, "carry", target=up(lambda: self.hand + arm().offset, HANDOFF_HEIGHT + h)))
-                    ops.append(_Op("wait", i, "hold", ready=lambda i=i: i in self.exchanged,
-                                   on_done=None))
+                    ops.append(_Op("wait", i, "hold", ready=lambda i=i: i in self.exchanged, on_done=None))
                     ops[-2].on_done = lambda i=i: self.at_hand.setdefault(i, set()).add(-1 - k)
                     continue
             # carry to the target and place
             ops.append(_Op("move", i, "carry", target=lambda to=to: np.array([*(to + arm().offset), CARRY_HEIGHT])))
             if self.vacates[i]:
-                ops.append(_Op("wait", i, "hold", ready=lambda ds=tuple(self.vacates[i]): all(d in self.lifted for d in ds)))
-            ops.append(_Op("move", i, "descend", low=True, target=lambda to=to: np.array([*(to + arm().offset), h + 0.002])))
+                ops.append(
+                    _Op("wait", i, "hold", ready=lambda ds=tuple(self.vacates[i]): all(d in self.lifted for d in ds))
+                )
+            ops.append(
+                _Op("move", i, "descend", low=True, target=lambda to=to: np.array([*(to + arm().offset), h + 0.002]))
+            )
             ops.append(_Op("grip", i, "place", duration=self.ex.grip_time, on_done=lambda i=i: self._release(k, i)))
-            ops.append(_Op("move", i, "ascend", low=True, target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT])))
+            ops.append(
+                _Op(
+                    "move",
+                    i,
+                    "ascend",
+                    low=True,
+                    target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
+                )
+            )
 
         def a_giver_there(i: int) -> bool:
             return any(m < 0 for m in self.at_hand.get(i, ()))
@@ -481,8 +585,10 @@ class _Sim:
         xy = self._obj_xy(a.object)
         off = float(np.hypot(*(xy - np.asarray(a.from_))))
         if off > max(PICK_SLACK, self.inst.radius / 2):
-            raise _Abort(f"object {a.object} is {off * 1000:.0f} mm from ({a.from_[0]:g}, {a.from_[1]:g}), "
-                         f"where action {i} picks it (pushed by an arm or another object)")
+            raise _Abort(
+                f"object {a.object} is {off * 1000:.0f} mm from ({a.from_[0]:g}, {a.from_[1]:g}), "
+                f"where action {i} picks it (pushed by an arm or another object)"
+            )
         return xy
 
     def _obj_top(self, obj: int) -> float:
@@ -496,10 +602,22 @@ class _Sim:
         p.changeDynamics(self.objects[obj], -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.cid)
         pos, orn = p.getBasePositionAndOrientation(self.objects[obj], physicsClientId=self.cid)
         ls = p.getLinkState(arm.body, 7, computeForwardKinematics=True, physicsClientId=self.cid)
-        inv_pos, inv_orn = p.invertTransform(ls[0], ls[1])  # constraint frames are relative to the link's centre of mass
+        inv_pos, inv_orn = p.invertTransform(
+            ls[0], ls[1]
+        )  # constraint frames are relative to the link's centre of mass
         rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        arm.constraint = p.createConstraint(arm.body, 7, self.objects[obj], -1, p.JOINT_FIXED, [0, 0, 0],
-                                            rel_pos, [0, 0, 0], rel_orn, physicsClientId=self.cid)
+        arm.constraint = p.createConstraint(
+            arm.body,
+            7,
+            self.objects[obj],
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            rel_pos,
+            [0, 0, 0],
+            rel_orn,
+            physicsClientId=self.cid,
+        )
         p.changeConstraint(arm.constraint, maxForce=200, physicsClientId=self.cid)
         arm.holding = obj
         arm.offset = tool[:2] - np.array(pos[:2])
@@ -603,8 +721,10 @@ class _Sim:
         step = 0
         while any(a.ops for a in self.arms) or any(a.holding is not None for a in self.arms):
             if self.t > self.limit:
-                raise _Abort(f"simulated time limit of {self.limit:.1f} s reached at t = {self.t:.1f} s "
-                             f"(arms stuck at {self._where()})")
+                raise _Abort(
+                    f"simulated time limit of {self.limit:.1f} s reached at t = {self.t:.1f} s "
+                    f"(arms stuck at {self._where()})"
+                )
             if step % 256 == 0 and time.perf_counter() - wall0 > ex.wall_limit:
                 raise _Abort(f"wall-time limit of {ex.wall_limit:g} s reached at simulated t = {self.t:.1f} s")
             for arm in self.arms:
@@ -695,8 +815,14 @@ class _Sim:
         elif op.kind == "grip" and arm.started:
             arm.grip_left -= dt
             arm.busy += dt
-        elif op.kind == "wait" and op.label == "hold" and op.action is not None and self.acts[op.action].is_handoff \
-                and op.action in self.at_hand and any(m >= 0 for m in self.at_hand[op.action]):
+        elif (
+            op.kind == "wait"
+            and op.label == "hold"
+            and op.action is not None
+            and self.acts[op.action].is_handoff
+            and op.action in self.at_hand
+            and any(m >= 0 for m in self.at_hand[op.action])
+        ):
             arm.busy += dt  # the giver holding while the receiver takes over: part of the handoff
         else:
             arm.idle += dt
@@ -812,11 +938,15 @@ class _Sim:
                 if self._pair_distance(yielder, yielder.q, soon) < 0:
                     other.paused = True
             probe = self._resume_probe(yielder)
-            if self._distance(*((probe, self._ahead(other)) if yielder.k == 0 else (self._ahead(other), probe))) \
-                    > 1.5 * self.ex.margin and now > 1.5 * self.ex.margin:
+            if (
+                self._distance(*((probe, self._ahead(other)) if yielder.k == 0 else (self._ahead(other), probe)))
+                > 1.5 * self.ex.margin
+                and now > 1.5 * self.ex.margin
+            ):
                 self._resume(yielder)
-            elif self._rank(other)[0] == 2 and (self._in_handoff(other) is None
-                                                 or self._in_handoff(other) != self._in_handoff(yielder)):
+            elif self._rank(other)[0] == 2 and (
+                self._in_handoff(other) is None or self._in_handoff(other) != self._in_handoff(yielder)
+            ):
                 # The way is blocked by an arm that is not moving (waiting, perhaps for this one,
                 # e.g. at the handoff pose for an object this arm has still to bring): it steps
                 # aside instead, so the two cannot wait for each other for ever.
@@ -837,8 +967,9 @@ class _Sim:
 
     def _start_yield(self, arm: _Arm) -> None:
         other = self.arms[1 - arm.k]
-        self.yield_log.append({"t": self.t, "arm": arm.k, "rank": list(self._rank(arm)),
-                               "other_rank": list(self._rank(other))})
+        self.yield_log.append(
+            {"t": self.t, "arm": arm.k, "rank": list(self._rank(arm)), "other_rank": list(self._rank(other))}
+        )
         arm.yielding = True
         self.n_yields += 1
         mark = self._hand_mark(arm)
@@ -849,8 +980,7 @@ class _Sim:
         here = self._tool(arm, arm.q)
         arm.retreat_up = None
         if here[2] < CARRY_HEIGHT - 0.01 and 0 <= here[0] <= self.inst.width:
-            q, res = ur5e.ik(self._to_base(arm, np.array([here[0], here[1], CARRY_HEIGHT])), arm.q,
-                             yaw=-arm.base_yaw)
+            q, res = ur5e.ik(self._to_base(arm, np.array([here[0], here[1], CARRY_HEIGHT])), arm.q, yaw=-arm.base_yaw)
             if res < self.ex.ik_tolerance:
                 arm.retreat_up = q
 
@@ -882,8 +1012,9 @@ class _Sim:
             # handoff pose, there again for the other arm once it arrives.
             mark = self._hand_mark(arm)
             back = None if mark is None else (lambda i=op.action, m=mark: self.at_hand.setdefault(i, set()).add(m))
-            arm.ops.insert(0, _Op("move", op.action, "travel", target=lambda pos=self._wait_pos(arm): pos,
-                                  on_done=back))
+            arm.ops.insert(
+                0, _Op("move", op.action, "travel", target=lambda pos=self._wait_pos(arm): pos, on_done=back)
+            )
             arm.started = False
             arm.resume_high = True
 
@@ -937,21 +1068,36 @@ class _Sim:
                 message = problems[0]
             elif far:
                 worst = max(far, key=lambda i: errors[i])
-                message = (f"{len(far)} object(s) off goal by more than {ex.tolerance * 1000:g} mm "
-                           f"(object {worst}: {errors[worst] * 1000:.1f} mm)")
+                message = (
+                    f"{len(far)} object(s) off goal by more than {ex.tolerance * 1000:g} mm "
+                    f"(object {worst}: {errors[worst] * 1000:.1f} mm)"
+                )
         T = self.t
         busy = tuple(a.busy for a in self.arms)
         yld = tuple(a.yield_time for a in self.arms)
         idle = tuple(max(0.0, T - b - y) for b, y in zip(busy, yld))
         return ExecutionResult(
-            executor="pybullet", success=not message, message=message, execution_time=T,
-            busy=busy, yielding=yld, idle=idle,
+            executor="pybullet",
+            success=not message,
+            message=message,
+            execution_time=T,
+            busy=busy,
+            yielding=yld,
+            idle=idle,
             conflict_proportion=(sum(yld) / (2 * T)) if T > 0 else 0.0,
-            n_yields=self.n_yields, n_detours=0, pose_errors=tuple(errors), wall_time=wall,
-            meta={"fc_makespan": self.tl.makespan, "arm_contact_time": self.contact_time,
-                  "sim_steps": int(round(T / ex.dt)), "realtime_factor": (T / wall) if wall > 0 else None,
-                  "yields": self.yield_log,
-                  "op_log": [(k, lab, i, t0, t1, p0.tolist(), p1.tolist()) for k, lab, i, t0, t1, p0, p1 in self.log]})
+            n_yields=self.n_yields,
+            n_detours=0,
+            pose_errors=tuple(errors),
+            wall_time=wall,
+            meta={
+                "fc_makespan": self.tl.makespan,
+                "arm_contact_time": self.contact_time,
+                "sim_steps": int(round(T / ex.dt)),
+                "realtime_factor": (T / wall) if wall > 0 else None,
+                "yields": self.yield_log,
+                "op_log": [(k, lab, i, t0, t1, p0.tolist(), p1.tolist()) for k, lab, i, t0, t1, p0, p1 in self.log],
+            },
+        )
 
 
 def _write_gif(path: str, frames: list, fps: float) -> None:

@@ -5,9 +5,33 @@ with :func:`~cdar.planners.base.register`, imported below, plus one
 ``conf/planner/<name>.yaml``.
 """
 
-from cdar.planners.base import (FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, Planner,
-                                PlanResult, get_planner, planner_names, register)
+from cdar.planners.base import (
+    FAILURE,
+    SUCCESS,
+    TIMEOUT,
+    Budget,
+    BudgetExceeded,
+    NoPlanExists,
+    Outcome,
+    Planner,
+    PlanResult,
+    get_planner,
+    planner_names,
+    register,
+)
 from cdar.planners import fchs, file, greedy, mchs, single, split  # noqa: F401  (importing registers each planner)
 
-__all__ = ["Budget", "BudgetExceeded", "NoPlanExists", "Outcome", "Planner", "PlanResult", "get_planner", "planner_names",
-           "register", "SUCCESS", "TIMEOUT", "FAILURE"]
+__all__ = [
+    "Budget",
+    "BudgetExceeded",
+    "NoPlanExists",
+    "Outcome",
+    "Planner",
+    "PlanResult",
+    "get_planner",
+    "planner_names",
+    "register",
+    "SUCCESS",
+    "TIMEOUT",
+    "FAILURE",
+]

@@ -101,7 +101,6 @@ class Problem:
     arms: tuple = (0, 1)
     home: tuple = ()  # objects whose start is their goal: at G from the start
 
-
     @classmethod
     def from_instance(cls, instance, arms: tuple = (0, 1)) -> "Problem":
         dep = dependency_matrix(instance)
@@ -111,9 +110,16 @@ class Problem:
         shared = min(b0, b1) - max(a0, a1) > instance.eps  # a strip of positive width
         offset = np.hypot(*(instance.start - instance.goal).T)
         home = tuple(np.nonzero(offset <= instance.tol)[0].tolist())
-        return cls(n=instance.n, start_mask=tuple(int(m) for m in instance.reach_masks(instance.start)),
-                   goal_mask=tuple(int(m) for m in instance.reach_masks(instance.goal)),
-                   blockers=blockers, blocking=blocking, shared=shared, arms=tuple(arms), home=home)
+        return cls(
+            n=instance.n,
+            start_mask=tuple(int(m) for m in instance.reach_masks(instance.start)),
+            goal_mask=tuple(int(m) for m in instance.reach_masks(instance.goal)),
+            blockers=blockers,
+            blocking=blocking,
+            shared=shared,
+            arms=tuple(arms),
+            home=home,
+        )
 
     def start_state(self) -> tuple:
         """Every object at its start, except those whose start is their goal (already ``G``)."""

@@ -212,11 +212,21 @@ class Planner:
                     plan = None
         if plan is not None and status == SUCCESS:
             metrics = plan_metrics(instance, plan).as_dict()
-            plan = Plan(plan.clock, plan.actions, {**plan.meta, "planner": self.name, "plan_time": plan_time, **metrics})
+            plan = Plan(
+                plan.clock, plan.actions, {**plan.meta, "planner": self.name, "plan_time": plan_time, **metrics}
+            )
         else:
             plan = None
-        return PlanResult(planner=self.name, status=status, message=message, plan=plan,
-                          plan_time=plan_time, nodes=budget.nodes, metrics=metrics, stats=outcome.stats)
+        return PlanResult(
+            planner=self.name,
+            status=status,
+            message=message,
+            plan=plan,
+            plan_time=plan_time,
+            nodes=budget.nodes,
+            metrics=metrics,
+            stats=outcome.stats,
+        )
 
 
 _REGISTRY: dict[str, Callable[..., Planner]] = {}

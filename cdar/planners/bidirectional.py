@@ -85,9 +85,16 @@ START, GOAL = "start", "goal"
 
 
 # -- perturbation ------------------------------------------------------------------------
-def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.random.Generator,
-                 samples: int = 400, prefer: Sequence[int] = (), arms: Sequence[int] = (0, 1),
-                 budget=None) -> Optional[Action]:
+def perturbation(
+    instance,
+    positions: np.ndarray,
+    targets: np.ndarray,
+    rng: np.random.Generator,
+    samples: int = 400,
+    prefer: Sequence[int] = (),
+    arms: Sequence[int] = (0, 1),
+    budget=None,
+) -> Optional[Action]:
     """One pick-n-place that moves a goal blocker of ``positions`` to a random free pose, or None.
 
     ``targets`` is where the search is heading (the goal for the start tree,
@@ -136,8 +143,9 @@ def perturbation(instance, positions: np.ndarray, targets: np.ndarray, rng: np.r
             if found is None:
                 continue
             pose, blocked = found
-            action = Action(o, (int(arm),), (float(pos[o][0]), float(pos[o][1])),
-                            (float(pose[0]), float(pose[1])), 0, 1)
+            action = Action(
+                o, (int(arm),), (float(pos[o][0]), float(pos[o][1])), (float(pose[0]), float(pose[1])), 0, 1
+            )
             gain = int(blocks[:, o].sum()) - blocked
             if gain > best_gain:
                 best, best_gain = action, gain
@@ -225,12 +233,22 @@ class _Link:
     start_node: int
     goal_node: int
     actions: list  # from the start node's arrangement to the goal node's
-    side: str      # the tree whose plan made the connection
+    side: str  # the tree whose plan made the connection
 
 
 class _Search:
-    def __init__(self, instance, prefix: Allocation, between: Between, budget, rng, explore: float,
-                 stuck_after: int, samples: int, arms: tuple):
+    def __init__(
+        self,
+        instance,
+        prefix: Allocation,
+        between: Between,
+        budget,
+        rng,
+        explore: float,
+        stuck_after: int,
+        samples: int,
+        arms: tuple,
+    ):
         self.instance, self.between, self.budget, self.rng, self.arms = instance, between, budget, rng, arms
         self.explore, self.stuck_after, self.samples = explore, stuck_after, samples
         tol = instance.tol
@@ -293,8 +311,16 @@ class _Search:
     def unstick(self, side: str, i: int):
         """A child of stuck node ``i`` by a perturbation: ``(link, child)``, ``child`` None if none is found."""
         node = self.trees[side].nodes[i]
-        action = perturbation(self.instance, node.positions, self.targets[side], self.rng, self.samples,
-                              prefer=[node.hint], arms=self.arms, budget=self.budget)
+        action = perturbation(
+            self.instance,
+            node.positions,
+            self.targets[side],
+            self.rng,
+            self.samples,
+            prefer=[node.hint],
+            arms=self.arms,
+            budget=self.budget,
+        )
         if action is None:
             return None, None
         self.perturbations += 1
@@ -332,9 +358,18 @@ class _Search:
         return join([prefix.actions, *start_edges, link.actions, *back])
 
 
-def connect(instance, prefix: Allocation, between: Between, budget, rng: np.random.Generator,
-            max_rounds: int = 200, explore: float = 0.3, stuck_after: int = 2, samples: int = 400,
-            arms: tuple = (0, 1)) -> tuple:
+def connect(
+    instance,
+    prefix: Allocation,
+    between: Between,
+    budget,
+    rng: np.random.Generator,
+    max_rounds: int = 200,
+    explore: float = 0.3,
+    stuck_after: int = 2,
+    samples: int = 400,
+    arms: tuple = (0, 1),
+) -> tuple:
     """A step plan from ``instance.start`` to ``instance.goal`` that begins with ``prefix``'s actions.
 
     ``prefix`` is a partial :class:`~cdar.planners.buffers.Allocation` (its
@@ -364,9 +399,12 @@ def connect(instance, prefix: Allocation, between: Between, budget, rng: np.rand
         link = _Link(0, 0, [], START)  # the prefix already ends at the goal
     while link is None:
         if rounds >= max_rounds:
-            raise BudgetExceeded(FAILURE, f"bi-directional search found no connection in {max_rounds} rounds "
-                                          f"({len(search.trees[START].nodes)} start nodes, "
-                                          f"{len(search.trees[GOAL].nodes)} goal nodes)")
+            raise BudgetExceeded(
+                FAILURE,
+                f"bi-directional search found no connection in {max_rounds} rounds "
+                f"({len(search.trees[START].nodes)} start nodes, "
+                f"{len(search.trees[GOAL].nodes)} goal nodes)",
+            )
         budget.check_time()
         rounds += 1
         link = search.grow(START) or search.grow(GOAL)
@@ -376,7 +414,12 @@ def connect(instance, prefix: Allocation, between: Between, budget, rng: np.rand
     report = validate_plan(instance, Plan("steps", tuple(actions)))
     if not report.ok:
         raise BudgetExceeded(FAILURE, f"the bi-directional search joined an invalid plan: {report.violations[0]}")
-    stats = {"rounds": rounds, "start_nodes": len(search.trees[START].nodes),
-             "goal_nodes": len(search.trees[GOAL].nodes), "connected_from": link.side,
-             "attempts": search.attempts, "perturbations": search.perturbations}
+    stats = {
+        "rounds": rounds,
+        "start_nodes": len(search.trees[START].nodes),
+        "goal_nodes": len(search.trees[GOAL].nodes),
+        "connected_from": link.side,
+        "attempts": search.attempts,
+        "perturbations": search.perturbations,
+    }
     return actions, stats

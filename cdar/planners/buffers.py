@@ -119,9 +119,16 @@ class Allocation:
     buffers: list = field(default_factory=list)  # (object, pose, t_in, t_out)
 
 
-def allocate_buffers(instance, moves: list, rng: np.random.Generator, samples: int = 400,
-                     batch: int = 100, start_positions: Optional[np.ndarray] = None,
-                     goal_positions: Optional[np.ndarray] = None, preset: Optional[dict] = None) -> Allocation:
+def allocate_buffers(
+    instance,
+    moves: list,
+    rng: np.random.Generator,
+    samples: int = 400,
+    batch: int = 100,
+    start_positions: Optional[np.ndarray] = None,
+    goal_positions: Optional[np.ndarray] = None,
+    preset: Optional[dict] = None,
+) -> Allocation:
     """Place every buffer of ``moves`` (timed primitive moves) and return the concrete actions.
 
     ``start_positions`` / ``goal_positions`` default to the instance's; the
@@ -153,18 +160,44 @@ def allocate_buffers(instance, moves: list, rng: np.random.Generator, samples: i
             t_out = np.inf if nxt is None else nxt.start
             take_arm = None if nxt is None else nxt.arms[0]
             chosen = None if preset is None else preset.get((m.object, m.end))
-            pose = _sample_buffer(instance, m, frm, goal[m.object], m.end, t_out, take_arm,
-                                  start, goal, lift_start, set_goal, placed, clearance, rng, samples, batch,
-                                  chosen)
+            pose = _sample_buffer(
+                instance,
+                m,
+                frm,
+                goal[m.object],
+                m.end,
+                t_out,
+                take_arm,
+                start,
+                goal,
+                lift_start,
+                set_goal,
+                placed,
+                clearance,
+                rng,
+                samples,
+                batch,
+                chosen,
+            )
             if pose is None:
                 return _prefix(instance, moves, actions, m, start, placed)
             placed.append((m.object, pose, m.end, t_out))
             to = pose
-        actions.append(Action(object=m.object, arms=tuple(m.arms), from_=(float(frm[0]), float(frm[1])),
-                              to=(float(to[0]), float(to[1])), start=m.start, end=m.end, exchange=m.exchange))
+        actions.append(
+            Action(
+                object=m.object,
+                arms=tuple(m.arms),
+                from_=(float(frm[0]), float(frm[1])),
+                to=(float(to[0]), float(to[1])),
+                start=m.start,
+                end=m.end,
+                exchange=m.exchange,
+            )
+        )
         pos[m.object] = to
-    return Allocation(actions=actions, complete=True, cut=max((m.end for m in moves), default=0),
-                      positions=pos, buffers=placed)
+    return Allocation(
+        actions=actions, complete=True, cut=max((m.end for m in moves), default=0), positions=pos, buffers=placed
+    )
 
 
 def _next_move(object_moves: list, m: TimedMove) -> Optional[TimedMove]:
@@ -172,8 +205,25 @@ def _next_move(object_moves: list, m: TimedMove) -> Optional[TimedMove]:
     return later[0] if later else None
 
 
-def _sample_buffer(instance, m, frm, goal_i, t_in, t_out, take_arm, start, goal, lift_start, set_goal,
-                   placed, clearance, rng, samples, batch, chosen=None):
+def _sample_buffer(
+    instance,
+    m,
+    frm,
+    goal_i,
+    t_in,
+    t_out,
+    take_arm,
+    start,
+    goal,
+    lift_start,
+    set_goal,
+    placed,
+    clearance,
+    rng,
+    samples,
+    batch,
+    chosen=None,
+):
     """A free pose for ``m``'s buffer over ``[t_in, t_out]`` (``chosen`` if it is one), or None after ``samples`` tries."""
     i = m.object
     others = np.arange(len(start)) != i
@@ -233,5 +283,6 @@ def _prefix(instance, moves, actions, failed, start, placed) -> Allocation:
     pos = start.copy()
     for a in kept:
         pos[a.object] = a.to
-    return Allocation(actions=kept, complete=False, cut=cut, positions=pos, failed=failed,
-                      buffers=[p for p in placed if p[2] <= cut])
+    return Allocation(
+        actions=kept, complete=False, cut=cut, positions=pos, failed=failed, buffers=[p for p in placed if p[2] <= cut]
+    )

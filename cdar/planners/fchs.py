@@ -113,8 +113,19 @@ from typing import Callable, NamedTuple, Optional
 import numpy as np
 
 from cdar.model import Instance
-from cdar.planners.actions import (ARM_BIT, B0, BUFFER_OF_ARM, BS, G, S, Move, Problem, arm_options, coordinated,
-                                   handoffs)
+from cdar.planners.actions import (
+    ARM_BIT,
+    B0,
+    BUFFER_OF_ARM,
+    BS,
+    G,
+    S,
+    Move,
+    Problem,
+    arm_options,
+    coordinated,
+    handoffs,
+)
 from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
 from cdar.planners.buffers import TimedMove
@@ -238,8 +249,14 @@ class FcModel:
     True
     """
 
-    def __init__(self, instance: Instance, fc: ResolvedFC, prob: Optional[Problem] = None,
-                 stay_weight: float = 0.0, budget: Optional[Budget] = None):
+    def __init__(
+        self,
+        instance: Instance,
+        fc: ResolvedFC,
+        prob: Optional[Problem] = None,
+        stay_weight: float = 0.0,
+        budget: Optional[Budget] = None,
+    ):
         # The travel table has (6n + 6)^2 entries, about 2 s of Python at n = 300: longer than a
         # short time limit on its own, so the budget's time is checked before every row.
         check = budget.check_time if budget is not None else _no_check
@@ -460,8 +477,10 @@ class FcModel:
                     cands[(arm, o, tgt)] = tuple(sorted(near))
         self.lend = max((near[0][0] for near in cands.values() if near), default=0.0)
         regions = (self.RB[0], self.RS), (self.RB[1], self.RS)
-        self._entry = {(arm, o, tgt): (min(D[r][tgt] + self.lend for r in regions[arm]), near)
-                       for (arm, o, tgt), near in cands.items()}
+        self._entry = {
+            (arm, o, tgt): (min(D[r][tgt] + self.lend for r in regions[arm]), near)
+            for (arm, o, tgt), near in cands.items()
+        }
 
     def _object_paths(self, o: int, st: int, w: int) -> tuple:
         """The ways object ``o`` (status ``st`` at pose ``w``) can still reach its goal in the repertoire.
@@ -490,8 +509,14 @@ class FcModel:
         tg, tr, th, HAND, goal = self.tg, self.tr, self.th, self.HAND, n + o
 
         def part(arm, work, entry, end, buffer):
-            return (arm, work - (self.lend if buffer else 0.0), entry, self._entry[(arm, o, entry)],
-                    D[end][self.REST[arm]] + (self.lend if buffer else 0.0), buffer)
+            return (
+                arm,
+                work - (self.lend if buffer else 0.0),
+                entry,
+                self._entry[(arm, o, entry)],
+                D[end][self.REST[arm]] + (self.lend if buffer else 0.0),
+                buffer,
+            )
 
         def finals(status, pose):
             smask, gmask = prob.status_mask(o, status), prob.goal_mask[o]
@@ -503,8 +528,12 @@ class FcModel:
             if not smask & gmask:
                 giver = 0 if smask & ARM_BIT[0] else 1
                 p = self.take_region(pose, giver)
-                out.append((part(giver, tg + D[p][HAND] + th, p, HAND, False),
-                            part(1 - giver, th + D[HAND][goal] + tr, HAND, goal, False)))
+                out.append(
+                    (
+                        part(giver, tg + D[p][HAND] + th, p, HAND, False),
+                        part(1 - giver, th + D[HAND][goal] + tr, HAND, goal, False),
+                    )
+                )
             return out
 
         paths = finals(st, w)
@@ -527,8 +556,10 @@ class FcModel:
                 giver = 0 if smask & ARM_BIT[0] else 1
                 recv = 1 - giver
                 reg = self.RB[recv]
-                first = (part(giver, tg + D[w][HAND] + th, w, HAND, False),
-                         part(recv, th + D[HAND][reg] + tr, HAND, reg, True))
+                first = (
+                    part(giver, tg + D[w][HAND] + th, w, HAND, False),
+                    part(recv, th + D[HAND][reg] + tr, HAND, reg, True),
+                )
                 paths += [first + f for f in finals(BUFFER_OF_ARM[recv], reg)]
         self._paths[key] = tuple(paths)
         return self._paths[key]
@@ -690,7 +721,6 @@ class FcModel:
                 f = split
         return f
 
-
     def priority(self, state: FcState) -> float:
         """The search's f: :meth:`lower_bound` plus ``stay_weight`` times a lower bound on the total buffer occupancy.
 
@@ -769,8 +799,14 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
                 commits.append(via[node])
                 node = parent[node]
             commits.reverse()
-            return commits, {"expanded": expanded, "generated": generated, "pruned": pruned,
-                             "h_start": h_start, "schedule_fc": model.makespan(state), "schedule_stay": state.stay}
+            return commits, {
+                "expanded": expanded,
+                "generated": generated,
+                "pruned": pruned,
+                "h_start": h_start,
+                "schedule_fc": model.makespan(state),
+                "schedule_stay": state.stay,
+            }
         budget.tick()
         expanded += 1
         for nxt, commit in model.successors(state):
@@ -802,8 +838,9 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             nbuf = sum(1 for s in nxt.statuses if s >= B0)
             heapq.heappush(heap, (model.priority(nxt), -depth[idx], nbuf, next(tie), idx))
         if len(states) > max_states:
-            raise BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached "
-                                          f"after {expanded} expansions")
+            raise BudgetExceeded(
+                FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
+            )
     raise BudgetExceeded(FAILURE, "search space exhausted without reaching the goal (no plan in the action model)")
 
 
@@ -825,13 +862,19 @@ def rank_timed_moves(commits) -> list:
     for c in commits:
         for m, (lifted, ex0, ex1, place0, _) in zip(c.moves, c.events):
             exchange = (rank[(ex0, EX0)], rank[(ex1, EX1)]) if len(m.arms) == 2 else None
-            out.append(TimedMove(m.object, tuple(m.arms), m.src, m.dst, rank[(lifted, LIFT)],
-                                 rank[(place0, PLACE)], exchange))
+            out.append(
+                TimedMove(m.object, tuple(m.arms), m.src, m.dst, rank[(lifted, LIFT)], rank[(place0, PLACE)], exchange)
+            )
     return out
 
 
-def fchs_schedule(instance: Instance, budget, fc: FCParams = FCParams(), max_states: int = 2_000_000,
-                  stay_weight: float = DEFAULT_STAY_WEIGHT) -> tuple:
+def fchs_schedule(
+    instance: Instance,
+    budget,
+    fc: FCParams = FCParams(),
+    max_states: int = 2_000_000,
+    stay_weight: float = DEFAULT_STAY_WEIGHT,
+) -> tuple:
     """An FC-optimal primitive schedule of ``instance`` on rank times: ``(timed_moves, stats)``.
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
@@ -882,13 +925,25 @@ class FchsPlanner(LazyPlanner):
 
     name = "fchs"
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True, weight: float = 1.0,
-                 anytime: bool = False, speed: float = DEFAULT_SPEED,
-                 t_grasp: Optional[float] = None, t_release: Optional[float] = None,
-                 t_handoff: Optional[float] = None, rest_margin: float = DEFAULT_REST_MARGIN,
-                 handoff_point: Optional[tuple] = None, fc: Optional[FCParams] = None,
-                 stay_weights: tuple = STAY_WEIGHTS):
+    def __init__(
+        self,
+        time_limit: float = 300.0,
+        max_nodes: Optional[int] = None,
+        max_states: int = 2_000_000,
+        buffer_samples: int = 400,
+        seed: int = 0,
+        fallback: bool = True,
+        weight: float = 1.0,
+        anytime: bool = False,
+        speed: float = DEFAULT_SPEED,
+        t_grasp: Optional[float] = None,
+        t_release: Optional[float] = None,
+        t_handoff: Optional[float] = None,
+        rest_margin: float = DEFAULT_REST_MARGIN,
+        handoff_point: Optional[tuple] = None,
+        fc: Optional[FCParams] = None,
+        stay_weights: tuple = STAY_WEIGHTS,
+    ):
         super().__init__(time_limit, max_nodes, max_states, buffer_samples, seed, fallback, weight, anytime)
         if self.weight != 1.0 or self.anytime:
             raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
@@ -896,9 +951,14 @@ class FchsPlanner(LazyPlanner):
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
         if fc is None:
-            fc = FCParams(speed=speed, t_grasp=t_grasp, t_release=t_release, t_handoff=t_handoff,
-                          rest_margin=rest_margin,
-                          handoff_point=None if handoff_point is None else tuple(handoff_point))
+            fc = FCParams(
+                speed=speed,
+                t_grasp=t_grasp,
+                t_release=t_release,
+                t_handoff=t_handoff,
+                rest_margin=rest_margin,
+                handoff_point=None if handoff_point is None else tuple(handoff_point),
+            )
         self.fc = fc
 
     def _plan(self, instance, budget):
@@ -909,8 +969,9 @@ class FchsPlanner(LazyPlanner):
             last = attempt == len(weights)
 
             schedule = FchsScheduler(self.fc, self.max_states, stay_weight=weight)
-            outcome = plan_lazily(instance, schedule, budget, rng, samples=self.buffer_samples,
-                                  fallback=self.fallback and last)
+            outcome = plan_lazily(
+                instance, schedule, budget, rng, samples=self.buffer_samples, fallback=self.fallback and last
+            )
             if outcome.plan is not None or last:
                 break
         outcome.stats.update(fchs_attempts=attempt, stay_weight=weight)

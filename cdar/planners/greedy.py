@@ -124,8 +124,9 @@ def _pairwise_dist(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 class _Turn:
     """What one arm sees when it chooses: blocked goals and reach, given the step so far."""
 
-    def __init__(self, instance: Instance, pos: np.ndarray, done: np.ndarray,
-                 lifted: np.ndarray, setdowns: list[Point]):
+    def __init__(
+        self, instance: Instance, pos: np.ndarray, done: np.ndarray, lifted: np.ndarray, setdowns: list[Point]
+    ):
         r2 = 2.0 * instance.radius - instance.eps
         staying = ~lifted
         # conflict[i, j]: goal i overlaps disc j, which stays on the table during this step.
@@ -163,9 +164,15 @@ class GreedyPlanner(Planner):
 
     name = "greedy"
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None,
-                 max_steps: Optional[int] = None, buffer_samples: int = 200, seed: int = 0,
-                 rest_margin: float = 0.1):
+    def __init__(
+        self,
+        time_limit: float = 300.0,
+        max_nodes: Optional[int] = None,
+        max_steps: Optional[int] = None,
+        buffer_samples: int = 200,
+        seed: int = 0,
+        rest_margin: float = 0.1,
+    ):
         super().__init__(time_limit, max_nodes)
         if max_steps is not None and max_steps < 1:
             raise PlannerError(f"max_steps {max_steps} must be >= 1")
@@ -196,16 +203,27 @@ class GreedyPlanner(Planner):
         t = 0
         while not done.all():
             if t >= max_steps:
-                return Outcome(None, FAILURE, f"step cap of {max_steps} reached with {int((~done).sum())} objects not at goal", stats)
+                return Outcome(
+                    None,
+                    FAILURE,
+                    f"step cap of {max_steps} reached with {int((~done).sum())} objects not at goal",
+                    stats,
+                )
             budget.tick()
             moves = self._step(instance, t, pos, done, buffered, ee, rng, budget)
             if not moves:
                 left = np.flatnonzero(~done)
                 shown = ", ".join(map(str, left[:8].tolist())) + (", ..." if len(left) > 8 else "")
-                return Outcome(None, FAILURE, f"stalled at step {t}: no arm can move any of the {len(left)} objects not at goal ({shown})", stats)
+                return Outcome(
+                    None,
+                    FAILURE,
+                    f"stalled at step {t}: no arm can move any of the {len(left)} objects not at goal ({shown})",
+                    stats,
+                )
             for obj, arms, to in moves:
-                actions.append(Action(obj, arms, (float(pos[obj][0]), float(pos[obj][1])),
-                                      (float(to[0]), float(to[1])), t, t + 1))
+                actions.append(
+                    Action(obj, arms, (float(pos[obj][0]), float(pos[obj][1])), (float(to[0]), float(to[1])), t, t + 1)
+                )
                 at_goal = bool(np.hypot(*(np.asarray(to) - goal[obj])) <= instance.tol)
                 pos[obj] = to
                 done[obj] = at_goal
@@ -220,13 +238,15 @@ class GreedyPlanner(Planner):
             stats["steps"] = t
         return Outcome(Plan("steps", tuple(actions), {"seed": self.seed}), SUCCESS, "", stats)
 
-    def _step(self, instance, t, pos, done, buffered, ee, rng, budget: Budget) -> list[tuple[int, tuple[int, ...], Point]]:
+    def _step(
+        self, instance, t, pos, done, buffered, ee, rng, budget: Budget
+    ) -> list[tuple[int, tuple[int, ...], Point]]:
         """The moves of step ``t``: ``(object, arms, to)`` triples, arms choosing in turn."""
         lifted = np.zeros(instance.n, dtype=bool)
         setdowns: list[Point] = []
         free = [True, True]
         moves: list[tuple[int, tuple[int, ...], Point]] = []
-        for arm in ((0, 1) if t % 2 == 0 else (1, 0)):
+        for arm in (0, 1) if t % 2 == 0 else (1, 0):
             if not free[arm]:
                 continue
             view = _Turn(instance, pos, done, lifted, setdowns)
@@ -293,25 +313,40 @@ class GreedyPlanner(Planner):
     def _can_follow(arm: int, other_free: bool, view: _Turn, a: int, b: int) -> bool:
         """Whether the other arm can take ``a`` to its goal in this step once ``b`` leaves it."""
         other_bit = 1 << (1 - arm)
-        return (other_free and not view.by_setdown[a] and bool(view.pos_mask[a] & other_bit)
-                and bool(view.goal_mask[a] & other_bit) and np.flatnonzero(view.conflict[a]).tolist() == [b])
+        return (
+            other_free
+            and not view.by_setdown[a]
+            and bool(view.pos_mask[a] & other_bit)
+            and bool(view.goal_mask[a] & other_bit)
+            and np.flatnonzero(view.conflict[a]).tolist() == [b]
+        )
 
     @staticmethod
     def _can_swap(arm: int, view: _Turn, a: int, b: int) -> bool:
         """Whether ``arm`` can take ``b`` to its goal when ``a`` is the only disc there (a 2-cycle)."""
-        return (bool(view.goal_mask[b] >> arm & 1) and not view.by_setdown[b]
-                and np.flatnonzero(view.conflict[b]).tolist() in ([], [a]))
+        return (
+            bool(view.goal_mask[b] >> arm & 1)
+            and not view.by_setdown[b]
+            and np.flatnonzero(view.conflict[b]).tolist() in ([], [a])
+        )
 
 
 class _BufferSamples:
     """Buffer poses sampled in one arm's reach for one turn, ranked per blocker by rule 4."""
 
-    def __init__(self, instance: Instance, arm: int, count: int, pos: np.ndarray, done: np.ndarray,
-                 view: _Turn, rng: np.random.Generator):
+    def __init__(
+        self,
+        instance: Instance,
+        arm: int,
+        count: int,
+        pos: np.ndarray,
+        done: np.ndarray,
+        view: _Turn,
+        rng: np.random.Generator,
+    ):
         W, H, r = instance.width, instance.height, instance.radius
         a, b = instance.reach[arm]
-        self.points = np.column_stack([rng.uniform(max(a, r), min(b, W - r), count),
-                                       rng.uniform(r, H - r, count)])
+        self.points = np.column_stack([rng.uniform(max(a, r), min(b, W - r), count), rng.uniform(r, H - r, count)])
         # Buffers keep the generator's clearance from every disc that stays during the step
         # and from the other set-down; the blocker's own vacated pose is subtracted per blocker.
         clear = 2.0 * r + instance.min_gap

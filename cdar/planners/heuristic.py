@@ -227,8 +227,11 @@ def buffer_components(prob, nodes, crossing_free: bool, crossing=None) -> list:
     """
     live = set(nodes)
     adj = {i: [j for j in prob.blockers[i] if j in live] for i in live}
-    return [tuple(sorted(c)) for c in strongly_connected(sorted(live), adj)
-            if forces_buffer(prob, c, crossing_free, crossing)]
+    return [
+        tuple(sorted(c))
+        for c in strongly_connected(sorted(live), adj)
+        if forces_buffer(prob, c, crossing_free, crossing)
+    ]
 
 
 def strongly_connected(nodes, adj) -> list:
@@ -430,8 +433,11 @@ class CyclePackingBound:
             return []  # fewer than two objects
         nodes = _bits(rest)
         adj = {i: [j for j in self.adj[i] if rest >> j & 1] for i in nodes}
-        return [tuple(sorted(c)) for c in strongly_connected(nodes, adj)
-                if (len(c) >= 3 if self.every_plan else forces_buffer(self.prob, c, self.crossing_free, self.crossing))]
+        return [
+            tuple(sorted(c))
+            for c in strongly_connected(nodes, adj)
+            if (len(c) >= 3 if self.every_plan else forces_buffer(self.prob, c, self.crossing_free, self.crossing))
+        ]
 
     def _pool(self, comp: list, mask: int) -> tuple:
         """Costly cycles (as bit masks) of one component, shortest first."""
@@ -439,8 +445,7 @@ class CyclePackingBound:
         found = set()
         for v in comp:
             for u in adj[v]:
-                if (not self.every_plan and u > v and mask >> u & 1 and v in adj[u]
-                        and not swappable(prob, v, u)):
+                if not self.every_plan and u > v and mask >> u & 1 and v in adj[u] and not swappable(prob, v, u):
                     found.add(1 << v | 1 << u)
         # Simple cycles of length 3..MAX_SHORT, each listed from its least vertex.
         for s in comp:

@@ -89,8 +89,15 @@ class Scheduler(Protocol):
     repairable: bool
     arms: tuple
 
-    def __call__(self, instance: Instance, budget: Budget, room: BufferRoom, forbid: frozenset = frozenset(),
-                 below: Optional[int] = None, cap: Optional[int] = None) -> Schedule: ...
+    def __call__(
+        self,
+        instance: Instance,
+        budget: Budget,
+        room: BufferRoom,
+        forbid: frozenset = frozenset(),
+        below: Optional[int] = None,
+        cap: Optional[int] = None,
+    ) -> Schedule: ...
 
     def fast(self, weight: float = FALLBACK_WEIGHT) -> "Scheduler":
         """A bounded-suboptimal variant of at least ``weight`` (fewer expansions), for repairs and the fall-back."""
@@ -99,8 +106,9 @@ class Scheduler(Protocol):
 
 def sub_instance(instance: Instance, start: np.ndarray, goal: np.ndarray) -> Instance:
     """The same table, radius, reach and gap with another start and goal arrangement."""
-    return Instance(instance.width, instance.height, instance.radius, instance.reach, start, goal,
-                    {"min_gap": instance.min_gap})
+    return Instance(
+        instance.width, instance.height, instance.radius, instance.reach, start, goal, {"min_gap": instance.min_gap}
+    )
 
 
 @dataclass
@@ -108,13 +116,19 @@ class Attempt:
     """What planning between two arrangements gave: the allocation and the search's account."""
 
     alloc: Allocation
-    first: Schedule            # the first schedule (before any repair)
+    first: Schedule  # the first schedule (before any repair)
     repairs: int = 0
     generated: int = 0
 
 
-def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Generator,
-          samples: int = 400, budget: Optional[Budget] = None) -> tuple[Allocation, Optional[tuple]]:
+def place(
+    instance: Instance,
+    room: BufferRoom,
+    moves: list,
+    rng: np.random.Generator,
+    samples: int = 400,
+    budget: Optional[Budget] = None,
+) -> tuple[Allocation, Optional[tuple]]:
     """Concrete actions of ``moves``: ``(allocation, failing stay as (object, class) or None)``.
 
     Joint grid placement first; when it fails, lazy allocation's sampler.
@@ -138,9 +152,17 @@ def place(instance: Instance, room: BufferRoom, moves: list, rng: np.random.Gene
     return alloc, (alloc.failed.object, alloc.failed.dst)
 
 
-def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: np.random.Generator,
-                 start: np.ndarray, goal: np.ndarray, samples: int = 400, max_repairs: int = MAX_REPAIRS,
-                 below: Optional[int] = None) -> Attempt:
+def plan_between(
+    instance: Instance,
+    scheduler: Scheduler,
+    budget: Budget,
+    rng: np.random.Generator,
+    start: np.ndarray,
+    goal: np.ndarray,
+    samples: int = 400,
+    max_repairs: int = MAX_REPAIRS,
+    below: Optional[int] = None,
+) -> Attempt:
     """Schedule from ``start`` to ``goal``, place its buffers, and repair up to ``max_repairs`` times.
 
     The allocation returned is complete when some schedule was placed; else
@@ -157,8 +179,9 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
         # whose feasible prefix the fall-back continues from.
         first = scheduler(sub, budget, None, frozenset(), below)
         first.stats["room_infeasible"] = True
-        return Attempt(place(sub, room, first.moves, rng, samples, budget)[0], first, 0,
-                       first.stats.get("generated", 0))
+        return Attempt(
+            place(sub, room, first.moves, rng, samples, budget)[0], first, 0, first.stats.get("generated", 0)
+        )
     generated = first.stats.get("generated", 0)
     alloc, failed = place(sub, room, first.moves, rng, samples, budget)
     if alloc.complete or not scheduler.repairable:
@@ -189,8 +212,15 @@ def plan_between(instance: Instance, scheduler: Scheduler, budget: Budget, rng: 
     return Attempt(alloc, first, repairs, generated)
 
 
-def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: np.random.Generator,
-                samples: int = 400, fallback: bool = True, below: Optional[int] = None) -> Outcome:
+def plan_lazily(
+    instance: Instance,
+    scheduler: Scheduler,
+    budget: Budget,
+    rng: np.random.Generator,
+    samples: int = 400,
+    fallback: bool = True,
+    below: Optional[int] = None,
+) -> Outcome:
     """A concrete step plan for ``instance``: the scheduler's, with buffers placed (and repaired) lazily.
 
     ``stats`` reports the first schedule's search statistics (``expanded``,
@@ -201,15 +231,25 @@ def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: n
     """
     att = plan_between(instance, scheduler, budget, rng, instance.start, instance.goal, samples, below=below)
     generated = att.generated
-    stats = {**att.first.stats, "schedule_steps": att.first.length, "model_lower_bound": att.first.lower_bound,
-             "repairs": att.repairs, "fallback_used": False}
+    stats = {
+        **att.first.stats,
+        "schedule_steps": att.first.length,
+        "model_lower_bound": att.first.lower_bound,
+        "repairs": att.repairs,
+        "fallback_used": False,
+    }
     if att.alloc.complete:
         return Outcome(Plan("steps", tuple(att.alloc.actions)), SUCCESS, "", {**stats, "generated": generated})
     prefix = att.alloc
     if not fallback:
-        return Outcome(None, FAILURE, f"buffer allocation failed at t={prefix.failed.start} "
-                                      f"(object {prefix.failed.object}) after {att.repairs} repairs and the "
-                                      f"fall-back is off", {**stats, "generated": generated})
+        return Outcome(
+            None,
+            FAILURE,
+            f"buffer allocation failed at t={prefix.failed.start} "
+            f"(object {prefix.failed.object}) after {att.repairs} repairs and the "
+            f"fall-back is off",
+            {**stats, "generated": generated},
+        )
     from cdar.planners.bidirectional import connect
 
     fast = scheduler.fast()
@@ -227,8 +267,12 @@ def plan_lazily(instance: Instance, scheduler: Scheduler, budget: Budget, rng: n
             rest = between(prefix.positions, instance.goal)
             if rest.complete:
                 actions = join([prefix.actions, rest.actions])
-                return Outcome(Plan("steps", tuple(actions)), SUCCESS, "",
-                               {**stats, "fallback_kind": "prefix", "generated": counter["generated"]})
+                return Outcome(
+                    Plan("steps", tuple(actions)),
+                    SUCCESS,
+                    "",
+                    {**stats, "fallback_kind": "prefix", "generated": counter["generated"]},
+                )
         actions, bstats = connect(instance, prefix, between, budget, rng, arms=scheduler.arms)
     except (BudgetExceeded, NoPlanExists) as exc:  # keep the first schedule's statistics in the result row
         exc.stats = {**stats, "generated": counter["generated"], **exc.stats}
@@ -274,9 +318,17 @@ class LazyPlanner(Planner):
     fall-back), ``time_to_first`` (seconds until the first plan).
     """
 
-    def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None, max_states: int = 2_000_000,
-                 buffer_samples: int = 400, seed: int = 0, fallback: bool = True, weight: float = 1.0,
-                 anytime: bool = False):
+    def __init__(
+        self,
+        time_limit: float = 300.0,
+        max_nodes: Optional[int] = None,
+        max_states: int = 2_000_000,
+        buffer_samples: int = 400,
+        seed: int = 0,
+        fallback: bool = True,
+        weight: float = 1.0,
+        anytime: bool = False,
+    ):
         super().__init__(time_limit, max_nodes)
         if int(max_states) < 1:
             raise PlannerError(f"max_states={max_states} must be >= 1")
@@ -297,8 +349,9 @@ class LazyPlanner(Planner):
     def _plan(self, instance, budget):
         rng = np.random.default_rng(self.seed)
         if not self.anytime:
-            out = plan_lazily(instance, self.scheduler(self.weight), budget, rng,
-                              samples=self.buffer_samples, fallback=self.fallback)
+            out = plan_lazily(
+                instance, self.scheduler(self.weight), budget, rng, samples=self.buffer_samples, fallback=self.fallback
+            )
             out.stats["time_to_first"] = budget.elapsed if out.plan is not None else None
             return certify(out)
         return self._anytime(instance, budget, rng)
@@ -313,8 +366,15 @@ class LazyPlanner(Planner):
         for w in weights:
             below = None if best is None else int(best.plan.makespan)
             try:
-                out = plan_lazily(instance, self.scheduler(w), budget, rng,
-                                  samples=self.buffer_samples, fallback=self.fallback and best is None, below=below)
+                out = plan_lazily(
+                    instance,
+                    self.scheduler(w),
+                    budget,
+                    rng,
+                    samples=self.buffer_samples,
+                    fallback=self.fallback and best is None,
+                    below=below,
+                )
             except NoPlanExists:
                 if best is None:
                     raise

@@ -63,12 +63,28 @@ class StepScheduler:
     max_states: int = 2_000_000
     repairable: bool = True
 
-    def __call__(self, instance, budget, room: Optional[BufferRoom] = None, forbid: frozenset = frozenset(),
-                 below: Optional[int] = None, cap: Optional[int] = None) -> Schedule:
+    def __call__(
+        self,
+        instance,
+        budget,
+        room: Optional[BufferRoom] = None,
+        forbid: frozenset = frozenset(),
+        below: Optional[int] = None,
+        cap: Optional[int] = None,
+    ) -> Schedule:
         prob = Problem.from_instance(instance, arms=self.arms)
-        steps, stats = astar(prob, budget, h_counts=self.h_counts, max_states=self.max_states,
-                             cycle_bound=CyclePackingBound(prob), room=room, forbid=forbid, weight=self.weight,
-                             below=below, max_pops=cap)
+        steps, stats = astar(
+            prob,
+            budget,
+            h_counts=self.h_counts,
+            max_states=self.max_states,
+            cycle_bound=CyclePackingBound(prob),
+            room=room,
+            forbid=forbid,
+            weight=self.weight,
+            below=below,
+            max_pops=cap,
+        )
         return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
 
     def fast(self, weight: float = FALLBACK_WEIGHT) -> "StepScheduler":

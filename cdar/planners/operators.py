@@ -93,8 +93,9 @@ class OperatorTable:
         n, arms = prob.n, tuple(prob.arms)
         self.n, self.arms, self.two = n, arms, len(arms) == 2
         relay = prob.shared and self.two
-        self.decode = {_code(d0, d1, ds): (d0, d1, ds)
-                       for d0 in range(-2, 3) for d1 in range(-2, 3) for ds in range(-2, 3)}
+        self.decode = {
+            _code(d0, d1, ds): (d0, d1, ds) for d0 in range(-2, 3) for d1 in range(-2, 3) for ds in range(-2, 3)
+        }
 
         # An entry is (move, object, next-state key, delta code, dst, (move,) as a one-move step).
         def entry(i, arms_, src, dst):
@@ -150,8 +151,9 @@ class OperatorTable:
                     steps = []
                     for k, other in ((0, 1), (1, 0)):
                         bit, other_bit = _ARM_BIT[k], _ARM_BIT[other]
-                        if not (prob.status_mask(i, st) & bit and prob.goal_mask[i] & bit
-                                and prob.start_mask[b] & other_bit):
+                        if not (
+                            prob.status_mask(i, st) & bit and prob.goal_mask[i] & bit and prob.start_mask[b] & other_bit
+                        ):
                             continue
                         fill = entry(i, (k,), st, G)
                         if b_free and prob.goal_mask[b] & other_bit:
@@ -159,8 +161,9 @@ class OperatorTable:
                         else:
                             clear = entry(b, (other,), S, prob.buffer_class(b, other))
                         ea, eb = (fill, clear) if k == 0 else (clear, fill)
-                        steps.append(((ea[0], eb[0]), ea[3] + eb[3], pair_key(ea[2], eb[2]),
-                                      ea[1], ea[4], eb[1], eb[4]))
+                        steps.append(
+                            ((ea[0], eb[0]), ea[3] + eb[3], pair_key(ea[2], eb[2]), ea[1], ea[4], eb[1], eb[4])
+                        )
                     variants.append(tuple(steps))
                 if any(variants):
                     out[1 << b] = (b, *variants)
@@ -169,13 +172,26 @@ class OperatorTable:
         # rows[i][st * 4 + 2 * free + vacate] = (arm 0's entries, arm 1's entries, handoffs,
         # coordinated steps) when both arms are in use, else (the arm's entries,)
         coord = [[coord_row(i, st) for st in range(5)] for i in range(n)]
-        self.rows = tuple(tuple((arm_row(i, 0, *f), arm_row(i, 1, *f), hand_row(i, f[0], f[1]), coord[i][f[0]])
-                                if self.two else (arm_row(i, arms[0], *f),) for f in flags) for i in range(n))
+        self.rows = tuple(
+            tuple(
+                (arm_row(i, 0, *f), arm_row(i, 1, *f), hand_row(i, f[0], f[1]), coord[i][f[0]])
+                if self.two
+                else (arm_row(i, arms[0], *f),)
+                for f in flags
+            )
+            for i in range(n)
+        )
         self.blocker_bits = tuple(sum(1 << j for j in prob.blockers[i]) for i in range(n))
         self.blocking_bits = tuple(sum(1 << i for i in prob.blocking[j]) for j in range(n))
 
-    def select(self, state: tuple, counts: Counts, keep: Union[Callable[[int, int, int], bool], float],
-               f_of: Callable[[int, int, int], float], every: Optional[Callable[[], None]] = None) -> tuple:
+    def select(
+        self,
+        state: tuple,
+        counts: Counts,
+        keep: Union[Callable[[int, int, int], bool], float],
+        f_of: Callable[[int, int, int], float],
+        every: Optional[Callable[[], None]] = None,
+    ) -> tuple:
         """``(kept, later)``: see :func:`selected_successors`.
 
         ``every`` is called once per option of arm 0 while pairs are built (a
@@ -244,9 +260,9 @@ class OperatorTable:
                     continue
                 x = blocker_bits[i] & at_s
                 if st == S:
-                    r0, = rows[i][(0 if x else 2) + (1 if blocking_bits[i] & not_g else 0)]
+                    (r0,) = rows[i][(0 if x else 2) + (1 if blocking_bits[i] & not_g else 0)]
                 else:
-                    r0, = rows[i][4 * st + (0 if x else 2)]
+                    (r0,) = rows[i][4 * st + (0 if x else 2)]
                 if r0:
                     opts0 += r0
 
@@ -266,12 +282,12 @@ class OperatorTable:
                     lists.append(idx)
             if not lists:
                 continue
-            for j in (sorted(j for idx in lists for j in idx) if len(lists) > 1 else lists[0]):
+            for j in sorted(j for idx in lists for j in idx) if len(lists) > 1 else lists[0]:
                 e = opts[j]
                 if e[2] not in seen:
                     seen.add(e[2])
                     o = e[1]
-                    kept.append((e[5], state[:o] + (e[4],) + state[o + 1:], verdict[e[3]]))
+                    kept.append((e[5], state[:o] + (e[4],) + state[o + 1 :], verdict[e[3]]))
         if not two:
             return kept, later
 
@@ -310,7 +326,7 @@ class OperatorTable:
             if c is not None and e[2] not in seen:
                 seen.add(e[2])
                 o = e[1]
-                kept.append((e[5], state[:o] + (e[4],) + state[o + 1:], c))
+                kept.append((e[5], state[:o] + (e[4],) + state[o + 1 :], c))
 
         # Pairs of arm 0's and arm 1's options on different objects, m0-major. Decide per pair of
         # delta classes; build states only in the kept class pairs.
@@ -320,8 +336,11 @@ class OperatorTable:
             for code1, idx1 in classes1.items():
                 # a class pair has a child unless both classes hold one and the same object (an
                 # arm's options on one object are adjacent, at most two of them)
-                if (len(idx0) <= 2 and len(idx1) <= 2 and opts0[idx0[0]][1] == opts0[idx0[-1]][1]
-                        == opts1[idx1[0]][1] == opts1[idx1[-1]][1]):
+                if (
+                    len(idx0) <= 2
+                    and len(idx1) <= 2
+                    and opts0[idx0[0]][1] == opts0[idx0[-1]][1] == opts1[idx1[0]][1] == opts1[idx1[-1]][1]
+                ):
                     continue
                 code = code0 + code1
                 c = get(code, _MISS)
@@ -350,9 +369,15 @@ class OperatorTable:
 _cache: list = [None]  # the last (prob, table, OperatorTable), held so the identity check is sound
 
 
-def selected_successors(prob: Problem, state: tuple, table: tuple, counts: Counts,
-                        keep: Union[Callable[[int, int, int], bool], float], f_of: Callable[[int, int, int], float],
-                        ops: Optional[OperatorTable] = None) -> tuple:
+def selected_successors(
+    prob: Problem,
+    state: tuple,
+    table: tuple,
+    counts: Counts,
+    keep: Union[Callable[[int, int, int], bool], float],
+    f_of: Callable[[int, int, int], float],
+    ops: Optional[OperatorTable] = None,
+) -> tuple:
     """The children of ``state`` whose counts pass ``keep``, and the least ``f_of`` of the others.
 
     Returns ``(kept, later)``. ``kept`` is the list of ``(step, next_state,
@@ -380,8 +405,15 @@ def selected_successors(prob: Problem, state: tuple, table: tuple, counts: Count
     return ops.select(state, counts, keep, f_of)
 
 
-def filtered_successors(prob: Problem, state: tuple, table: tuple, counts: Counts, bound: float,
-                        f_of: Callable[[int, int, int], float], every: Optional[Callable[[], None]] = None) -> tuple:
+def filtered_successors(
+    prob: Problem,
+    state: tuple,
+    table: tuple,
+    counts: Counts,
+    bound: float,
+    f_of: Callable[[int, int, int], float],
+    every: Optional[Callable[[], None]] = None,
+) -> tuple:
     """The reference of :func:`selected_successors`: build every child of ``successors()``, then filter.
 
     Returns ``(kept, later, generated)``: the ``(step, next_state,

@@ -387,7 +387,7 @@ def schedule_stays(instance, room: BufferRoom, moves) -> list:
     for idx, m in enumerate(moves):
         if m.dst < B0:
             continue
-        nxt = next((x for x in moves[idx + 1:] if x.object == m.object), None)
+        nxt = next((x for x in moves[idx + 1 :] if x.object == m.object), None)
         t_in, t_out = m.end, (math.inf if nxt is None else nxt.start)
         occ = 0
         for k in range(n):
@@ -409,8 +409,9 @@ class Placement(dict):
     failed: Optional[Stay] = None
 
 
-def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000,
-                check: Optional[Callable[[], None]] = None) -> Placement:
+def place_stays(
+    room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000, check: Optional[Callable[[], None]] = None
+) -> Placement:
     """Grid poses for all ``stays`` at once: each in its free set, apart from every stay it overlaps in time.
 
     Depth-first over the stays in order of set-down, each trying its free
@@ -443,8 +444,10 @@ def place_stays(room: BufferRoom, stays: Sequence[Stay], max_nodes: int = 5000,
             idx = idx[np.argsort(cost, kind="stable")]
         ranked.append([int(p) for p in idx])
     count = len(stays_o)
-    later = [[j for j in range(k + 1, count) if stays_o[j].t_in <= stays_o[k].t_out
-              and stays_o[k].t_in <= stays_o[j].t_out] for k in range(count)]
+    later = [
+        [j for j in range(k + 1, count) if stays_o[j].t_in <= stays_o[k].t_out and stays_o[k].t_in <= stays_o[j].t_out]
+        for k in range(count)
+    ]
     chosen: list = [None] * count
     misses = [0] * count
     nodes = [0]

@@ -31,11 +31,22 @@ class SearchCapReached(BudgetExceeded):
         super().__init__(FAILURE, message)
 
 
-def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[tuple] = None,
-          h_counts: Callable[..., int] = h_of_counts, max_states: int = 2_000_000,
-          cycle_bound: Optional[Callable[[tuple], int]] = None, partial: bool = True,
-          room=None, forbid: frozenset = frozenset(), weight: float = 1.0,
-          below: Optional[int] = None, select: bool = True, max_pops: Optional[int] = None):
+def astar(
+    prob: Problem,
+    budget,
+    start: Optional[tuple] = None,
+    goal: Optional[tuple] = None,
+    h_counts: Callable[..., int] = h_of_counts,
+    max_states: int = 2_000_000,
+    cycle_bound: Optional[Callable[[tuple], int]] = None,
+    partial: bool = True,
+    room=None,
+    forbid: frozenset = frozenset(),
+    weight: float = 1.0,
+    below: Optional[int] = None,
+    select: bool = True,
+    max_pops: Optional[int] = None,
+):
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
     Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
@@ -143,8 +154,13 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
                 key = prev
             steps.reverse()
             bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
-            return steps, {"expanded": expanded, "generated": generated, "pops": pops, "h_start": h0,
-                           "lower_bound": bound}
+            return steps, {
+                "expanded": expanded,
+                "generated": generated,
+                "pops": pops,
+                "h_start": h0,
+                "lower_bound": bound,
+            }
         budget.tick()
         expanded += 1
 
@@ -159,8 +175,9 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
             kept, later = ops.select(state, c, f if partial else math.inf, f_of, budget.check_time)
             generated += len(kept)
         else:
-            kept, later, built = filtered_successors(prob, state, table, c, f if partial else math.inf, f_of,
-                                                     budget.check_time)
+            kept, later, built = filtered_successors(
+                prob, state, table, c, f if partial else math.inf, f_of, budget.check_time
+            )
             generated += built
         pmasks = room.masks(key) if room is not None and len(key) > n else {}
         for k, (step, nxt, cn) in enumerate(kept):
@@ -196,6 +213,7 @@ def astar(prob: Problem, budget, start: Optional[tuple] = None, goal: Optional[t
         if later < math.inf:  # come back for the left-out successors if the search reaches their f
             heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, True))
         if len(best_g) > max_states:
-            raise BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached "
-                                          f"after {expanded} expansions")
+            raise BudgetExceeded(
+                FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
+            )
     raise NoPlanExists("search space exhausted without reaching the goal (no plan in the action model)")

@@ -41,8 +41,9 @@ def covers_table(instance: Instance, arm: int = 0) -> bool:
 def full_reach_copy(instance: Instance) -> Instance:
     """The same instance with both arms reaching the whole table."""
     full = ((0.0, instance.width), (0.0, instance.width))
-    return Instance(instance.width, instance.height, instance.radius, full, instance.start, instance.goal,
-                    dict(instance.meta))
+    return Instance(
+        instance.width, instance.height, instance.radius, full, instance.start, instance.goal, dict(instance.meta)
+    )
 
 
 def single_scheduler(weight: float = 1.0, max_states: int = 2_000_000) -> StepScheduler:
@@ -64,6 +65,8 @@ class SinglePlanner(LazyPlanner):
 
     def _plan(self, instance, budget):
         if not covers_table(instance, 0):
-            raise PlannerError(f"planner 'single' needs an instance where one arm reaches the whole table "
-                               f"(rho = 1); this one has rho = {instance.overlap:g}")
+            raise PlannerError(
+                f"planner 'single' needs an instance where one arm reaches the whole table "
+                f"(rho = 1); this one has rho = {instance.overlap:g}"
+            )
         return super()._plan(instance, budget)

@@ -68,7 +68,7 @@ def compact(instance, actions: list, arms: list) -> list:
     for a, who in zip(actions, arms):
         start = max([free[k] for k in who] + [obj_free.get(a.object, 0)])
         end = start + 1
-        for (p, t) in lifted_at:
+        for p, t in lifted_at:
             if np.hypot(a.to[0] - p[0], a.to[1] - p[1]) < r2:
                 end = max(end, t + 1)  # set down strictly after that lift
         out.append(Action(a.object, who, a.from_, a.to, start, end))

@@ -48,7 +48,10 @@ def collect_rows(sweep_dir: str | Path) -> pa.Table:
     """The rows of every ``<sweep_dir>/*/result.parquet``, with ``job_num`` and flattened config columns."""
     base = Path(sweep_dir)
     rows = []
-    for f in sorted(base.glob("*/result.parquet"), key=lambda p: (_job_num(p.parent) is None, _job_num(p.parent) or 0, p.parent.name)):
+    for f in sorted(
+        base.glob("*/result.parquet"),
+        key=lambda p: (_job_num(p.parent) is None, _job_num(p.parent) or 0, p.parent.name),
+    ):
         for row in pq.read_table(f).to_pylist():
             row["job_num"] = _job_num(f.parent)
             rows.append(row)
@@ -79,5 +82,9 @@ class CollectResults(Callback):  # type: ignore[misc]
         jobs = [p for p in sweep_dir.iterdir() if p.is_dir() and _job_num(p) is not None]
         atomic_write_bytes(sweep_dir / "results.parquet", store.table_bytes(table))
         missing = len(jobs) - table.num_rows
-        log.info("collected %d rows into %s%s", table.num_rows, sweep_dir / "results.parquet",
-                 f" ({missing} job folders without a row)" if missing > 0 else "")
+        log.info(
+            "collected %d rows into %s%s",
+            table.num_rows,
+            sweep_dir / "results.parquet",
+            f" ({missing} job folders without a row)" if missing > 0 else "",
+        )

@@ -49,8 +49,13 @@ LABELS = {
 }
 
 #: Display names of the planners (the paper's names).
-PLANNER_NAMES = {"mchs": "MCHS", "fchs": "FCHS", "split": "Single-MCHS-Split", "greedy": "Greedy",
-                 "single": "Single-arm MCHS"}
+PLANNER_NAMES = {
+    "mchs": "MCHS",
+    "fchs": "FCHS",
+    "split": "Single-MCHS-Split",
+    "greedy": "Greedy",
+    "single": "Single-arm MCHS",
+}
 
 
 def script_args(*defaults: str) -> list[str]:
@@ -71,7 +76,7 @@ def script_args(*defaults: str) -> list[str]:
     in_kernel = "ipykernel" in sys.modules
     if in_kernel or not argv:
         return list(defaults)
-    return [*argv[: len(defaults)], *defaults[len(argv):]]
+    return [*argv[: len(defaults)], *defaults[len(argv) :]]
 
 
 def load(path: str | Path) -> pd.DataFrame:
@@ -116,8 +121,14 @@ def _fmt(v) -> str:
     return f"{v:g}" if isinstance(v, (int, float, np.integer, np.floating)) else str(v)
 
 
-def line_figure(df: pd.DataFrame, metrics: Sequence[str], hue: str = "planner", x: str = "n",
-                panel: Optional[str] = None, title: str = "") -> tuple[Figure, list[str]]:
+def line_figure(
+    df: pd.DataFrame,
+    metrics: Sequence[str],
+    hue: str = "planner",
+    x: str = "n",
+    panel: Optional[str] = None,
+    title: str = "",
+) -> tuple[Figure, list[str]]:
     """One column per metric (one row per value of ``panel``): the mean against ``x``, one line per
     ``hue`` value, with a band of one standard deviation. Returns (figure, metrics it had to leave out)."""
     have, missing = available(df, metrics)
@@ -135,8 +146,9 @@ def line_figure(df: pd.DataFrame, metrics: Sequence[str], hue: str = "planner", 
                 label = PLANNER_NAMES.get(h, _fmt(h)) if hue == "planner" else f"{hue}={_fmt(h)}"
                 ax.plot(line[x], line["mean"], marker="o", ms=3, label=label)
                 if line["std"].notna().any():
-                    ax.fill_between(line[x], line["mean"] - line["std"].fillna(0),
-                                    line["mean"] + line["std"].fillna(0), alpha=0.2)
+                    ax.fill_between(
+                        line[x], line["mean"] - line["std"].fillna(0), line["mean"] + line["std"].fillna(0), alpha=0.2
+                    )
             ax.set_xlabel("number of objects" if x == "n" else x)
             ax.set_ylabel(LABELS.get(m, m))
             if p is not None:
@@ -154,8 +166,7 @@ def line_figure(df: pd.DataFrame, metrics: Sequence[str], hue: str = "planner", 
     return fig, missing
 
 
-def relative_saving(df: pd.DataFrame, metric: str, ours: str, other: str,
-                    by: Sequence[str] = ("n",)) -> pd.DataFrame:
+def relative_saving(df: pd.DataFrame, metric: str, ours: str, other: str, by: Sequence[str] = ("n",)) -> pd.DataFrame:
     """``1 - mean(ours) / mean(other)`` of ``metric`` per group (successful runs only): 0.1 = 10% less.
 
     >>> df = pd.DataFrame({"planner": ["mchs", "split"] * 2, "n": [10, 10, 20, 20], "status": "success",

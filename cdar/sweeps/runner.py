@@ -39,8 +39,14 @@ from cdar import results
 from cdar.errors import CdarError
 
 #: Config keys copied into the descriptive columns of a row the job never produced (timeout, crash).
-_CONFIG_COLUMNS = {"n": "instance.n", "density": "instance.density", "overlap": "instance.overlap",
-                   "seed": "instance.seed", "goal": "instance.goal", "tag": "tag"}
+_CONFIG_COLUMNS = {
+    "n": "instance.n",
+    "density": "instance.density",
+    "overlap": "instance.overlap",
+    "seed": "instance.seed",
+    "goal": "instance.goal",
+    "tag": "tag",
+}
 
 
 @dataclass
@@ -64,8 +70,14 @@ def failure_row(job: Job, status: str, message: str) -> dict[str, Any]:
     return config_row(job.config, job.choices, job.out_dir, status, message, flat=job.columns)
 
 
-def config_row(config: Mapping[str, Any], choices: Mapping[str, Any], out_dir: str, status: str, message: str,
-               flat: Optional[Mapping[str, Any]] = None) -> dict[str, Any]:
+def config_row(
+    config: Mapping[str, Any],
+    choices: Mapping[str, Any],
+    out_dir: str,
+    status: str,
+    message: str,
+    flat: Optional[Mapping[str, Any]] = None,
+) -> dict[str, Any]:
     """A result row from a job's config alone (no instance, no plan): for jobs that failed before a row.
 
     >>> r = config_row({"instance": {"n": 5, "seed": 2}, "tag": ""}, {"planner": "mchs"}, "/tmp/x", "error", "boom")
@@ -76,10 +88,18 @@ def config_row(config: Mapping[str, Any], choices: Mapping[str, Any], out_dir: s
 
     version, rev = results.code_version()
     row = results.empty_row()
-    row.update(created=datetime.now(timezone.utc).isoformat(timespec="seconds"), cdar_version=version,
-               git_rev=rev, run_dir=str(out_dir), status=status, message=message, valid=False,
-               planner=choices.get("planner"), executor=choices.get("executor"),
-               config=results.config_json(config))
+    row.update(
+        created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        cdar_version=version,
+        git_rev=rev,
+        run_dir=str(out_dir),
+        status=status,
+        message=message,
+        valid=False,
+        planner=choices.get("planner"),
+        executor=choices.get("executor"),
+        config=results.config_json(config),
+    )
     flat = flatten(config) if flat is None else flat
     for col, key in _CONFIG_COLUMNS.items():
         if flat.get(key) is not None and col in row:
@@ -130,7 +150,7 @@ def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[st
             data = pickle.dumps(payload)
             view = memoryview(data)
             while view:
-                view = view[os.write(w, view):]
+                view = view[os.write(w, view) :]
         except BaseException:  # noqa: BLE001
             code = 1
         finally:
@@ -159,11 +179,13 @@ def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[st
         _, status = os.waitpid(pid, 0)
     wall = time.perf_counter() - started
     if timed_out:
-        return _finish(job, failure_row(job, "timeout", f"watchdog: job ran past its {timeout:g} s budget and was killed"), wall)
+        return _finish(
+            job, failure_row(job, "timeout", f"watchdog: job ran past its {timeout:g} s budget and was killed"), wall
+        )
     try:
         kind, payload = pickle.loads(bytes(buf))
     except Exception:  # nothing (or half a message) arrived: the child died
-        how = (f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"exit code {os.WEXITSTATUS(status)}")
+        how = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"exit code {os.WEXITSTATUS(status)}"
         return _finish(job, failure_row(job, "error", f"job process died ({how}) without a result"), wall)
     if kind == "error":
         return _finish(job, failure_row(job, "error", payload), wall)
@@ -204,8 +226,13 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def run_jobs(job_fn: JobFn, jobs: list[Job], n_jobs: int = -1, backend: str = "loky",
-             progress: Optional[Callable[[dict], None]] = None) -> Iterator[dict[str, Any]]:
+def run_jobs(
+    job_fn: JobFn,
+    jobs: list[Job],
+    n_jobs: int = -1,
+    backend: str = "loky",
+    progress: Optional[Callable[[dict], None]] = None,
+) -> Iterator[dict[str, Any]]:
     """Yield the rows of ``jobs`` as they finish (any order), running them with joblib.
 
     ``backend`` is a joblib backend name (``loky``, ``threading``, ``dask`` - the last needs a

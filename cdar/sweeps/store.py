@@ -119,8 +119,10 @@ def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
             try:
                 new = col.cast(f.type)
             except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
-                raise ResultsError(f"column {f.name!r} of the stored table holds {table.schema.field(i).type}, "
-                                   f"this sweep {f.type}: use another out= folder") from None
+                raise ResultsError(
+                    f"column {f.name!r} of the stored table holds {table.schema.field(i).type}, "
+                    f"this sweep {f.type}: use another out= folder"
+                ) from None
         table = table.set_column(i, f.name, new)
     return table
 
@@ -206,8 +208,9 @@ class SweepStore:
     def write_plans(self, table: pa.Table) -> int:
         """Gather the ``plan.json`` of every successful row into ``plans.parquet``; the number of plans."""
         rows = []
-        for key, planner, status in zip(table.column("job_key").to_pylist(), table.column("planner").to_pylist(),
-                                        table.column("status").to_pylist()):
+        for key, planner, status in zip(
+            table.column("job_key").to_pylist(), table.column("planner").to_pylist(), table.column("status").to_pylist()
+        ):
             f = self.job_dir(key) / "plan.json"
             if status == "success" and f.is_file():
                 rows.append({"job_key": key, "planner": planner, "plan": f.read_text()})
