@@ -17,7 +17,7 @@ from cdar.planners.base import FAILURE, TIMEOUT, Budget, BudgetExceeded
 from cdar.plan import join, reverse_actions, span
 from cdar.planners.bidirectional import connect, perturbation
 from cdar.planners.buffers import Allocation
-from cdar.planners.lazy import plan_between, sub_instance
+from cdar.planners.lazy import INCUMBENT_WEIGHT, plan_between, sub_instance
 from cdar.planners.mchs import MchsPlanner, StepScheduler
 from cdar.planners.single import SinglePlanner, single_scheduler
 from cdar.validate import validate_plan
@@ -255,18 +255,34 @@ def test_mchs_fallback_is_deterministic_for_a_seed():
 
 
 def test_too_small_a_budget_never_gives_an_invalid_success():
+    # One search (a weighted planner runs no incumbent round): a budget that runs out anywhere leaves no plan.
     inst = dense(0)
-    full = BlindMchs(time_limit=30).solve(inst)
+    full = BlindMchs(time_limit=30, weight=1.25).solve(inst)
     assert full.success and full.stats["fallback_used"]
     needed, first = full.nodes, full.stats["expanded"]  # all ticks; those of the first schedule
     assert needed > first + 1
     # The node budget is deterministic: the exact need succeeds again, anything less stops cleanly,
     # whether it runs out in the first schedule or inside the fall-back.
-    assert BlindMchs(time_limit=30, max_nodes=needed).solve(inst).plan.actions == full.plan.actions
+    assert BlindMchs(time_limit=30, weight=1.25, max_nodes=needed).solve(inst).plan.actions == full.plan.actions
     for max_nodes in (1, first // 2, first + 1, (first + needed) // 2, needed - 1):
-        result = BlindMchs(time_limit=30, max_nodes=max_nodes).solve(inst)
+        result = BlindMchs(time_limit=30, weight=1.25, max_nodes=max_nodes).solve(inst)
         assert result.status in ("timeout", "failure") and result.plan is None
         assert "node budget" in result.message
+
+
+def test_a_budget_that_stops_the_exact_search_returns_the_incumbent_with_its_bound():
+    inst = dense(0)
+    incumbent = BlindMchs(time_limit=30, weight=INCUMBENT_WEIGHT).solve(inst)
+    full = BlindMchs(time_limit=30).solve(inst)
+    assert full.success and incumbent.success
+    for max_nodes in (incumbent.nodes + 1, (incumbent.nodes + full.nodes) // 2, full.nodes - 1):
+        result = BlindMchs(time_limit=30, max_nodes=max_nodes).solve(inst)
+        assert result.success and validate_plan(inst, result.plan).ok
+        assert result.plan.makespan <= incumbent.plan.makespan
+        lb = result.stats["model_lower_bound"]
+        assert lb is not None and lb <= full.stats["model_lower_bound"] <= full.plan.makespan
+        assert result.stats["model_optimal"] is False or result.plan.makespan <= lb
+        assert "search_rounds" in result.stats
 
 
 def test_a_short_time_limit_times_out_cleanly():

@@ -390,7 +390,8 @@ class CyclePackingBound:
             if len(c) >= 2:
                 mask = sum(1 << i for i in c)
                 self.components.append((mask, self._pool(sorted(c), mask)))
-        self.cache: dict = {}
+        self.cache: dict = {}  # a component's objects at S -> its count
+        self.sets: dict = {}  # a component's objects at S -> its counted sets (bit masks)
 
     def __call__(self, state: tuple) -> int:
         key = _state_key(state)
@@ -403,6 +404,44 @@ class CyclePackingBound:
                 hit = cache[sub] = self._count(sub, pool)
             extra += hit
         return extra
+
+    def family(self, state: tuple) -> tuple:
+        """``(bound(state), owner)``: ``owner`` maps each object of a counted set to that set's index.
+
+        The counted sets (packed cycles and costly leftover components) are
+        disjoint and costly; those a step leaves whole, its objects all still
+        at S, are costly disjoint strongly connected sets of the next state
+        too, so ``bound(state)`` minus the number of sets whose objects leave
+        S in a step is a lower bound on the next state's value (the search's
+        cheap bound for a child before its own is computed).
+
+        >>> from cdar.generators import random_instance
+        >>> prob = Problem.from_instance(random_instance(7, 0.5, 0.0, seed=4, goal="random"))
+        >>> bound = CyclePackingBound(prob)
+        >>> extra, owner = bound.family(prob.start_state())
+        >>> extra, sorted(owner.items())
+        (3, [(1, 1), (2, 0), (3, 0), (4, 1), (5, 2), (6, 2)])
+        """
+        key = _state_key(state)
+        owner: dict = {}
+        extra = 0
+        for mask, pool in self.components:
+            sub = key & mask
+            sets = self.sets.get(sub)
+            if sets is None:
+                used, cycles = self._pack(sub, pool)
+                sets = self.sets[sub] = tuple(cycles) + tuple(
+                    sum(1 << i for i in c) for c in self._leftover(sub & ~used)
+                )
+                self.cache.setdefault(sub, len(sets))
+            for c in sets:
+                idx = extra
+                extra += 1
+                while c:
+                    low = c & -c
+                    owner[low.bit_length() - 1] = idx
+                    c ^= low
+        return extra, owner
 
     def packing(self, state: tuple) -> list:
         """The packed cycles of ``state`` (each a sorted tuple of objects), then the costly leftover components."""

@@ -18,10 +18,16 @@ from itertools import count
 from typing import Callable, Optional
 
 from cdar.errors import PlannerError
-from cdar.planners.actions import B0, Problem
+from cdar.planners.actions import B0, S, Problem
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 from cdar.planners.heuristic import contribution_table, h_of_counts
 from cdar.planners.operators import OperatorTable, filtered_successors
+
+
+# Queue-entry kinds: a state as generated, its entry after the cycle bound raised its h, the
+# entry of an expanded state standing for the children its partial expansion left out, and a
+# child of a room search whose key (its free-pose masks) is not computed yet.
+FRESH, REFINED, REINSERTED, UNBUILT = 0, 1, 2, 3
 
 
 class SearchCapReached(BudgetExceeded):
@@ -116,104 +122,151 @@ def astar(
         raise NoPlanExists("a buffered object of the start state has no free pose")
     tie = count()
     # Queue order: f, then deeper g, then fewer objects in buffers (shorter buffer stays are
-    # easier to allocate), then insertion order. ``refined`` marks entries whose h already
-    # includes the cycle bound, which is evaluated only when an entry reaches the front.
+    # easier to allocate), then insertion order. ``kind`` marks entries whose h already
+    # includes the cycle bound (REFINED, REINSERTED), which is evaluated only when an entry reaches the front.
     nbuf0 = sum(1 for st in start if st >= B0)
-    open_heap = [(w * h0, 0, nbuf0, next(tie), root, False)]
+    open_heap = [(w * h0, 0, nbuf0, next(tie), root, FRESH, h0)]
     best_g = {root: 0}
     counts_of = {root: tuple(counts0)}
     parent: dict = {root: None}
     front: dict = {}  # statuses -> [(g, free-pose masks)] of the stored states with buffered objects
-    expanded = generated = pops = 0
+    expanded = generated = pops = taken = 0
+    family = getattr(cycle_bound, "family", None)
+
+    def build(entry, g):
+        # A child of a room search is keyed by its free-pose masks, which cost more to compute than
+        # the rest of the child: they are computed when its entry reaches the front (most never do).
+        pkey, step, nxt, cn = entry
+        key = room.step(pkey, step, nxt)
+        if key is None:
+            return None  # a buffered object would have no pose left for its stay
+        old = best_g.get(key)
+        if old is not None and old <= g:
+            return None
+        if len(key) > n:
+            # Same statuses, no more steps and every buffered object's free set at least as large:
+            # every continuation of this state is one of that state too.
+            ms = key[n:]
+            entries = front.setdefault(key[:n], [])
+            if any(g0 <= g and all(a & b == b for a, b in zip(m0, ms)) for g0, m0 in entries):
+                return None
+            entries.append((g, ms))
+        best_g[key] = g
+        counts_of[key] = cn
+        parent[key] = (pkey, step)
+        return key
+
     limit = math.inf if below is None else below  # paths must have g < limit
-    while open_heap:
-        f, neg_g, nbuf, _, key, refined = heapq.heappop(open_heap)
-        g = -neg_g
-        if g > best_g[key]:
-            continue  # a stale entry: the state was reached more cheaply since
-        pops += 1
-        if not pops & 63:
-            budget.check_time()  # entries discarded without an expansion (room, refined bounds) tick nothing
-        if max_pops is not None and pops > max_pops:
-            raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
-        state = key[:n] if room is not None else key
-        if room is not None and len(key) > n + 1 and not refined and not room.resting_ok(key, parent[key][0]):
-            continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
-        if cycle_bound and not refined and state != goal:
-            h_ref = h_counts(*counts_of[key], extra=cycle_bound(state))
-            if g + h_ref >= limit:
-                continue
-            if g + w * h_ref > f:
-                heapq.heappush(open_heap, (g + w * h_ref, neg_g, nbuf, next(tie), key, True))
-                continue
-        if state == goal:
-            steps = []
-            while parent[key] is not None:
-                prev, step = parent[key]
-                steps.append(step)
-                key = prev
-            steps.reverse()
-            bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
-            return steps, {
-                "expanded": expanded,
-                "generated": generated,
-                "pops": pops,
-                "h_start": h0,
-                "lower_bound": bound,
-            }
-        budget.tick()
-        expanded += 1
-
-        c = counts_of[key]
-        g1 = g + 1
-
-        def f_of(c0, c1, cs, g1=g1):
-            h1 = h_counts(c0, c1, cs)
-            return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
-
-        if select:
-            kept, later = ops.select(state, c, f if partial else math.inf, f_of, budget.check_time)
-            generated += len(kept)
-        else:
-            kept, later, built = filtered_successors(
-                prob, state, table, c, f if partial else math.inf, f_of, budget.check_time
-            )
-            generated += built
-        pmasks = room.masks(key) if room is not None and len(key) > n else {}
-        for k, (step, nxt, cn) in enumerate(kept):
-            if not k & 255:
-                budget.check_time()
-            if forbid and any((m.object, m.dst) in forbid for m in step):
-                continue
-            f1 = f_of(*cn)
-            if f1 == math.inf:
-                continue
-            if room is not None:
-                nxt = room.step(key, step, nxt, pmasks)
-                if nxt is None:
-                    continue  # a buffered object would have no pose left for its stay
-            old = best_g.get(nxt)
-            if old is not None and old <= g1:
-                continue
-            if room is not None and len(nxt) > n:
-                # Same statuses, no more steps and every buffered object's free set at least as large:
-                # every continuation of nxt is one of that state too.
-                ms = nxt[n:]
-                entries = front.setdefault(nxt[:n], [])
-                if any(g0 <= g1 and all(a & b == b for a, b in zip(m0, ms)) for g0, m0 in entries):
+    level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
+    try:
+        while open_heap:
+            f, neg_g, nbuf, _, key, kind, h_known = heapq.heappop(open_heap)
+            level = f
+            g = -neg_g
+            taken += 1
+            if not taken & 63:
+                budget.check_time()  # entries discarded without an expansion (room, refined bounds) tick nothing
+            if kind == UNBUILT:
+                key = build(key, g)
+                if key is None:
                     continue
-                entries.append((g1, ms))
-            nb = nbuf
-            for m in step:
-                nb += (m.dst >= B0) - (m.src >= B0)
-            best_g[nxt] = g1
-            counts_of[nxt] = cn
-            parent[nxt] = (key, step)
-            heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, False))
-        if later < math.inf:  # come back for the left-out successors if the search reaches their f
-            heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, True))
-        if len(best_g) > max_states:
-            raise BudgetExceeded(
-                FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
-            )
+                kind = FRESH
+            elif g > best_g[key]:
+                continue  # a stale entry: the state was reached more cheaply since
+            pops += 1
+            if max_pops is not None and pops > max_pops:
+                raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
+            state = key[:n] if room is not None else key
+            if room is not None and len(key) > n + 1 and kind == FRESH and not room.resting_ok(key, parent[key][0]):
+                continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
+            if cycle_bound and kind == FRESH and state != goal:
+                h_ref = max(h_counts(*counts_of[key], extra=cycle_bound(state)), h_known)
+                if g + h_ref >= limit:
+                    continue
+                if g + w * h_ref > f:
+                    heapq.heappush(open_heap, (g + w * h_ref, neg_g, nbuf, next(tie), key, REFINED, h_ref))
+                    continue
+                h_known = h_ref
+            if state == goal:
+                steps = []
+                while parent[key] is not None:
+                    prev, step = parent[key]
+                    steps.append(step)
+                    key = prev
+                steps.reverse()
+                bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
+                return steps, {
+                    "expanded": expanded,
+                    "generated": generated,
+                    "pops": pops,
+                    "h_start": h0,
+                    "lower_bound": bound,
+                }
+            budget.tick()
+            expanded += 1
+
+            c = counts_of[key]
+            g1 = g + 1
+
+            # Pathmax: a child's h is at least its parent's less one step (h* drops by at most the step's
+            # cost). Without it every child of a state whose cycle bound raised its h looks better than
+            # its parent until its own bound is computed, and weighted searches paid that for each one.
+            h_floor = h_known - 1
+            # The parent's counted cycle sets give each child a cheap bound (the sets its step leaves
+            # whole), so the children kept are those whose f with that bound stays at the level.
+            fam = family(state) if family is not None and state != goal else None
+
+            def f_of(c0, c1, cs, g1=g1):
+                h1 = max(h_counts(c0, c1, cs), h_floor)
+                return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
+
+            bound = f if partial else math.inf
+            if select:
+                kept, later = ops.select(state, c, bound, f_of, budget.check_time)
+                generated += len(kept)
+            else:
+                kept, later, built = filtered_successors(prob, state, table, c, bound, f_of, budget.check_time)
+                generated += built
+            for k, (step, nxt, cn) in enumerate(kept):
+                if not k & 255:
+                    budget.check_time()
+                if forbid and any((m.object, m.dst) in forbid for m in step):
+                    continue
+                if fam is not None:
+                    extra, owner = fam
+                    hit = {owner.get(m.object, -1) for m in step if m.src == S}
+                    hit.discard(-1)
+                    h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)
+                    f1 = math.inf if g1 + h1 >= limit else g1 + w * h1
+                    if f1 > bound:
+                        later = min(later, f1)
+                        continue
+                else:
+                    h1 = max(h_counts(*cn), h_floor)
+                    f1 = f_of(*cn)
+                if f1 == math.inf:
+                    continue
+                nb = nbuf
+                for m in step:
+                    nb += (m.dst >= B0) - (m.src >= B0)
+                if room is not None:
+                    heapq.heappush(open_heap, (f1, -g1, nb, next(tie), (key, step, nxt, cn), UNBUILT, h1))
+                    continue
+                old = best_g.get(nxt)
+                if old is not None and old <= g1:
+                    continue
+                best_g[nxt] = g1
+                counts_of[nxt] = cn
+                parent[nxt] = (key, step)
+                heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, FRESH, h1))
+            if later < math.inf:  # come back for the left-out successors if the search reaches their f
+                heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, REINSERTED, h_known))
+            if len(best_g) > max_states:
+                raise BudgetExceeded(
+                    FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
+                )
+    except BudgetExceeded as exc:
+        if w == 1:  # what the search proved before it stopped: paths below ``level`` (or ``below``) are none
+            exc.stats.setdefault("lower_bound", max(h0, int(min(level, limit))))
+        raise
     raise NoPlanExists("search space exhausted without reaching the goal (no plan in the action model)")
