@@ -42,8 +42,8 @@ class Blind(StepScheduler):
 
     repairable: bool = False
 
-    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None):
-        return super().__call__(instance, budget, None, forbid, below)
+    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None, cap=None):
+        return super().__call__(instance, budget, None, forbid, below, cap)
 
 
 class BlindMchs(MchsPlanner):

@@ -56,6 +56,11 @@ FALLBACK_WEIGHT = 1.25
 REPAIR_WEIGHT = 1.25
 #: The weight of the exact mode's first search, whose plan bounds the exact search.
 INCUMBENT_WEIGHT = 1.25
+#: The exact mode's second search, for a better incumbent within a cap of queue entries (at n = 40,
+#: D = 0.4 it shortens the first plan by a step or two in a few seconds; the cap leaves the exact
+#: search the rest of the budget to prove a bound).
+IMPROVE_WEIGHT = 1.1
+IMPROVE_CAP = 20_000
 #: Weights of the anytime mode's successive searches (from the planner's weight down to exact).
 ANYTIME_WEIGHTS = (2.0, 1.5, 1.25, 1.1, 1.0)
 
@@ -164,16 +169,19 @@ def plan_between(
     samples: int = 400,
     max_repairs: int = MAX_REPAIRS,
     below: Optional[int] = None,
+    cap: Optional[int] = None,
 ) -> Attempt:
     """Schedule from ``start`` to ``goal``, place its buffers, and repair up to ``max_repairs`` times.
 
     The allocation returned is complete when some schedule was placed; else
     it is the *first* schedule's valid prefix (the fall-back continues from it).
+    ``cap`` bounds the queue entries of the first search
+    (:class:`~cdar.planners.search.SearchCapReached`).
     """
     sub = sub_instance(instance, start, goal)
     room = BufferRoom(sub)
     try:
-        first = scheduler(sub, budget, room, frozenset(), below)
+        first = scheduler(sub, budget, room, frozenset(), below, cap)
     except NoPlanExists:
         if below is not None:
             raise
@@ -241,6 +249,7 @@ def plan_lazily(
     samples: int = 400,
     fallback: bool = True,
     below: Optional[int] = None,
+    cap: Optional[int] = None,
 ) -> Outcome:
     """A concrete step plan for ``instance``: the scheduler's, with buffers placed (and repaired) lazily.
 
@@ -251,7 +260,9 @@ def plan_lazily(
     ``fallback_used``.
     """
     try:
-        att = plan_between(instance, scheduler, budget, rng, instance.start, instance.goal, samples, below=below)
+        att = plan_between(
+            instance, scheduler, budget, rng, instance.start, instance.goal, samples, below=below, cap=cap
+        )
     except BudgetExceeded as exc:  # the first search's own proven bound, if it stopped before a schedule
         exc.stats.setdefault("model_lower_bound", exc.stats.get("lower_bound"))
         raise
@@ -339,7 +350,7 @@ class LazyPlanner(Planner):
     most ``weight`` times the model's optimum; ``anytime``: searches with
     decreasing weights until the time limit, each asked for a shorter plan
     than the best so far, and returns the best. The exact mode (``weight = 1``)
-    runs an incumbent search first (:meth:`weights`), so it returns a plan
+    runs an incumbent search first (:meth:`rounds`), so it returns a plan
     with its proven factor when the time limit stops the proof.
 
     Every outcome carries its certificate: ``model_lower_bound`` (steps, a
@@ -379,24 +390,30 @@ class LazyPlanner(Planner):
     def scheduler(self, weight: float) -> Scheduler:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def weights(self) -> list:
-        """The weights of the searches this planner runs in turn, each asked for a shorter plan than the best so far.
+    def rounds(self) -> list:
+        """``(weight, cap)`` of the searches this planner runs in turn, each asked for a shorter plan than the best.
 
         Exact (``weight = 1``): a bounded-suboptimal search for an incumbent
-        (:data:`INCUMBENT_WEIGHT`), then the exact search below it, which
-        proves the incumbent optimal or finds the optimum; at the time limit
-        the incumbent is returned with the bound the exact search had proved.
+        (:data:`INCUMBENT_WEIGHT`), one to improve it within
+        :data:`IMPROVE_CAP` queue entries, then the exact search below the
+        best, which proves it optimal or finds the optimum; at the time limit
+        the best plan is returned with the bound the exact search had proved.
         ``weight > 1``: that search alone. ``anytime``: decreasing weights
-        from ``weight`` (or :data:`ANYTIME_WEIGHTS`' first) down to exact.
+        from ``weight`` (or :data:`ANYTIME_WEIGHTS`' first) down to exact,
+        uncapped. ``cap`` None: no cap but the budget.
 
         >>> MchsLike = type("P", (LazyPlanner,), {})
-        >>> MchsLike().weights(), MchsLike(weight=1.5).weights(), MchsLike(anytime=True).weights()
-        ([1.25, 1.0], [1.5], [2.0, 1.5, 1.25, 1.1, 1.0])
+        >>> MchsLike().rounds()
+        [(1.25, None), (1.1, 20000), (1.0, None)]
+        >>> MchsLike(weight=1.5).rounds(), [w for w, _ in MchsLike(anytime=True).rounds()]
+        ([(1.5, None)], [2.0, 1.5, 1.25, 1.1, 1.0])
         """
         if self.anytime:
             top = self.weight if self.weight > 1 else ANYTIME_WEIGHTS[0]
-            return [top] + [w for w in ANYTIME_WEIGHTS if w < top]
-        return [INCUMBENT_WEIGHT, 1.0] if self.weight == 1 else [self.weight]
+            return [(w, None) for w in [top] + [w for w in ANYTIME_WEIGHTS if w < top]]
+        if self.weight == 1:
+            return [(INCUMBENT_WEIGHT, None), (IMPROVE_WEIGHT, IMPROVE_CAP), (1.0, None)]
+        return [(self.weight, None)]
 
     def _plan(self, instance, budget):
         rng = np.random.default_rng(self.seed)
@@ -404,7 +421,7 @@ class LazyPlanner(Planner):
         lower = None
         first_time = None
         rounds = 0
-        for w in self.weights():
+        for w, cap in self.rounds():
             below = None if best is None else int(best.plan.makespan)
             try:
                 out = plan_lazily(
@@ -415,7 +432,10 @@ class LazyPlanner(Planner):
                     samples=self.buffer_samples,
                     fallback=self.fallback and best is None,
                     below=below,
+                    cap=cap,
                 )
+            except SearchCapReached:
+                continue  # a capped round gave up: the next one tries
             except NoPlanExists:
                 if best is None:
                     raise

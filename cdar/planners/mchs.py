@@ -16,7 +16,7 @@ every buffer, so buffers that still compete are resolved afterwards by
 joint placement and repair (:mod:`cdar.planners.lazy`), which may lengthen
 the plan; every row says by how much it is guaranteed optimal
 (``bound_factor``, ``model_optimal``). The exact planner searches for an
-incumbent first (:meth:`~cdar.planners.lazy.LazyPlanner.weights`), so a
+incumbent first (:meth:`~cdar.planners.lazy.LazyPlanner.rounds`), so a
 proof that the time limit cuts short still leaves a plan with its factor.
 
 :class:`MchsPlanner` passes the scheduler through the lazy pipeline.
