@@ -1,0 +1,22 @@
+"""The behaviour baseline (tests/golden_runs.py): every recorded job gives the same actions and metrics."""
+
+import pytest
+
+import golden_runs
+
+GOLDEN = golden_runs.load()
+
+
+def test_the_baseline_lists_every_run_and_only_those():
+    assert sorted(GOLDEN) == sorted(golden_runs.RUNS)
+    assert len(GOLDEN) >= 20
+    assert {name.split("/")[0] for name in GOLDEN} == {"mchs", "fchs", "single", "split", "greedy"}
+
+
+@pytest.mark.parametrize("name", sorted(golden_runs.RUNS))
+def test_run_is_unchanged(name):
+    want = GOLDEN[name]
+    assert want["overrides"] == list(golden_runs.RUNS[name])
+    got = golden_runs.record(golden_runs.RUNS[name])
+    assert got["row"] == want["row"]
+    assert got["actions"] == want["actions"]
