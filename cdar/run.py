@@ -49,6 +49,7 @@ from cdar.config import register_configs
 from cdar.errors import CdarError, InstanceError
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
+from cdar.status import Status
 
 log = logging.getLogger("cdar.run")
 
@@ -97,7 +98,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         log.exception("planner %s raised", type(planner).__name__)
         result = PlanResult(
             planner=getattr(planner, "name", type(planner).__name__),
-            status="error",
+            status=Status.ERROR,
             message=f"{type(exc).__name__}: {exc}".splitlines()[0],
             plan=None,
             plan_time=float("nan"),
@@ -207,7 +208,7 @@ def summary_line(row: dict[str, Any]) -> str:
     mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
     """
     parts = [f"{row['planner']}: {row['status']}", f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
-    if row["status"] == "success":
+    if row["status"] == Status.SUCCESS:
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""
         steps += f"gap={row['gap']:.2f} " if row.get("gap") is not None else ""
         steps += "fallback " if row.get("fallback_used") else ""
@@ -244,13 +245,13 @@ def _hydra_main(cfg: DictConfig) -> None:
 
             choices = HydraConfig.get().runtime.choices
             results.write_rows(
-                [config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir), "error", str(exc))],
+                [config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir), Status.ERROR, str(exc))],
                 out_dir / "result.parquet",
             )
             return
         sys.exit(2)
     print(summary_line(row) + f"  ({time.perf_counter() - started:.2f} s)")
-    if row["status"] == "error" and HydraConfig.get().mode == RunMode.RUN:
+    if row["status"] == Status.ERROR and HydraConfig.get().mode == RunMode.RUN:
         sys.exit(1)  # a single job that crashed inside the planner: its row is written, but say so
 
 

@@ -26,8 +26,10 @@ from typing import Any, Callable, Optional
 
 from cdar.errors import PlannerError
 from cdar.plan import Plan, plan_metrics
+from cdar.status import Status
 
-SUCCESS, TIMEOUT, FAILURE = "success", "timeout", "failure"
+SUCCESS, TIMEOUT, FAILURE = Status.SUCCESS, Status.TIMEOUT, Status.FAILURE
+#: What a planner's result may say (a job that raised is a row with Status.ERROR instead).
 STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 
 

@@ -128,6 +128,7 @@ from cdar.planners.actions import (
 )
 from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
+from cdar.planners.bestfirst import path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
@@ -778,8 +779,7 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
     h_start = model.lower_bound(root)
     tol = DOMINANCE_TOL * max(1.0, h_start)
     states = [root]
-    parent = [-1]
-    via: list = [None]
+    parent: list = [None]  # node -> (parent node, commit), None at the root
     dead = [False]
     f_root = model.priority(root)
     tie = count()
@@ -794,12 +794,7 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             continue
         state = states[node]
         if model.is_goal(state):
-            commits = []
-            while parent[node] >= 0:
-                commits.append(via[node])
-                node = parent[node]
-            commits.reverse()
-            return commits, {
+            return path_to(parent, node), {
                 "expanded": expanded,
                 "generated": generated,
                 "pruned": pruned,
@@ -831,8 +826,7 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             keep.append((vec, nxt.wait, idx))
             front[key] = keep
             states.append(nxt)
-            parent.append(node)
-            via.append(commit)
+            parent.append((node, commit))
             dead.append(False)
             depth.append(depth[node] + 1)
             nbuf = sum(1 for s in nxt.statuses if s >= B0)

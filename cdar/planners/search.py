@@ -20,6 +20,7 @@ from typing import Callable, Optional
 from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
+from cdar.planners.bestfirst import path_to
 from cdar.planners.heuristic import contribution_table, h_of_counts
 from cdar.planners.operators import OperatorTable, filtered_successors
 
@@ -147,12 +148,7 @@ def astar(
                 heapq.heappush(open_heap, (g + w * h_ref, neg_g, nbuf, next(tie), key, True))
                 continue
         if state == goal:
-            steps = []
-            while parent[key] is not None:
-                prev, step = parent[key]
-                steps.append(step)
-                key = prev
-            steps.reverse()
+            steps = path_to(parent, key)
             bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
             return steps, {
                 "expanded": expanded,
