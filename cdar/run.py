@@ -78,9 +78,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     Everything is computed before anything is written, so bad input leaves no file behind.
     """
     from cdar import formats, results
-    from cdar.dependency import cyclic_components, dependency_graph, is_monotone
     from cdar.timing import fc_schedule
-    import numpy as np
 
     instance = build(cfg.instance, "instance")
     problems = instance_problems(instance)
@@ -110,39 +108,18 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         fc_makespan = fc_schedule(instance, result.plan, fc)[1]
     execution = _execute(cfg, instance, result.plan, out_dir)
 
-    graph = dependency_graph(instance)
     version, rev = results.code_version()
-    meta = instance.meta
     row = results.make_row(
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
         cdar_version=version,
         git_rev=rev,
         run_dir=str(out_dir),
         tag=cfg.get("tag", ""),
-        instance_kind=str(meta.get("generator", "file")),
-        instance_source=_source(meta.get("source")),
-        n=instance.n,
-        density=float(instance.n * np.pi * instance.radius**2 / (instance.width * instance.height)),
-        overlap=instance.overlap,
-        seed=meta.get("seed"),
-        goal=meta.get("goal"),
-        width=instance.width,
-        height=instance.height,
-        radius=instance.radius,
-        monotone=is_monotone(graph),
-        n_cycles=len(cyclic_components(graph)),
-        planner=result.planner,
         executor=str(cfg.executor.get("name", "none")),
-        status=result.status,
-        message=result.message,
-        plan_time=result.plan_time,
-        nodes=result.nodes,
-        valid=result.plan is not None,
-        clock=result.plan.clock if result.plan else None,
         fc_makespan=fc_makespan,
         config=results.config_json(OmegaConf.to_container(cfg, resolve=True)),
-        **{k: result.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-        **results.certificate_columns(result),
+        **results.instance_columns(instance),
+        **results.planner_columns(result),
         **execution,
     )
 
@@ -189,13 +166,6 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
     except Exception as exc:  # an executor bug: a failed execution in the row, not a lost job
         log.exception("executor %s raised", name)
         return {"exec_success": False, "exec_message": f"{type(exc).__name__}: {exc}".splitlines()[0]}
-
-
-def _source(source: Any) -> Any:
-    """A provenance string: TRLB instances name two files (start and goal)."""
-    if isinstance(source, (list, tuple)):
-        return " -> ".join(map(str, source))
-    return None if source is None else str(source)
 
 
 def summary_line(row: dict[str, Any]) -> str:

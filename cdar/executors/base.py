@@ -28,7 +28,7 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 from cdar.errors import CdarError
 from cdar.model import Instance
@@ -128,40 +128,30 @@ def executor_names() -> list[str]:
     return sorted(_REGISTRY)
 
 
-#: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`.
-RESULT_COLUMNS = (
-    "exec_success",
-    "exec_message",
-    "exec_time",
-    "exec_busy0",
-    "exec_busy1",
-    "exec_yield0",
-    "exec_yield1",
-    "exec_idle0",
-    "exec_idle1",
-    "conflict_proportion",
-    "max_pose_error",
-    "exec_wall_time",
-    "n_yields",
-    "n_detours",
-)
+#: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`:
+#: name -> (pyarrow type alias, unit or None, the column's value for an :class:`ExecutionResult`).
+#: The schema's execution fields are made from this table (null with executor=none or without a plan).
+EXECUTION_COLUMNS: dict[str, tuple[str, Optional[str], Callable[[ExecutionResult], Any]]] = {
+    "exec_success": ("bool", None, lambda r: bool(r.success)),
+    "exec_message": ("string", None, lambda r: str(r.message)),
+    "exec_time": ("double", "s", lambda r: float(r.execution_time)),  # simulated, until both arms are back at rest
+    "exec_busy0": ("double", "s", lambda r: float(r.busy[0])),
+    "exec_busy1": ("double", "s", lambda r: float(r.busy[1])),
+    "exec_yield0": ("double", "s", lambda r: float(r.yielding[0])),
+    "exec_yield1": ("double", "s", lambda r: float(r.yielding[1])),
+    "exec_idle0": ("double", "s", lambda r: float(r.idle[0])),
+    "exec_idle1": ("double", "s", lambda r: float(r.idle[1])),
+    "conflict_proportion": ("double", None, lambda r: float(r.conflict_proportion)),  # sum of yielding / (2 exec_time)
+    "max_pose_error": ("double", "m", lambda r: float(r.max_pose_error)),
+    "exec_wall_time": ("double", "s", lambda r: float(r.wall_time)),  # wall clock
+    "n_yields": ("int64", None, lambda r: int(r.n_yields)),
+    "n_detours": ("int64", None, lambda r: int(r.n_detours)),
+}
+
+#: The names of the execution columns.
+RESULT_COLUMNS = tuple(EXECUTION_COLUMNS)
 
 
 def result_columns(res: ExecutionResult) -> dict[str, Any]:
     """The result-row columns of an execution (names in :data:`RESULT_COLUMNS`)."""
-    return {
-        "exec_success": bool(res.success),
-        "exec_message": str(res.message),
-        "exec_time": float(res.execution_time),
-        "exec_busy0": float(res.busy[0]),
-        "exec_busy1": float(res.busy[1]),
-        "exec_yield0": float(res.yielding[0]),
-        "exec_yield1": float(res.yielding[1]),
-        "exec_idle0": float(res.idle[0]),
-        "exec_idle1": float(res.idle[1]),
-        "conflict_proportion": float(res.conflict_proportion),
-        "max_pose_error": float(res.max_pose_error),
-        "exec_wall_time": float(res.wall_time),
-        "n_yields": int(res.n_yields),
-        "n_detours": int(res.n_detours),
-    }
+    return {name: value(res) for name, (_, _, value) in EXECUTION_COLUMNS.items()}
