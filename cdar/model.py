@@ -27,11 +27,14 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Optional, Sequence
 
 import numpy as np
 
 from cdar.errors import InstanceError
+
+#: A point of the table plane, (x, y) in metres.
+Point = tuple[float, float]
 
 ARM0 = 1
 ARM1 = 2
@@ -68,7 +71,8 @@ class Instance:
     """One CDAR problem: table, radius, reach strips, start and goal centres.
 
     ``start`` and ``goal`` are read-only ``(n, 2)`` float arrays; object ``i``
-    is row ``i`` of both. ``meta`` is free-form provenance (generator, seed...).
+    is row ``i`` of both. ``meta`` is free-form provenance (generator, seed...);
+    ``min_gap`` is the clearance between discs, kept in ``meta.min_gap``.
     Construction checks shapes only; :func:`instance_problems` checks the
     geometry (use :meth:`checked` to raise on the first problem).
     """
@@ -80,8 +84,21 @@ class Instance:
     start: np.ndarray
     goal: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    #: Clearance, in metres, that the arrangements keep between discs (centre distance >= 2r + min_gap),
+    #: so that a physics engine does not push neighbours apart; buffers keep it too. The
+    #: ``cdar-instance/1`` file carries it as ``meta.min_gap``: None reads it from there (absent: 0),
+    #: a value given here is written there. Always a float once the instance is made.
+    min_gap: Optional[float] = None
 
     def __post_init__(self) -> None:
+        gap = self.meta.get("min_gap") if self.min_gap is None else self.min_gap
+        try:
+            gap = float(gap or 0.0)
+        except (TypeError, ValueError):
+            raise InstanceError(f"min_gap={gap!r} must be a number of metres") from None
+        if self.min_gap is not None and self.meta.get("min_gap") != gap:
+            object.__setattr__(self, "meta", {**self.meta, "min_gap": gap})
+        object.__setattr__(self, "min_gap", gap)
         start = np.array(self.start, dtype=float).reshape(-1, 2) if len(self.start) else np.zeros((0, 2))
         goal = np.array(self.goal, dtype=float).reshape(-1, 2) if len(self.goal) else np.zeros((0, 2))
         if start.shape != goal.shape:
@@ -117,11 +134,6 @@ class Instance:
     def overlap(self) -> float:
         """Overlap ratio ``rho = (b0 - a1) / W`` of the strip layout (clipped at 0)."""
         return max(0.0, (self.reach[0][1] - self.reach[1][0]) / self.width)
-
-    @property
-    def min_gap(self) -> float:
-        """Clearance that generated arrangements keep between discs (``meta.min_gap``, else 0)."""
-        return float(self.meta.get("min_gap", 0.0) or 0.0)
 
     # -- reach ----------------------------------------------------------------
     def arms_reaching(self, point: Sequence[float]) -> int:
@@ -239,3 +251,33 @@ def distance(p: Iterable[float], q: Iterable[float]) -> float:
     """Euclidean distance of two points."""
     (px, py), (qx, qy) = p, q
     return float(np.hypot(px - qx, py - qy))
+
+
+# -- the robot cell: where the arms rest and hand over -----------------------------
+#: Default distance of the rest points beyond the table edges, metres (the arms' bases stand
+#: beside the left and right edges; the greedy baseline's end-effectors start there too).
+DEFAULT_REST_MARGIN = 0.1
+
+
+def rest_points(instance: Instance, margin: float = DEFAULT_REST_MARGIN) -> tuple[Point, Point]:
+    """The arms' rest points: beside the left and right table edges at mid height.
+
+    >>> rest_points(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
+    ((-0.1, 0.3), (1.0, 0.3))
+    """
+    y = instance.height / 2.0
+    return ((-float(margin), y), (instance.width + float(margin), y))
+
+
+def default_handoff_point(instance: Instance) -> Point:
+    """Centre of the shared strip (the intersection of the reach intervals) at mid height.
+
+    For rho = 0 the strip is the dividing line, so the point is ``(reach[0][1], H/2)``.
+
+    >>> default_handoff_point(Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
+    (0.5, 0.3)
+    >>> default_handoff_point(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.0), [[0.1, 0.1]], [[0.2, 0.1]]))
+    (0.45, 0.3)
+    """
+    (a0, b0), (a1, b1) = instance.reach
+    return ((max(a0, a1) + min(b0, b1)) / 2.0, instance.height / 2.0)

@@ -69,10 +69,9 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from cdar.errors import CdarError
-from cdar.model import Instance
+from cdar.model import DEFAULT_REST_MARGIN, Instance, Point, default_handoff_point, rest_points
 from cdar.plan import Action, Plan
 
-Point = tuple[float, float]
 
 #: Default end-effector speed, m/s: half of the UR5e's typical TCP speed of
 #: 1 m/s (Universal Robots, UR5e technical specifications, e-Series). Half,
@@ -80,10 +79,6 @@ Point = tuple[float, float]
 #: no acceleration phase, and table-top moves are short (under 1.1 m on the
 #: 0.9 x 0.6 m table), so the arm rarely reaches its top speed.
 DEFAULT_SPEED = 0.5
-
-#: Default distance of the rest points beyond the table edges, metres (the
-#: same default as the greedy baseline's end-effector start).
-DEFAULT_REST_MARGIN = 0.1
 
 #: Segment kinds of a :class:`Timeline`.
 SEGMENT_KINDS = ("travel", "wait", "pick", "carry", "hold", "handoff", "place", "return")
@@ -94,32 +89,6 @@ class TimingError(CdarError):
 
 
 # -- parameters ----------------------------------------------------------------------
-def rest_points(instance: Instance, margin: float = DEFAULT_REST_MARGIN) -> tuple[Point, Point]:
-    """The arms' rest points: beside the left and right table edges at mid height.
-
-    >>> from cdar.model import Instance, strip_reach
-    >>> rest_points(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
-    ((-0.1, 0.3), (1.0, 0.3))
-    """
-    y = instance.height / 2.0
-    return ((-float(margin), y), (instance.width + float(margin), y))
-
-
-def default_handoff_point(instance: Instance) -> Point:
-    """Centre of the shared strip (the intersection of the reach intervals) at mid height.
-
-    For rho = 0 the strip is the dividing line, so the point is ``(reach[0][1], H/2)``.
-
-    >>> from cdar.model import Instance, strip_reach
-    >>> default_handoff_point(Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
-    (0.5, 0.3)
-    >>> default_handoff_point(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.0), [[0.1, 0.1]], [[0.2, 0.1]]))
-    (0.45, 0.3)
-    """
-    (a0, b0), (a1, b1) = instance.reach
-    return ((max(a0, a1) + min(b0, b1)) / 2.0, instance.height / 2.0)
-
-
 def diagonal_time(instance: Instance, speed: float) -> float:
     """``t_d``: the time to cross the table's diagonal at ``speed``.
 
@@ -157,7 +126,7 @@ class FCParams:
     ``speed`` in m/s (instance units per second); ``t_grasp``, ``t_release``,
     ``t_handoff`` in seconds (``None``: ``t_d``, the diagonal time);
     ``rest_margin`` in metres; ``handoff_point`` as ``(x, y)`` (``None``:
-    :func:`default_handoff_point`). Instance-free checks run here, the rest
+    :func:`cdar.model.default_handoff_point`). Instance-free checks run here, the rest
     in :meth:`resolve`; both raise :class:`TimingError`.
 
     >>> FCParams(speed=0)

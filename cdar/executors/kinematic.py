@@ -7,7 +7,7 @@ Model
     segment from its base to its end-effector, ``arm_radius`` wide on each
     side, plus a disc of radius ``max(arm_radius, r)`` at the end-effector
     for the gripper and the object it holds. The bases are the FC model's
-    rest points (:func:`cdar.timing.rest_points`, beside the left and right
+    rest points (:func:`cdar.model.rest_points`, beside the left and right
     table edges): at rest the end-effector is tucked above the base.
 
 Motion

@@ -132,7 +132,8 @@ from cdar.planners.bestfirst import path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
-from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
+from cdar.model import DEFAULT_REST_MARGIN
+from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
 #: float sums of the same durations in another order differ in the last bits.
