@@ -12,10 +12,11 @@ Groups:
   (the vendored TRLB arrangements), ``file`` (a ``cdar-instance/1`` file or a
   named file of ``instances/``);
 * ``planner``: one option per registered planner (``mchs``, ``fchs``,
-  ``single``, ``split``, ``greedy``);
+  ``single``, ``split``, ``greedy``, ``file``), its schema made from the
+  planner's constructor (:func:`constructor_schema`): defaults live there only;
 * ``executor``: ``none`` (stop at the validated plan), ``kinematic`` (the
   top-view model of :mod:`cdar.executors.kinematic`), ``pybullet`` (two UR5e
-  arms in PyBullet);
+  arms in PyBullet), schemas made from the constructors too, plus ``name``;
 * ``fc``: the FC time model's parameters, ``default`` (the paper's) or
   ``ur5e`` (measured on the PyBullet arms by ``benchmarks/calibrate_ur5e.py``).
 * ``experiment`` (of ``conf/sweep.yaml``, for :mod:`cdar.sweep`): grids of jobs, e.g. the paper's figures.
@@ -23,11 +24,76 @@ Groups:
 
 from __future__ import annotations
 
+import collections.abc
+import dataclasses
+import functools
+import inspect
+import typing
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+
+#: The constructor types that a config node keeps as they are (any other becomes ``Any``).
+_PLAIN_TYPES = (bool, int, float, str)
+
+
+def _conf_type(hint: Any) -> Any:
+    """The structured-config type of a constructor annotation: plain types kept, sequences as lists, else Any.
+
+    >>> _conf_type(float), _conf_type(Optional[int]), _conf_type(tuple), _conf_type(Optional[tuple])
+    (<class 'float'>, typing.Optional[int], <class 'list'>, typing.Optional[list])
+    >>> from cdar.timing import FCParams
+    >>> _conf_type(Optional[FCParams])
+    typing.Any
+    """
+    if hint in _PLAIN_TYPES:
+        return hint
+    if hint in (list, tuple) or typing.get_origin(hint) in (list, tuple, collections.abc.Sequence):
+        return list
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) is typing.Union and len(args) == 2 and type(None) in args:
+        inner = _conf_type(next(a for a in args if a is not type(None)))
+        return Any if inner is Any else Optional[inner]
+    return Any
+
+
+@functools.lru_cache(maxsize=None)
+def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
+    """The structured config of ``cls``'s constructor: ``_target_`` and one field per parameter.
+
+    Each field has the parameter's default (a tuple becomes a list) and a type
+    from its annotation (:func:`_conf_type`), so the YAML option of a planner
+    or an executor holds only what differs from the constructor. Parameters
+    named in ``cls.config_skip`` are left out (arguments for Python callers
+    only). ``factory``: the ``_target_`` instead of the class, a function that
+    takes the class's registered ``name`` (a first field) and the parameters.
+
+    >>> from cdar.planners.greedy import GreedyPlanner
+    >>> schema = constructor_schema(GreedyPlanner)
+    >>> [f.name for f in dataclasses.fields(schema)][:4], schema().time_limit, schema()._target_
+    (['_target_', 'time_limit', 'max_nodes', 'max_steps'], 300.0, 'cdar.planners.greedy.GreedyPlanner')
+    """
+    hints = typing.get_type_hints(cls.__init__)
+    skip = set(getattr(cls, "config_skip", ()))
+    target = factory or f"{cls.__module__}.{cls.__qualname__}"
+    fields: list[tuple[str, Any, Any]] = [("_target_", str, field(default=target))]
+    if factory is not None:
+        fields.append(("name", str, field(default=cls.name)))
+    for p in inspect.signature(cls).parameters.values():
+        if p.name in skip or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            continue
+        default = p.default
+        if default is p.empty:
+            spec = field(default=MISSING)
+        elif isinstance(default, (list, tuple)):
+            spec = field(default_factory=functools.partial(list, default))
+        else:
+            spec = field(default=default)
+        fields.append((p.name, _conf_type(hints.get(p.name, Any)), spec))
+    return dataclasses.make_dataclass(f"{cls.__name__}Conf", fields)
 
 
 @dataclass
@@ -66,100 +132,6 @@ class FileInstanceConf:
 
 
 @dataclass
-class GreedyPlannerConf:
-    """The nearest-object greedy baseline: :class:`cdar.planners.greedy.GreedyPlanner`."""
-
-    _target_: str = "cdar.planners.greedy.GreedyPlanner"
-    time_limit: float = 300.0  # seconds, as in the paper's experiments (Sec. VI)
-    max_nodes: Optional[int] = None
-    max_steps: Optional[int] = None  # None: 20 n + 20
-    buffer_samples: int = 200
-    seed: int = 0
-    rest_margin: float = 0.1
-
-
-@dataclass
-class SearchPlannerConf:
-    """Shared keys of the arrangement-space planners (MCHS, single-arm, Split)."""
-
-    _target_: str = MISSING
-    time_limit: float = 300.0  # seconds, as in the paper's experiments (Sec. VI)
-    max_nodes: Optional[int] = None  # deterministic expansion budget: reproducible on any machine
-    max_states: int = 2_000_000  # memory bound on stored search states
-    buffer_samples: int = 400  # random candidates per buffer before the grid sweep
-    seed: int = 0  # buffer sampling and the fall-back search
-    fallback: bool = True  # bi-directional search when a buffer finds no pose
-    weight: float = 1.0  # search priority g + weight * h: plans at most weight x the model's optimum
-    anytime: bool = False  # decreasing weights until the time limit; the best plan found
-
-
-@dataclass
-class MchsPlannerConf(SearchPlannerConf):
-    """MCHS with lazy buffers: :class:`cdar.planners.mchs.MchsPlanner`."""
-
-    _target_: str = "cdar.planners.mchs.MchsPlanner"
-
-
-@dataclass
-class SinglePlannerConf(SearchPlannerConf):
-    """The single-arm optimum (rho = 1 only): :class:`cdar.planners.single.SinglePlanner`."""
-
-    _target_: str = "cdar.planners.single.SinglePlanner"
-
-
-@dataclass
-class SplitPlannerConf(SearchPlannerConf):
-    """Single-MCHS-Split: :class:`cdar.planners.split.SplitPlanner`."""
-
-    _target_: str = "cdar.planners.split.SplitPlanner"
-
-
-@dataclass
-class FchsPlannerConf(SearchPlannerConf):
-    """FCHS (best-first search for the FC makespan) with lazy buffers: :class:`cdar.planners.fchs.FchsPlanner`."""
-
-    _target_: str = "cdar.planners.fchs.FchsPlanner"
-    # The FC model FCHS optimises: by default the run's own `fc` node, so the search and the
-    # result row's FC makespan speak of the same robot.
-    fc: Any = "${fc}"
-    # Weights of buffer occupancy in successive attempts (see cdar.planners.fchs.STAY_WEIGHTS).
-    stay_weights: list = field(default_factory=lambda: [0.01, 0.1, 1.0])
-
-
-@dataclass
-class NoExecutorConf:
-    """No execution: the run stops at the validated plan."""
-
-    name: str = "none"
-
-
-@dataclass
-class KinematicExecutorConf:
-    """The top-view kinematic executor: :class:`cdar.executors.kinematic.KinematicExecutor`."""
-
-    _target_: str = "cdar.executors.kinematic.KinematicExecutor"
-    name: str = "kinematic"
-    fc: Any = "${fc}"  # the run's FC model: the executor moves at its speed and durations
-    conflicts: bool = True  # false: the arms ignore each other (execution time = FC makespan)
-    dt: float = 0.01  # seconds between conflict-check samples (see cdar.executors.kinematic)
-    arm_radius: float = 0.045  # metres: half-width of an arm's top-view capsule
-    clearance: float = 0.01  # metres kept between the arms
-    video: Optional[str] = None  # a GIF path (relative: inside the job's folder)
-    video_frames: int = 120
-    video_fps: int = 10
-
-
-@dataclass
-class FilePlannerConf:
-    """A ``cdar-plan/1`` file made elsewhere: :class:`cdar.planners.file.FilePlanner`."""
-
-    _target_: str = "cdar.planners.file.FilePlanner"
-    path: Optional[str] = "${plan.path}"
-    time_limit: float = 300.0
-    max_nodes: Optional[int] = None
-
-
-@dataclass
 class PlanSourceConf:
     """``plan.path``: the plan file that ``planner=file`` executes."""
 
@@ -167,33 +139,10 @@ class PlanSourceConf:
 
 
 @dataclass
-class PybulletExecutorConf:
-    """Two UR5e arms in PyBullet: :class:`cdar.executors.pybullet_exec.PybulletExecutor`."""
+class NoExecutorConf:
+    """``executor=none``: no execution, the run stops at the validated plan (``none`` in the rows)."""
 
-    _target_: str = "cdar.executors.pybullet_exec.PybulletExecutor"
-    name: str = "pybullet"
-    fc: Any = "${fc}"  # the run's FC model: execution order, rest and handoff points
-    gui: bool = False  # True: a PyBullet window to watch (needs a display)
-    video: Optional[str] = None  # PATH.gif: an animation rendered headless with TinyRenderer
-    video_fps: float = 4.0
-    video_width: int = 320
-    video_height: int = 240
-    object_height: float = 0.06  # metres
-    object_mass: float = 0.1  # kg
-    tolerance: float = 0.005  # metres: success when every object ends this close to its goal
-    physics_dt: float = 0.004166666666666667  # 1/240 s, PyBullet's default step
-    solver_iterations: int = 10
-    base_offset: float = 0.17  # metres between a table edge and the arm's base axis
-    base_height: float = 0.1  # metres of pedestal above the table top
-    grip_time: float = 0.3  # seconds to grip or release (suction)
-    tcp_speed: float = 1.0  # m/s cap on the tool point (UR5e typical TCP speed)
-    joint_speed_deg: float = 180.0  # deg/s per joint (UR5e maximum)
-    check_every: int = 6  # physics steps between arm-arm conflict checks
-    lookahead: float = 0.3  # seconds ahead that the conflict check looks
-    safety_margin: float = 0.03  # metres between the arms below which they are in conflict
-    ik_tolerance: float = 0.001  # metres: IK residual above which a target is unreachable
-    time_limit: Optional[float] = None  # simulated seconds; None: 3 x FC makespan + 60
-    wall_limit: float = 600.0  # real seconds
+    name: str = "none"
 
 
 @dataclass
@@ -253,20 +202,26 @@ class SweepConf:
 
 
 def register_configs() -> None:
-    """Register the schemas (idempotent; called by the Hydra edges before composing)."""
+    """Register the schemas (idempotent; called by the Hydra edges before composing).
+
+    Every registered planner and executor gets ``base_<name>`` in its group,
+    made from its constructor (:func:`constructor_schema`).
+    """
+    from cdar.executors import get_executor, executor_names
+    from cdar.planners import get_planner, planner_names
+
     cs = ConfigStore.instance()
     cs.store(name="base_run", node=RunConf)
     cs.store(group="instance", name="base_generated", node=GeneratedInstanceConf)
     cs.store(group="instance", name="base_trlb", node=TrlbInstanceConf)
     cs.store(group="instance", name="base_file", node=FileInstanceConf)
-    cs.store(group="planner", name="base_greedy", node=GreedyPlannerConf)
-    cs.store(group="planner", name="base_mchs", node=MchsPlannerConf)
-    cs.store(group="planner", name="base_single", node=SinglePlannerConf)
-    cs.store(group="planner", name="base_split", node=SplitPlannerConf)
-    cs.store(group="planner", name="base_fchs", node=FchsPlannerConf)
+    for name in planner_names():
+        cs.store(group="planner", name=f"base_{name}", node=constructor_schema(get_planner(name)))
+    # An executor node builds through make_executor, so its `name` (the rows' executor column, and
+    # `none` for no executor) is not an argument every executor must take.
+    for name in executor_names():
+        schema = constructor_schema(get_executor(name), factory="cdar.executors.base.make_executor")
+        cs.store(group="executor", name=f"base_{name}", node=schema)
     cs.store(group="executor", name="base_none", node=NoExecutorConf)
-    cs.store(group="executor", name="base_kinematic", node=KinematicExecutorConf)
-    cs.store(group="planner", name="base_file", node=FilePlannerConf)
-    cs.store(group="executor", name="base_pybullet", node=PybulletExecutorConf)
     cs.store(name="base_sweep", node=SweepConf)
     cs.store(group="experiment", name="base_experiment", node=ExperimentConf)

@@ -53,6 +53,9 @@ from cdar.status import Status
 
 log = logging.getLogger("cdar.run")
 
+#: The executor name of a run that stops at the validated plan (``executor=none``).
+NO_EXECUTOR = "none"
+
 #: The repository's conf/ folder: found from the package, so the CLI works from any directory.
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
@@ -115,7 +118,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         git_rev=rev,
         run_dir=str(out_dir),
         tag=cfg.get("tag", ""),
-        executor=str(cfg.executor.get("name", "none")),
+        executor=str(cfg.executor.get("name", NO_EXECUTOR)),
         fc_makespan=fc_makespan,
         config=results.config_json(OmegaConf.to_container(cfg, resolve=True)),
         **results.instance_columns(instance),
@@ -144,12 +147,12 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
     """Execute a successful plan with the configured executor: the row's execution columns.
 
     ``executor=none`` or no plan: no columns (they stay null). A relative
-    ``executor.video`` path is put inside the job's folder. A plan the
-    executor refuses is bad input (raised); an executor that crashes is
-    recorded as a failed execution with the exception as its message.
+    ``executor.video`` path is put inside the job's folder. A plan the executor refuses is bad input
+    (raised); an executor that crashes is recorded as a failed execution with
+    the exception as its message.
     """
-    name = str(cfg.executor.get("name", "none"))
-    if plan is None or name == "none":
+    name = str(cfg.executor.get("name", NO_EXECUTOR))
+    if plan is None or name == NO_EXECUTOR:
         return {}
     from cdar.executors.base import result_columns
 

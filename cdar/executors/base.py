@@ -33,6 +33,7 @@ from typing import Any, Callable, Optional
 from cdar.errors import CdarError
 from cdar.model import Instance
 from cdar.plan import Plan
+from cdar.registry import Registry
 
 
 class PlanRefused(CdarError):
@@ -80,6 +81,8 @@ class Executor:
     """Base class of every executor: subclasses set ``name`` and implement :meth:`execute`."""
 
     name: str = ""
+    #: Constructor parameters that the run configuration leaves out (see :func:`cdar.config.constructor_schema`).
+    config_skip: tuple[str, ...] = ()
 
     def execute(self, instance: Instance, plan: Plan) -> ExecutionResult:  # pragma: no cover - interface
         raise NotImplementedError
@@ -102,30 +105,24 @@ def check_plan(instance: Instance, plan: Plan) -> None:
         raise PlanRefused(f"plan refused: {report.summary()}")
 
 
-_REGISTRY: dict[str, Callable[..., Executor]] = {}
+#: The executors by name (the built-in ones are the modules imported by :mod:`cdar.executors`).
+EXECUTORS: Registry[type[Executor]] = Registry("executor", package="cdar.executors", error=ExecutorError)
+register = EXECUTORS.register
+get_executor = EXECUTORS.get
+executor_names = EXECUTORS.names
 
 
-def register(cls):
-    """Class decorator: make an executor findable by its ``name``."""
-    _REGISTRY[cls.name] = cls
-    return cls
+def make_executor(name: str, **params: Any) -> Executor:
+    """The executor registered under ``name``, built with ``params``.
 
+    What an executor's config node builds (``_target_``): the node's ``name``
+    chooses the class and labels the result rows, and is not a parameter of
+    the executor.
 
-def get_executor(name: str) -> Callable[..., Executor]:
-    """The executor class registered under ``name``; an unknown name lists the known ones."""
-    import cdar.executors  # noqa: F401  (importing the package registers the built-in executors)
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise ExecutorError(f"unknown executor {name!r}; known executors: {', '.join(sorted(_REGISTRY))}") from None
-
-
-def executor_names() -> list[str]:
-    """Names of every registered executor."""
-    import cdar.executors  # noqa: F401
-
-    return sorted(_REGISTRY)
+    >>> make_executor("kinematic", dt=0.02).dt
+    0.02
+    """
+    return get_executor(name)(**params)
 
 
 #: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`:

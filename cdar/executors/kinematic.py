@@ -316,6 +316,8 @@ class KinematicExecutor(Executor):
     """The top-view kinematic executor (see the module docstring for the model)."""
 
     name = "kinematic"
+    #: Left out of the run configuration: a cap on simulated events, for tests of a stalled execution.
+    config_skip = ("max_events",)
 
     def __init__(
         self,
@@ -328,11 +330,7 @@ class KinematicExecutor(Executor):
         video_frames: int = 120,
         video_fps: int = 10,
         max_events: Optional[int] = None,
-        name: str = "kinematic",
     ):
-        # `name` is the config node's label (cdar.run reads it); it must not say another executor.
-        if name != self.name:
-            raise KinematicError(f"the kinematic executor was configured with name {name!r}")
         self.fc = fc if fc is not None else FCParams()
         if not isinstance(self.fc, FCParams):
             raise KinematicError(f"fc must be FC parameters (cdar.timing.FCParams), got {type(self.fc).__name__}")

@@ -222,7 +222,6 @@ class PybulletExecutor(Executor):
         ik_tolerance: float = 1e-3,
         time_limit: Optional[float] = None,
         wall_limit: float = 600.0,
-        name: str = "pybullet",
     ):
         if isinstance(fc, FCParams) or fc is None:
             self.fc = fc or FCParams()

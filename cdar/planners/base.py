@@ -26,6 +26,7 @@ from typing import Any, Callable, Optional
 
 from cdar.errors import PlannerError
 from cdar.plan import Plan, plan_metrics
+from cdar.registry import Registry
 from cdar.status import Status
 
 SUCCESS, TIMEOUT, FAILURE = Status.SUCCESS, Status.TIMEOUT, Status.FAILURE
@@ -166,6 +167,8 @@ class Planner:
     """Base class of every planner: subclasses set ``name`` and implement ``_plan``."""
 
     name: str = "planner"
+    #: Constructor parameters that the run configuration leaves out (see :func:`cdar.config.constructor_schema`).
+    config_skip: tuple[str, ...] = ()
 
     def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None):
         Budget(time_limit, max_nodes)  # fail early on a bad budget
@@ -231,27 +234,8 @@ class Planner:
         )
 
 
-_REGISTRY: dict[str, Callable[..., Planner]] = {}
-
-
-def register(cls):
-    """Class decorator: make a planner findable by its ``name``."""
-    _REGISTRY[cls.name] = cls
-    return cls
-
-
-def get_planner(name: str) -> Callable[..., Planner]:
-    """The planner class registered under ``name``; an unknown name lists the known ones."""
-    import cdar.planners  # noqa: F401  (importing the package registers the built-in planners)
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise PlannerError(f"unknown planner {name!r}; known planners: {', '.join(sorted(_REGISTRY))}") from None
-
-
-def planner_names() -> list[str]:
-    """Names of every registered planner."""
-    import cdar.planners  # noqa: F401
-
-    return sorted(_REGISTRY)
+#: The planners by name (the built-in ones are the modules imported by :mod:`cdar.planners`).
+PLANNERS: Registry[type[Planner]] = Registry("planner", package="cdar.planners", error=PlannerError)
+register = PLANNERS.register
+get_planner = PLANNERS.get
+planner_names = PLANNERS.names

@@ -919,6 +919,8 @@ class FchsPlanner(LazyPlanner):
     """
 
     name = "fchs"
+    #: Left out of the run configuration, which gives its ``fc`` node whole: the FC parameters one by one.
+    config_skip = ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin", "handoff_point")
 
     def __init__(
         self,

@@ -1,10 +1,4 @@
 # The Greedy baseline of the paper (Sec. VI); rules in cdar/planners/greedy.py.
+# Keys and defaults: the constructor of cdar.planners.greedy.GreedyPlanner.
 defaults:
   - base_greedy
-
-time_limit: 300.0
-max_nodes: null
-max_steps: null
-buffer_samples: 200
-seed: 0
-rest_margin: 0.1

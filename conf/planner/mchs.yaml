@@ -1,13 +1,6 @@
 # MCHS (paper Sec. IV-A): A* over arrangement states for the fewest action steps,
 # with lazy buffer allocation (Sec. V) and the bi-directional fall-back.
+# Every key and its default come from the constructor of cdar.planners.mchs.MchsPlanner
+# (cdar.config.constructor_schema); this file holds only what differs.
 defaults:
   - base_mchs
-
-time_limit: 300.0
-max_nodes: null
-max_states: 2000000
-buffer_samples: 400
-seed: 0
-fallback: true
-weight: 1.0
-anytime: false
