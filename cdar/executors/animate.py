@@ -1,15 +1,6 @@
-"""Animations of kinematic executions: a top-view GIF of the arms carrying out a plan.
+"""Animate a plan in one call: execute it with the kinematic executor and write the GIF of the execution.
 
-:func:`write_animation` draws a :class:`~cdar.executors.kinematic.KinematicTrace`
-frame by frame (matplotlib, written with its Pillow writer): the table, the
-reach bounds (arm 0 red, arm 1 blue, as in :mod:`cdar.viz`), the goal poses
-as outlines, the discs where they are at that instant (carried ones at their
-arm's end-effector), and both arms as their top-view capsules, an arm that
-is yielding drawn in yellow with a "yielding" label. The file is written
-atomically (a temporary file in the same folder, then a rename).
-
-:func:`animate_plan` executes a plan with the kinematic executor and writes
-its animation in one call, without the command line.
+The drawing is :func:`cdar.viz.animate.write_animation`.
 
 Example
 -------
@@ -28,122 +19,13 @@ from __future__ import annotations
 
 from typing import Optional
 
-import numpy as np
-from matplotlib.animation import PillowWriter
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Polygon, Rectangle
-
-from cdar.executors.kinematic import KinematicExecutor, KinematicTrace
-from cdar.formats import PathLike, atomic_path
+from cdar.executors.base import ExecutionResult
+from cdar.executors.kinematic import KinematicExecutor
+from cdar.formats import PathLike
 from cdar.model import Instance
 from cdar.plan import Plan
 from cdar.timing import FCParams
-from cdar.viz import ARM_COLORS, DISC_STYLES, START_COLOR, draw_arrangement
-
-YIELD_COLOR = "#f2c70f"
-_HELD_COLOR = "#9467bd"  # a disc in an arm's gripper
-
-
-def capsule_outline(base, tip, radius: float, n: int = 12) -> np.ndarray:
-    """The outline of the capsule of ``radius`` around the segment ``base``-``tip`` (``(2n + 2, 2)``).
-
-    >>> capsule_outline((0, 0), (1, 0), 0.1, n=2).round(3).tolist()[:2]
-    [[1.0, -0.1], [1.1, 0.0]]
-    """
-    b, t = np.asarray(base, dtype=float), np.asarray(tip, dtype=float)
-    d = t - b
-    angle = np.arctan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
-    half = np.linspace(-np.pi / 2, np.pi / 2, n + 1)
-    front = t + radius * np.stack([np.cos(angle + half), np.sin(angle + half)], axis=1)
-    back = b + radius * np.stack([np.cos(angle + np.pi + half), np.sin(angle + np.pi + half)], axis=1)
-    return np.concatenate([front, back])
-
-
-def frame_times(trace: KinematicTrace, frames: int) -> np.ndarray:
-    """``frames`` instants from 0 to the end of the execution (both ends included).
-
-    >>> from types import SimpleNamespace
-    >>> frame_times(SimpleNamespace(end_time=10.0), 3).tolist()
-    [0.0, 5.0, 10.0]
-    """
-    return np.linspace(0.0, float(trace.end_time), max(1, int(frames)))
-
-
-def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fps: int = 10, dpi: int = 80) -> None:
-    """Write the GIF of ``trace`` to ``path`` atomically (``frames`` evenly spaced instants, ``fps``)."""
-    inst = trace.instance
-    W, H = inst.width, inst.height
-    fig = Figure(figsize=(6.4, max(3.0, 6.4 * (H + 0.2) / (W + 0.5))), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    ax.add_patch(Rectangle((0, 0), W, H, facecolor="#f7f4ee", edgecolor="#555555", linewidth=1.2, zorder=0))
-    margin = max(abs(trace.bases[0][0]), abs(trace.bases[1][0] - W)) + trace.arm_radius + 0.02
-    ax.set_xlim(-margin, W + margin)
-    ax.set_ylim(-0.05 * H, 1.05 * H)
-    ax.set_aspect("equal")
-    ax.tick_params(labelsize=7)
-    (_, b0), (a1, _) = inst.reach
-    for arm, x in ((0, b0), (1, a1)):
-        ax.add_line(Line2D([x, x], [0, H], color=ARM_COLORS[arm], linestyle="--", linewidth=1.4, zorder=1))
-    draw_arrangement(inst, inst.goal, ax, "goal", labels=False)
-    discs = [Circle((x, y), inst.radius, **DISC_STYLES["start"]) for x, y in inst.start]
-    for c in discs:
-        ax.add_patch(c)
-    arms, tools = [], []
-    for k in (0, 1):
-        poly = Polygon(
-            np.zeros((3, 2)),
-            closed=True,
-            facecolor=ARM_COLORS[k],
-            alpha=0.45,
-            edgecolor=ARM_COLORS[k],
-            linewidth=1.2,
-            zorder=6,
-        )
-        tool = Circle((0, 0), trace.tool_radius, facecolor="none", edgecolor=ARM_COLORS[k], linewidth=1.2, zorder=7)
-        ax.add_patch(poly)
-        ax.add_patch(tool)
-        ax.plot([trace.bases[k][0]], [trace.bases[k][1]], marker="s", markersize=9, color=ARM_COLORS[k], zorder=8)
-        arms.append(poly)
-        tools.append(tool)
-    labels = [
-        ax.text(trace.bases[k][0], H * 0.98, "", ha="center", va="top", fontsize=7, color="#7a5c00", zorder=9)
-        for k in (0, 1)
-    ]
-    title = ax.set_title("", fontsize=9)
-    times = frame_times(trace, frames)
-    ee = [trace.arm_positions(k, times) for k in (0, 1)]
-
-    with atomic_path(path, suffix=".gif") as tmp:  # a killed run leaves no half-written GIF
-        writer = PillowWriter(fps=int(fps))
-        with writer.saving(fig, tmp, dpi):
-            for j, t in enumerate(times):
-                for i, p in enumerate(trace.object_positions(float(t))):
-                    discs[i].center = (float(p[0]), float(p[1]))
-                    discs[i].set_facecolor(START_COLOR if _resting(trace, i, float(t)) else _HELD_COLOR)
-                n_yield = 0
-                for k in (0, 1):
-                    yielding = trace.yielding_at(k, float(t))
-                    n_yield += yielding
-                    arms[k].set_xy(capsule_outline(trace.bases[k], ee[k][j], trace.arm_radius))
-                    arms[k].set_facecolor(YIELD_COLOR if yielding else ARM_COLORS[k])
-                    arms[k].set_alpha(0.8 if yielding else 0.45)
-                    tools[k].center = (float(ee[k][j][0]), float(ee[k][j][1]))
-                    labels[k].set_text("yielding" if yielding else "")
-                title.set_text(f"t = {t:6.1f} s of {trace.end_time:.1f} s" + ("   (yielding)" if n_yield else ""))
-                writer.grab_frame()
-
-
-def _resting(trace: KinematicTrace, i: int, t: float) -> bool:
-    """Whether object ``i`` rests on the table at ``t`` (not lifted, or set down since)."""
-    state = True
-    for te, what, _ in trace.objects[i]:
-        if te > t:
-            break
-        state = what == "place"
-    return state
+from cdar.viz.animate import write_animation
 
 
 def animate_plan(
@@ -154,7 +36,7 @@ def animate_plan(
     frames: int = 120,
     fps: int = 10,
     **executor_options,
-):
+) -> ExecutionResult:
     """Execute ``plan`` with the kinematic executor and write its GIF to ``path``; return the result."""
     result, trace = KinematicExecutor(fc=fc, **executor_options).run(instance, plan)
     write_animation(trace, path, frames=frames, fps=fps)

@@ -82,11 +82,11 @@ from typing import Optional, Sequence
 import numpy as np
 
 from cdar.executors.base import ExecutionResult, Executor, ExecutorError, check_plan, conflict_proportion, register
-from cdar.model import Instance
+from cdar.executors.trace import KinematicTrace, breakpoints
+from cdar.model import Instance, Point
 from cdar.plan import Plan
 from cdar.timing import FCParams, plan_orders  # the executor keeps exactly the FC model's orders
 
-Point = tuple[float, float]
 
 #: Default half-width of an arm's top-view capsule, metres. An assumed figure of the order of a
 #: UR5e link's half-width (its links are tubes of roughly 0.06-0.09 m); a model parameter.
@@ -176,55 +176,6 @@ class _Known:
     horizon: float
     cur: Optional[_Phase]
     base: Point
-
-
-@dataclass(frozen=True)
-class KinematicTrace:
-    """Everything the kinematic execution did: each arm's trajectory and each object's moves.
-
-    ``segments[k]`` are arm ``k``'s contiguous stretches ``(t0, t1, p0, p1, kind, cat)``;
-    ``objects[i]`` are object ``i``'s events ``(t, "lift"|"give"|"place", arm or point)``.
-    """
-
-    instance: Instance
-    bases: tuple[Point, Point]
-    segments: tuple[tuple, tuple]
-    objects: tuple[tuple, ...]
-    arm_radius: float
-    tool_radius: float
-    end_time: float
-    handoff_point: Point
-
-    def arm_positions(self, k: int, times: np.ndarray) -> np.ndarray:
-        """End-effector positions of arm ``k`` at ``times`` (``(m, 2)``)."""
-        tb, pts = _breakpoints(self.segments[k], self.bases[k])
-        times = np.asarray(times, dtype=float)
-        return np.stack([np.interp(times, tb, pts[:, 0]), np.interp(times, tb, pts[:, 1])], axis=-1)
-
-    def yielding_at(self, k: int, t: float) -> bool:
-        """Whether arm ``k`` is yielding at time ``t``."""
-        return any(s[5] == "yield" and s[0] <= t < s[1] for s in self.segments[k])
-
-    def object_positions(self, t: float) -> np.ndarray:
-        """Every object's centre at time ``t`` (held objects at their arm's end-effector)."""
-        out = np.array(self.instance.start, dtype=float)
-        for i, events in enumerate(self.objects):
-            for te, what, where in events:
-                if te > t:
-                    break
-                if what == "place":
-                    out[i] = where
-                else:
-                    out[i] = self.arm_positions(where, np.array([t]))[0]
-        return out
-
-
-def _breakpoints(segments: Sequence, base: Point) -> tuple[np.ndarray, np.ndarray]:
-    if not segments:
-        return np.array([0.0]), np.array([base], dtype=float)
-    tb = [segments[0][0]] + [s[1] for s in segments]
-    pts = [segments[0][2]] + [s[3] for s in segments]
-    return np.asarray(tb, dtype=float), np.asarray(pts, dtype=float)
 
 
 # -- geometry -------------------------------------------------------------------------------
@@ -352,7 +303,7 @@ class KinematicExecutor(Executor):
         """Execute ``plan`` (validated first; :class:`~cdar.executors.base.PlanRefused` if invalid)."""
         result, trace = self.run(instance, plan)
         if self.video:
-            from cdar.executors.animate import write_animation
+            from cdar.viz.animate import write_animation  # matplotlib only when a video is asked for
 
             write_animation(trace, self.video, frames=self.video_frames, fps=self.video_fps)
         return result
@@ -871,7 +822,7 @@ class _Simulation:
         times = np.arange(0.0, T + self.ex.dt, self.ex.dt)
         pos, rdv, dep = [], [], []
         for a in self.arms:
-            tb, pts = _breakpoints([(x.t0, x.t1 if x.t1 is not None else x.t0, x.p0, x.p1) for x in a.segs], a.base)
+            tb, pts = breakpoints([(x.t0, x.t1 if x.t1 is not None else x.t0, x.p0, x.p1) for x in a.segs], a.base)
             pos.append(np.stack([np.interp(times, tb, pts[:, 0]), np.interp(times, tb, pts[:, 1])], axis=-1))
             if a.segs:
                 idx = np.clip(np.searchsorted([x.t0 for x in a.segs], times, side="right") - 1, 0, len(a.segs) - 1)
