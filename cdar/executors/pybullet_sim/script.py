@@ -1,0 +1,206 @@
+"""A plan turned into each arm's script of a PyBullet execution, and grasping.
+
+Each arm works through its actions in the order of the plan's FC timeline:
+travel above the object, wait for its precedences, descend, grip, ascend, carry,
+wait until the target is vacated, descend, release, ascend; a handoff's giver
+carries to the handoff point and holds, its receiver meets it there and takes
+the object over. Grasping attaches an object to the tool with a fixed constraint."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT, PICK_SLACK, _Abort, _Op
+
+
+class _Script:
+    """The arms' scripts and grasps of :class:`~cdar.executors.pybullet_sim.sim._Sim`
+    (reads ``acts``, ``tl``, ``prev_obj``, ``vacates``; marks ``lifted``, ``placed``, ``at_hand``, ``exchanged``)."""
+
+    def _obj_xy(self, i: int) -> np.ndarray:
+        pos, _ = self.p.getBasePositionAndOrientation(self.objects[i], physicsClientId=self.cid)
+        return np.array(pos[:2])
+
+    def _side(self, k: int, i: int) -> np.ndarray:
+        """Where arm ``k`` grasps the object of action ``i``, from the centre of its top.
+
+        Centred, except in a handoff: there the two tools share one top, ``r/2`` off centre
+        each, arm 0 towards y = 0 and arm 1 towards y = H (across the line between the
+        bases, so that neither offset takes a tool nearer its own base, where reach ends).
+        """
+        if not self.acts[i].is_handoff:
+            return np.zeros(2)
+        return np.array([0.0, (-0.5 if k == 0 else 0.5) * self.inst.radius])
+
+    def _script(self, k: int) -> list[_Op]:
+        h, acts = self.ex.object_height, self.acts
+        seq: list[int] = []
+        for s in self.tl.segments[k]:
+            if s.action is not None and (not seq or seq[-1] != s.action):
+                seq.append(s.action)
+        ops: list[_Op] = []
+        arm = lambda: self.arms[k]  # noqa: E731  (the arms exist once the scripts run)
+
+        def up(xy_fn, z):
+            return lambda: np.array([*xy_fn(), z])
+
+        for i in seq:
+            a = acts[i]
+            obj = a.object
+            to = np.array(a.to, dtype=float)
+            receiver = a.is_handoff and a.arms[1] == k
+            if receiver:
+                grasp_at = lambda obj=obj, i=i: self._obj_xy(obj) + self._side(k, i)
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=up(lambda i=i: self.hand + self._side(k, i), HANDOFF_HEIGHT + h),
+                        on_done=lambda i=i: self.at_hand.setdefault(i, set()).add(k),
+                    )
+                )
+                ops.append(_Op("wait", i, "wait", ready=lambda i=i: a_giver_there(i)))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=lambda obj=obj, grasp_at=grasp_at: np.array([*grasp_at(), self._obj_top(obj)]),
+                    )
+                )
+                ops.append(
+                    _Op(
+                        "grip",
+                        i,
+                        "exchange",
+                        duration=self.ex.grip_time,
+                        on_done=lambda i=i, obj=obj: self._exchange(i, obj, k),
+                    )
+                )
+            else:
+                # Above where the plan picks (the object may not be there yet); the descent, after
+                # the wait for it, aims at where it really is.
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "travel",
+                        target=up(lambda i=i: np.asarray(acts[i].from_) + self._side(k, i), CARRY_HEIGHT),
+                    )
+                )
+                if i in self.prev_obj:
+                    ops.append(_Op("wait", i, "wait", ready=lambda d=self.prev_obj[i]: d in self.placed))
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "descend",
+                        low=True,
+                        target=lambda i=i: np.array([*(self._pick_xy(i) + self._side(k, i)), h]),
+                    )
+                )
+                ops.append(
+                    _Op("grip", i, "pick", duration=self.ex.grip_time, on_done=lambda obj=obj: self._attach(k, obj))
+                )
+                ops.append(
+                    _Op(
+                        "move",
+                        i,
+                        "ascend",
+                        low=True,
+                        target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
+                        on_done=lambda i=i: self.lifted.add(i),
+                    )
+                )
+                if a.is_handoff:
+                    # The object's centre over the handoff point (the tool is off centre).
+                    ops.append(_Op("move", i, "carry", target=up(lambda: self.hand + arm().offset, HANDOFF_HEIGHT + h)))
+                    ops.append(_Op("wait", i, "hold", ready=lambda i=i: i in self.exchanged, on_done=None))
+                    ops[-2].on_done = lambda i=i: self.at_hand.setdefault(i, set()).add(-1 - k)
+                    continue
+            # carry to the target and place
+            ops.append(_Op("move", i, "carry", target=lambda to=to: np.array([*(to + arm().offset), CARRY_HEIGHT])))
+            if self.vacates[i]:
+                ops.append(
+                    _Op("wait", i, "hold", ready=lambda ds=tuple(self.vacates[i]): all(d in self.lifted for d in ds))
+                )
+            ops.append(
+                _Op("move", i, "descend", low=True, target=lambda to=to: np.array([*(to + arm().offset), h + 0.002]))
+            )
+            ops.append(_Op("grip", i, "place", duration=self.ex.grip_time, on_done=lambda i=i: self._release(k, i)))
+            ops.append(
+                _Op(
+                    "move",
+                    i,
+                    "ascend",
+                    low=True,
+                    target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
+                )
+            )
+
+        def a_giver_there(i: int) -> bool:
+            return any(m < 0 for m in self.at_hand.get(i, ()))
+
+        if seq:
+            rest = self._tool(self.arms[k], self.arms[k].q_rest)
+            ops.append(_Op("move", None, "return", target=lambda rest=rest: rest))
+        return ops
+
+    def _pick_xy(self, i: int) -> np.ndarray:
+        """Where the object of action ``i`` is now; a failed execution if it is not where the plan left it."""
+        a = self.acts[i]
+        xy = self._obj_xy(a.object)
+        off = float(np.hypot(*(xy - np.asarray(a.from_))))
+        if off > max(PICK_SLACK, self.inst.radius / 2):
+            raise _Abort(
+                f"object {a.object} is {off * 1000:.0f} mm from ({a.from_[0]:g}, {a.from_[1]:g}), "
+                f"where action {i} picks it (pushed by an arm or another object)"
+            )
+        return xy
+
+    def _obj_top(self, obj: int) -> float:
+        pos, _ = self.p.getBasePositionAndOrientation(self.objects[obj], physicsClientId=self.cid)
+        return float(pos[2]) + self.ex.object_height / 2
+
+    def _attach(self, k: int, obj: int) -> None:
+        p, arm = self.p, self.arms[k]
+        tool = self._tool(arm, arm.q)
+        p.changeDynamics(self.objects[obj], -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.cid)
+        pos, orn = p.getBasePositionAndOrientation(self.objects[obj], physicsClientId=self.cid)
+        ls = p.getLinkState(arm.body, 7, computeForwardKinematics=True, physicsClientId=self.cid)
+        inv_pos, inv_orn = p.invertTransform(
+            ls[0], ls[1]
+        )  # constraint frames are relative to the link's centre of mass
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        arm.constraint = p.createConstraint(
+            arm.body,
+            7,
+            self.objects[obj],
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            rel_pos,
+            [0, 0, 0],
+            rel_orn,
+            physicsClientId=self.cid,
+        )
+        p.changeConstraint(arm.constraint, maxForce=200, physicsClientId=self.cid)
+        arm.holding = obj
+        arm.offset = tool[:2] - np.array(pos[:2])
+
+    def _detach(self, k: int) -> None:
+        arm = self.arms[k]
+        if arm.constraint is not None:
+            self.p.removeConstraint(arm.constraint, physicsClientId=self.cid)
+        arm.constraint, arm.holding = None, None
+
+    def _release(self, k: int, i: int) -> None:
+        self._detach(k)
+        self.placed.add(i)
+
+    def _exchange(self, i: int, obj: int, k: int) -> None:
+        giver = self.acts[i].arms[0]
+        self._attach(k, obj)
+        self._detach(giver)
+        self.exchanged.add(i)
