@@ -60,12 +60,30 @@ def _conf_type(hint: Any) -> Any:
     return Any
 
 
+def _parameters(cls: type) -> list[tuple[inspect.Parameter, Any]]:
+    """The keyword parameters of ``cls``'s constructor with their annotations, those it passes on included.
+
+    A constructor that takes ``**options`` hands them to the next constructor
+    up the class's bases: that one's parameters come first, then its own.
+    """
+    owner = next(c for c in cls.__mro__ if "__init__" in vars(c))
+    hints = typing.get_type_hints(owner.__init__)
+    params = list(inspect.signature(owner.__init__).parameters.values())[1:]
+    own = [(p, hints.get(p.name, Any)) for p in params if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    if not any(p.kind is p.VAR_KEYWORD for p in params):
+        return own
+    names = {p.name for p, _ in own}
+    parent = cls.__mro__[cls.__mro__.index(owner) + 1]
+    return [(p, h) for p, h in _parameters(parent) if p.name not in names] + own
+
+
 @functools.lru_cache(maxsize=None)
 def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
     """The structured config of ``cls``'s constructor: ``_target_`` and one field per parameter.
 
     Each field has the parameter's default (a tuple becomes a list) and a type
-    from its annotation (:func:`_conf_type`), so the YAML option of a planner
+    from its annotation (:func:`_conf_type`), a constructor's ``**options``
+    standing for the parameters of its base class's, so the YAML option of a planner
     or an executor holds only what differs from the constructor. Parameters
     named in ``cls.config_skip`` are left out (arguments for Python callers
     only). ``factory``: the ``_target_`` instead of the class, a function that
@@ -76,14 +94,13 @@ def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
     >>> [f.name for f in dataclasses.fields(schema)][:4], schema().time_limit, schema()._target_
     (['_target_', 'time_limit', 'max_nodes', 'max_steps'], 300.0, 'cdar.planners.greedy.GreedyPlanner')
     """
-    hints = typing.get_type_hints(cls.__init__)
     skip = set(getattr(cls, "config_skip", ()))
     target = factory or f"{cls.__module__}.{cls.__qualname__}"
     fields: list[tuple[str, Any, Any]] = [("_target_", str, field(default=target))]
     if factory is not None:
         fields.append(("name", str, field(default=cls.name)))
-    for p in inspect.signature(cls).parameters.values():
-        if p.name in skip or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+    for p, hint in _parameters(cls):
+        if p.name in skip:
             continue
         default = p.default
         if default is p.empty:
@@ -92,7 +109,7 @@ def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
             spec = field(default_factory=functools.partial(list, default))
         else:
             spec = field(default=default)
-        fields.append((p.name, _conf_type(hints.get(p.name, Any)), spec))
+        fields.append((p.name, _conf_type(hint), spec))
     return dataclasses.make_dataclass(f"{cls.__name__}Conf", fields)
 
 

@@ -21,6 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from cdar.results import CERTIFICATE_KEYS, METRIC_KEYS
+
 HERE = Path(__file__).resolve().parent
 GOLDEN = HERE / "golden" / "runs.json"
 
@@ -68,29 +70,9 @@ RUNS = _runs()
 
 #: The result-row columns recorded: everything the planner decides, nothing the clock measures.
 COLUMNS = (
-    "status",
-    "message",
-    "nodes",
-    "valid",
-    "clock",
-    "mc_makespan",
-    "fc_makespan",
-    "n_actions",
-    "buffer_moves",
-    "handoffs",
-    "mc_lower_bound",
-    "gap",
-    "model_lower_bound",
-    "model_optimal",
-    "bound_factor",
-    "schedule_steps",
-    "fallback_used",
-    "repairs",
-    "generated",
-    "fc_lower_bound",
-    "n",
-    "monotone",
-    "n_cycles",
+    *("status", "message", "nodes", "valid", "clock", "fc_makespan", "gap", "n", "monotone", "n_cycles"),
+    *METRIC_KEYS,
+    *(key for key in CERTIFICATE_KEYS if key != "time_to_first"),
 )
 
 

@@ -924,24 +924,17 @@ class FchsPlanner(LazyPlanner):
 
     def __init__(
         self,
-        time_limit: float = 300.0,
-        max_nodes: Optional[int] = None,
-        max_states: int = 2_000_000,
-        buffer_samples: int = 400,
-        seed: int = 0,
-        fallback: bool = True,
-        weight: float = 1.0,
-        anytime: bool = False,
+        fc: Optional[FCParams] = None,
+        stay_weights: tuple = STAY_WEIGHTS,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
         t_handoff: Optional[float] = None,
         rest_margin: float = DEFAULT_REST_MARGIN,
         handoff_point: Optional[tuple] = None,
-        fc: Optional[FCParams] = None,
-        stay_weights: tuple = STAY_WEIGHTS,
+        **options,
     ):
-        super().__init__(time_limit, max_nodes, max_states, buffer_samples, seed, fallback, weight, anytime)
+        super().__init__(**options)  # the options of every lazy-pipeline planner (LazyPlanner)
         if self.weight != 1.0 or self.anytime:
             raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
         self.stay_weights = tuple(float(w) for w in stay_weights)

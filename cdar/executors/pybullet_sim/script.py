@@ -44,6 +44,16 @@ class _Script:
         def up(xy_fn, z):
             return lambda: np.array([*xy_fn(), z])
 
+        def ascend(i, on_done=None):  # straight up from wherever the tool is, to carry height
+            return _Op(
+                "move",
+                i,
+                "ascend",
+                low=True,
+                target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
+                on_done=on_done,
+            )
+
         for i in seq:
             a = acts[i]
             obj = a.object
@@ -103,16 +113,7 @@ class _Script:
                 ops.append(
                     _Op("grip", i, "pick", duration=self.ex.grip_time, on_done=lambda obj=obj: self._attach(k, obj))
                 )
-                ops.append(
-                    _Op(
-                        "move",
-                        i,
-                        "ascend",
-                        low=True,
-                        target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
-                        on_done=lambda i=i: self.lifted.add(i),
-                    )
-                )
+                ops.append(ascend(i, on_done=lambda i=i: self.lifted.add(i)))
                 if a.is_handoff:
                     # The object's centre over the handoff point (the tool is off centre).
                     ops.append(_Op("move", i, "carry", target=up(lambda: self.hand + arm().offset, HANDOFF_HEIGHT + h)))
@@ -129,15 +130,7 @@ class _Script:
                 _Op("move", i, "descend", low=True, target=lambda to=to: np.array([*(to + arm().offset), h + 0.002]))
             )
             ops.append(_Op("grip", i, "place", duration=self.ex.grip_time, on_done=lambda i=i: self._release(k, i)))
-            ops.append(
-                _Op(
-                    "move",
-                    i,
-                    "ascend",
-                    low=True,
-                    target=lambda: np.array([*self._tool(arm(), arm().q)[:2], CARRY_HEIGHT]),
-                )
-            )
+            ops.append(ascend(i))
 
         def a_giver_there(i: int) -> bool:
             return any(m < 0 for m in self.at_hand.get(i, ()))
