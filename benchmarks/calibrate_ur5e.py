@@ -127,8 +127,6 @@ def main(argv=None) -> int:
         f"t_grasp: {m['t_grasp']:.4f}\n"
         f"t_release: {m['t_release']:.4f}\n"
         f"t_handoff: {m['t_handoff']:.4f}\n"
-        "rest_margin: 0.1\n"
-        "handoff_point: null\n"
     )
     atomic_write_bytes(args.out, text.encode())
     print(text, end="")

@@ -35,6 +35,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from cdar.timing import FCParams
+
 
 #: The constructor types that a config node keeps as they are (any other becomes ``Any``).
 _PLAIN_TYPES = (bool, int, float, str)
@@ -67,7 +69,8 @@ def _parameters(cls: type) -> list[tuple[inspect.Parameter, Any]]:
     up the class's bases: that one's parameters come first, then its own.
     """
     owner = next(c for c in cls.__mro__ if "__init__" in vars(c))
-    hints = typing.get_type_hints(owner.__init__)
+    # A dataclass's constructor is generated from its fields, whose annotations the class holds.
+    hints = typing.get_type_hints(owner if dataclasses.is_dataclass(owner) else owner.__init__)
     params = list(inspect.signature(owner.__init__).parameters.values())[1:]
     own = [(p, hints.get(p.name, Any)) for p in params if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
     if not any(p.kind is p.VAR_KEYWORD for p in params):
@@ -162,17 +165,8 @@ class NoExecutorConf:
     name: str = "none"
 
 
-@dataclass
-class FCConf:
-    """The FC (full cost) time model: :class:`cdar.timing.FCParams` (durations None = t_d)."""
-
-    _target_: str = "cdar.timing.FCParams"
-    speed: float = 0.5  # m/s of the end-effector; see cdar.timing.DEFAULT_SPEED for the source
-    t_grasp: Optional[float] = None  # None: t_d, the time to cross the table's diagonal (paper, Sec. VI)
-    t_release: Optional[float] = None
-    t_handoff: Optional[float] = None
-    rest_margin: float = 0.1  # metres between a table edge and the arm's rest point
-    handoff_point: Optional[list] = None  # [x, y]; None: centre of the shared strip at mid height
+#: The FC (full cost) time model's node: :class:`cdar.timing.FCParams` (durations None = t_d).
+FCConf = constructor_schema(FCParams)
 
 
 @dataclass

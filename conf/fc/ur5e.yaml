@@ -8,5 +8,3 @@ speed: 0.9572
 t_grasp: 0.6469
 t_release: 0.6674
 t_handoff: 0.3167
-rest_margin: 0.1
-handoff_point: null
