@@ -62,12 +62,15 @@ def _conf_type(hint: Any) -> Any:
     return Any
 
 
-def _parameters(cls: type) -> list[tuple[inspect.Parameter, Any]]:
-    """The keyword parameters of ``cls``'s constructor with their annotations, those it passes on included.
+def _parameters(cls: Any) -> list[tuple[inspect.Parameter, Any]]:
+    """The parameters of ``cls``'s constructor (or of a function) with their annotations, those it passes on included.
 
     A constructor that takes ``**options`` hands them to the next constructor
     up the class's bases: that one's parameters come first, then its own.
     """
+    if not isinstance(cls, type):  # a function that makes the object
+        hints = typing.get_type_hints(cls)
+        return [(p, hints.get(p.name, Any)) for p in inspect.signature(cls).parameters.values()]
     owner = next(c for c in cls.__mro__ if "__init__" in vars(c))
     # A dataclass's constructor is generated from its fields, whose annotations the class holds.
     hints = typing.get_type_hints(owner if dataclasses.is_dataclass(owner) else owner.__init__)
@@ -81,15 +84,15 @@ def _parameters(cls: type) -> list[tuple[inspect.Parameter, Any]]:
 
 
 @functools.lru_cache(maxsize=None)
-def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
-    """The structured config of ``cls``'s constructor: ``_target_`` and one field per parameter.
+def constructor_schema(cls: Any, factory: Optional[str] = None, skip: tuple[str, ...] = ()) -> type:
+    """The structured config of ``cls``'s constructor (or of a function): ``_target_`` and one field per parameter.
 
     Each field has the parameter's default (a tuple becomes a list) and a type
     from its annotation (:func:`_conf_type`), a constructor's ``**options``
     standing for the parameters of its base class's, so the YAML option of a planner
     or an executor holds only what differs from the constructor. Parameters
-    named in ``cls.config_skip`` are left out (arguments for Python callers
-    only). ``factory``: the ``_target_`` instead of the class, a function that
+    named in ``skip`` or ``cls.config_skip`` are left out (arguments for
+    Python callers only); one without a default is a required key (``???``). ``factory``: the ``_target_`` instead of the class, a function that
     takes the class's registered ``name`` (a first field) and the parameters.
 
     >>> from cdar.planners.greedy import GreedyPlanner
@@ -97,7 +100,7 @@ def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
     >>> [f.name for f in dataclasses.fields(schema)][:4], schema().time_limit, schema()._target_
     (['_target_', 'time_limit', 'max_nodes', 'max_steps'], 300.0, 'cdar.planners.greedy.GreedyPlanner')
     """
-    skip = set(getattr(cls, "config_skip", ()))
+    skip = set(skip) | set(getattr(cls, "config_skip", ()))
     target = factory or f"{cls.__module__}.{cls.__qualname__}"
     fields: list[tuple[str, Any, Any]] = [("_target_", str, field(default=target))]
     if factory is not None:
@@ -113,42 +116,7 @@ def constructor_schema(cls: type, factory: Optional[str] = None) -> type:
         else:
             spec = field(default=default)
         fields.append((p.name, _conf_type(hint), spec))
-    return dataclasses.make_dataclass(f"{cls.__name__}Conf", fields)
-
-
-@dataclass
-class GeneratedInstanceConf:
-    """A random start and an ordered (or random) goal: :func:`cdar.generators.random_instance`."""
-
-    _target_: str = "cdar.generators.random_instance"
-    n: int = 10
-    density: float = 0.3
-    overlap: float = 0.5
-    seed: int = 0
-    goal: str = "ordered"  # "ordered" (rows and columns, paper Fig. 6) or "random"
-    width: Optional[float] = None  # None: 0.9 m for rho < 1, 0.6 m for rho = 1 (paper Fig. 10)
-    height: Optional[float] = None  # None: 0.6 m
-    min_gap: float = 0.002  # metres between generated discs, so physics does not push neighbours
-
-
-@dataclass
-class TrlbInstanceConf:
-    """Start file ``k`` and goal file ``k + 1`` of a TRLB cell: :func:`cdar.generators.trlb_instance`."""
-
-    _target_: str = "cdar.generators.trlb_instance"
-    density: float = 0.3
-    n: int = 10
-    k: int = 0
-    size: float = 0.6  # side of the square table in metres
-    overlap: float = 1.0
-
-
-@dataclass
-class FileInstanceConf:
-    """A ``cdar-instance/1`` file, or the name of one in ``instances/``: :func:`cdar.catalog.load_instance_file`."""
-
-    _target_: str = "cdar.catalog.load_instance_file"
-    path: str = MISSING
+    return dataclasses.make_dataclass(f"{cls.__name__}_conf", fields)
 
 
 @dataclass
@@ -216,16 +184,20 @@ def register_configs() -> None:
     """Register the schemas (idempotent; called by the Hydra edges before composing).
 
     Every registered planner and executor gets ``base_<name>`` in its group,
-    made from its constructor (:func:`constructor_schema`).
+    made from its constructor (:func:`constructor_schema`), and so do the
+    instance options, from the functions that make them (the TRLB data folder
+    ``root`` is left out: the vendored one).
     """
+    from cdar.catalog import load_instance_file
     from cdar.executors import get_executor, executor_names
+    from cdar.generators import random_instance, trlb_instance
     from cdar.planners import get_planner, planner_names
 
     cs = ConfigStore.instance()
     cs.store(name="base_run", node=RunConf)
-    cs.store(group="instance", name="base_generated", node=GeneratedInstanceConf)
-    cs.store(group="instance", name="base_trlb", node=TrlbInstanceConf)
-    cs.store(group="instance", name="base_file", node=FileInstanceConf)
+    cs.store(group="instance", name="base_generated", node=constructor_schema(random_instance))
+    cs.store(group="instance", name="base_trlb", node=constructor_schema(trlb_instance, skip=("root",)))
+    cs.store(group="instance", name="base_file", node=constructor_schema(load_instance_file))
     for name in planner_names():
         cs.store(group="planner", name=f"base_{name}", node=constructor_schema(get_planner(name)))
     # An executor node builds through make_executor, so its `name` (the rows' executor column, and
