@@ -6,6 +6,11 @@ key or a wrongly typed value fails at start with Hydra's own message. Every
 node names the object it builds with ``_target_``; the core functions behind
 them know nothing of Hydra.
 
+The schemas of the instances, planners, executors and the FC model are made
+from the constructors (or functions) that build them (:func:`constructor_schema`),
+so each default is written once, in the code, and a YAML option holds only what
+differs; the run's own keys and the sweep's are the dataclasses below.
+
 Groups:
 
 * ``instance``: ``generated`` (random start, ordered or random goal), ``trlb``
