@@ -47,11 +47,6 @@ EPS_REL = 1e-9
 TOL_REL = 1e-6
 
 
-def arms_of(mask: int) -> tuple[int, ...]:
-    """The arm indices in an arm-set bitmask, e.g. ``arms_of(3) == (0, 1)``."""
-    return tuple(k for k in (0, 1) if mask >> k & 1)
-
-
 def strip_reach(width: float, overlap: float) -> tuple[tuple[float, float], tuple[float, float]]:
     """Reach strips of the usual layout: arm 0 beside x = 0, arm 1 beside x = W.
 
@@ -163,10 +158,6 @@ class Instance:
         x, y = float(point[0]), float(point[1])
         r, e = self.radius, self.eps
         return r - e <= x <= self.width - r + e and r - e <= y <= self.height - r + e
-
-    def overlaps(self, p: Sequence[float], q: Sequence[float]) -> bool:
-        """Whether discs centred at ``p`` and ``q`` overlap (touching ones do not)."""
-        return float(np.hypot(p[0] - q[0], p[1] - q[1])) < 2.0 * self.radius - self.eps
 
     def checked(self) -> "Instance":
         """Return ``self`` after :func:`instance_problems`; raise :class:`InstanceError` on the first."""

@@ -56,24 +56,13 @@ TOOL_RADIUS = 0.012
 _RADII = (0.065, 0.055, 0.045, 0.045, 0.045, 0.04)
 
 
-def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
-    """The standard-DH link transform ``Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(alpha)``.
-
-    >>> dh_transform(0.0, 1.0, 2.0, 0.0)[:3, 3].tolist()
-    [2.0, 0.0, 1.0]
-    """
-    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
-    return np.array(
-        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
-    )
-
-
 _D, _A = np.array(DH_D), np.array(DH_A)
 _CA, _SA = np.cos(DH_ALPHA), np.sin(DH_ALPHA)
 
 
 def _link_transforms(q: Sequence[float]) -> np.ndarray:
-    """The six DH link transforms at ``q`` as one (6, 4, 4) array (vectorised :func:`dh_transform`)."""
+    """The six standard-DH link transforms ``Rot_z(q_i) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i)`` at ``q``, as one
+    (6, 4, 4) array."""
     q = np.asarray(q, dtype=float)
     ct, st = np.cos(q), np.sin(q)
     M = np.zeros((6, 4, 4))
