@@ -40,8 +40,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from cdar.executors.base import NO_EXECUTOR
 from cdar.timing import FCParams
-
 
 #: The constructor types that a config node keeps as they are (any other becomes ``Any``).
 _PLAIN_TYPES = (bool, int, float, str)
@@ -93,12 +93,14 @@ def constructor_schema(cls: Any, factory: Optional[str] = None, skip: tuple[str,
     """The structured config of ``cls``'s constructor (or of a function): ``_target_`` and one field per parameter.
 
     Each field has the parameter's default (a tuple becomes a list) and a type
-    from its annotation (:func:`_conf_type`), a constructor's ``**options``
-    standing for the parameters of its base class's, so the YAML option of a planner
-    or an executor holds only what differs from the constructor. Parameters
-    named in ``skip`` or ``cls.config_skip`` are left out (arguments for
-    Python callers only); one without a default is a required key (``???``). ``factory``: the ``_target_`` instead of the class, a function that
-    takes the class's registered ``name`` (a first field) and the parameters.
+    from its annotation (:func:`_conf_type`); a constructor's ``**options``
+    stand for the parameters of its base class's constructor. So the YAML
+    option of a planner or an executor holds only what differs from the
+    constructor. Parameters named in ``skip`` or ``cls.config_skip`` are left
+    out (arguments for Python callers only); one without a default is a
+    required key (``???``). ``factory``: the ``_target_`` instead of the
+    class, a function that takes the class's registered ``name`` (a first
+    field) and the parameters.
 
     >>> from cdar.planners.greedy import GreedyPlanner
     >>> schema = constructor_schema(GreedyPlanner)
@@ -135,7 +137,7 @@ class PlanSourceConf:
 class NoExecutorConf:
     """``executor=none``: no execution, the run stops at the validated plan (``none`` in the rows)."""
 
-    name: str = "none"
+    name: str = NO_EXECUTOR
 
 
 #: The FC (full cost) time model's node: :class:`cdar.timing.FCParams` (durations None = t_d).
@@ -194,7 +196,7 @@ def register_configs() -> None:
     ``root`` is left out: the vendored one).
     """
     from cdar.catalog import load_instance_file
-    from cdar.executors import get_executor, executor_names
+    from cdar.executors import executor_names, get_executor
     from cdar.generators import random_instance, trlb_instance
     from cdar.planners import get_planner, planner_names
 

@@ -27,7 +27,7 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Optional, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
@@ -81,17 +81,17 @@ class Instance:
     meta: dict[str, Any] = field(default_factory=dict)
     #: Clearance, in metres, that the arrangements keep between discs (centre distance >= 2r + min_gap),
     #: so that a physics engine does not push neighbours apart; buffers keep it too. The
-    #: ``cdar-instance/1`` file carries it as ``meta.min_gap``: None reads it from there (absent: 0),
-    #: a value given here is written there. Always a float once the instance is made.
-    min_gap: Optional[float] = None
+    #: ``cdar-instance/1`` file carries it as ``meta.min_gap`` (absent: 0): a gap given here is
+    #: written there (and wins over it), none given (0) is read from there.
+    min_gap: float = 0.0
 
     def __post_init__(self) -> None:
-        gap = self.meta.get("min_gap") if self.min_gap is None else self.min_gap
+        gap: Any = self.min_gap if self.min_gap else self.meta.get("min_gap")
         try:
             gap = float(gap or 0.0)
         except (TypeError, ValueError):
             raise InstanceError(f"min_gap={gap!r} must be a number of metres") from None
-        if self.min_gap is not None and self.meta.get("min_gap") != gap:
+        if gap and self.meta.get("min_gap") != gap:
             object.__setattr__(self, "meta", {**self.meta, "min_gap": gap})
         object.__setattr__(self, "min_gap", gap)
         start = np.array(self.start, dtype=float).reshape(-1, 2) if len(self.start) else np.zeros((0, 2))

@@ -47,14 +47,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from cdar.config import register_configs
 from cdar.errors import CdarError, InstanceError
+from cdar.executors.base import NO_EXECUTOR
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
 from cdar.status import Status
 
 log = logging.getLogger("cdar.run")
-
-#: The executor name of a run that stops at the validated plan (``executor=none``).
-NO_EXECUTOR = "none"
 
 #: The repository's conf/ folder: found from the package, so the CLI works from any directory.
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"

@@ -1,8 +1,7 @@
 """The behaviour baseline (tests/golden_runs.py): every recorded job gives the same actions and metrics."""
 
-import pytest
-
 import golden_runs
+import pytest
 
 GOLDEN = golden_runs.load()
 

@@ -112,6 +112,10 @@ get_executor = EXECUTORS.get
 executor_names = EXECUTORS.names
 
 
+#: The executor name of a run that stops at the validated plan (``executor=none``): no executor is built.
+NO_EXECUTOR = "none"
+
+
 def make_executor(name: str, **params: Any) -> Executor:
     """The executor registered under ``name``, built with ``params``.
 

@@ -37,7 +37,7 @@ STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""
 
-    def __init__(self, status: str, message: str, stats: Optional[dict] = None):
+    def __init__(self, status: Status, message: str, stats: Optional[dict] = None):
         super().__init__(message)
         self.status = status
         self.stats = dict(stats or {})  # what the search knew when it stopped (kept in the result)
@@ -140,7 +140,7 @@ class Outcome:
     """What a planner's ``_plan`` returns: a plan (or None) and why."""
 
     plan: Optional[Plan]
-    status: str = SUCCESS
+    status: Status = SUCCESS
     message: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
 
@@ -150,7 +150,7 @@ class PlanResult:
     """A planner's answer on one instance: status, validated plan, metrics and timings."""
 
     planner: str
-    status: str
+    status: Status
     message: str
     plan: Optional[Plan]
     plan_time: float

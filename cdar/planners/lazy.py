@@ -106,7 +106,9 @@ class Scheduler(Protocol):
 
 def sub_instance(instance: Instance, start: np.ndarray, goal: np.ndarray) -> Instance:
     """The same table, radius, reach and gap with another start and goal arrangement."""
-    return Instance(instance.width, instance.height, instance.radius, instance.reach, start, goal, min_gap=instance.min_gap)
+    return Instance(
+        instance.width, instance.height, instance.radius, instance.reach, start, goal, min_gap=instance.min_gap
+    )
 
 
 @dataclass

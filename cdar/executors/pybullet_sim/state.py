@@ -10,7 +10,6 @@ import numpy as np
 
 from cdar.errors import CdarError
 
-
 #: Tool-point height above the table for carrying (m): a carried object's bottom clears the others'
 #: tops by 3 cm at the default object height (at 1 cm, objects lagging in the grasp clipped neighbours).
 CARRY_HEIGHT = 0.15
