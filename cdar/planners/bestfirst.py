@@ -1,4 +1,4 @@
-"""What the best-first searches share: the path from the root to a node, read back from parent links.
+"""What the best-first searches share: the path from the root to a node, and how they stop.
 
 Both searches (:func:`cdar.planners.search.astar` and :func:`cdar.planners.fchs.fchs_search`)
 store, for every node, ``parent[node] = (previous node, edge)``, and ``None``
@@ -14,6 +14,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from cdar.planners.base import FAILURE, BudgetExceeded
+
+#: Why a search stops that has expanded its whole model without reaching the goal.
+EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"
+
 
 def path_to(parent: Any, node: Any) -> list:
     """The edges from the root to ``node``, in order, by following ``parent`` links to the root."""
@@ -23,3 +28,12 @@ def path_to(parent: Any, node: Any) -> list:
         edges.append(edge)
     edges.reverse()
     return edges
+
+
+def memory_bound_reached(max_states: int, expanded: int) -> BudgetExceeded:
+    """The failure of a search that holds ``max_states`` stored states after ``expanded`` expansions.
+
+    >>> str(memory_bound_reached(10, 3)), memory_bound_reached(10, 3).status
+    ('memory bound of 10 stored states reached after 3 expansions', 'failure')
+    """
+    return BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions")

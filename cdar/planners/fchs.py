@@ -128,7 +128,7 @@ from cdar.planners.actions import (
 )
 from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
-from cdar.planners.bestfirst import path_to
+from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
@@ -833,10 +833,8 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             nbuf = sum(1 for s in nxt.statuses if s >= B0)
             heapq.heappush(heap, (model.priority(nxt), -depth[idx], nbuf, next(tie), idx))
         if len(states) > max_states:
-            raise BudgetExceeded(
-                FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
-            )
-    raise BudgetExceeded(FAILURE, "search space exhausted without reaching the goal (no plan in the action model)")
+            raise memory_bound_reached(max_states, expanded)
+    raise BudgetExceeded(FAILURE, EXHAUSTED)
 
 
 def rank_timed_moves(commits) -> list:
