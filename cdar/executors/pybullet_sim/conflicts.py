@@ -205,9 +205,8 @@ class _Conflicts:
             # handoff pose, there again for the other arm once it arrives.
             mark = self._hand_mark(arm)
             back = None if mark is None else (lambda i=op.action, m=mark: self.at_hand.setdefault(i, set()).add(m))
-            arm.ops.insert(
-                0, _Op("move", op.action, "travel", target=lambda pos=self._wait_pos(arm): pos, on_done=back)
-            )
+            wait_at = self._wait_pos(arm)
+            arm.ops.insert(0, _Op("move", op.action, "travel", target=lambda pos=wait_at: pos, on_done=back))
             arm.started = False
             arm.resume_high = True
 

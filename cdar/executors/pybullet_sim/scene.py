@@ -37,7 +37,7 @@ class _Scene:
         self.table = p.createMultiBody(0, table, tvis, [0, 0, 0], physicsClientId=c)
         shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
         rng = np.random.default_rng(0)
-        for i, (x, y) in enumerate(inst.start):
+        for x, y in inst.start:
             vis = p.createVisualShape(
                 p.GEOM_CYLINDER,
                 radius=r,

@@ -60,7 +60,10 @@ class _Script:
             to = np.array(a.to, dtype=float)
             receiver = a.is_handoff and a.arms[1] == k
             if receiver:
-                grasp_at = lambda obj=obj, i=i: self._obj_xy(obj) + self._side(k, i)
+
+                def grasp_at(obj: int = obj, i: int = i) -> np.ndarray:
+                    return self._obj_xy(obj) + self._side(k, i)
+
                 ops.append(
                     _Op(
                         "move",
