@@ -21,6 +21,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from cdar.executors.base import RESULT_COLUMNS
 from cdar.results import CERTIFICATE_KEYS, METRIC_KEYS
 
 HERE = Path(__file__).resolve().parent
@@ -62,6 +63,21 @@ def _runs() -> dict[str, tuple[str, ...]]:
     runs["mchs/fig5_top-nofallback"] = ("planner=mchs", *_file("fig5_top"), "planner.fallback=false")
     runs["fchs/generated-n6-s5-fc-ur5e"] = ("planner=fchs", *_generated(6, 5), "fc=ur5e")
     runs["mchs/generated-n14-s6-d0.45"] = ("planner=mchs", *_generated(14, 6, density=0.45))
+    # The validated plans carried out by the kinematic executor (pure numpy, so the same on any machine).
+    runs["kinematic/mchs/generated-n8-s0"] = ("planner=mchs", *_generated(8, 0), "executor=kinematic")
+    runs["kinematic/fchs/fig2_left"] = ("planner=fchs", *_file("fig2_left"), "executor=kinematic")
+    runs["kinematic/greedy/generated-n10-s3-ur5e"] = (
+        "planner=greedy",
+        *_generated(10, 3),
+        "executor=kinematic",
+        "fc=ur5e",
+    )
+    runs["kinematic/split/small/n6_rho1_s0-no-conflicts"] = (
+        "planner=split",
+        *_file("small/n6_rho1_s0"),
+        "executor=kinematic",
+        "executor.conflicts=false",
+    )
     return runs
 
 
@@ -76,8 +92,13 @@ COLUMNS = (
 )
 
 
+#: The execution columns recorded for a job with an executor: all but the wall clock.
+EXECUTION = tuple(key for key in RESULT_COLUMNS if key != "exec_wall_time")
+
+
 def record(overrides: tuple[str, ...]) -> dict[str, Any]:
-    """The recorded outcome of one job: its row's columns of :data:`COLUMNS` and the plan's actions."""
+    """The recorded outcome of one job: its row's columns of :data:`COLUMNS` (and :data:`EXECUTION` with
+    an executor) and the plan's actions."""
     from hydra import compose, initialize_config_dir
 
     from cdar.run import CONF_DIR, run_job
@@ -88,7 +109,8 @@ def record(overrides: tuple[str, ...]) -> dict[str, Any]:
         row = run_job(cfg, Path(tmp))
         plan_file = Path(tmp) / "plan.json"
         actions = json.loads(plan_file.read_text())["actions"] if plan_file.exists() else None
-    return {"row": {key: row[key] for key in COLUMNS}, "actions": actions}
+    keys = COLUMNS + (EXECUTION if row["executor"] != "none" else ())
+    return {"row": {key: row[key] for key in keys}, "actions": actions}
 
 
 def load() -> dict[str, Any]:

@@ -9,7 +9,9 @@ GOLDEN = golden_runs.load()
 def test_the_baseline_lists_every_run_and_only_those():
     assert sorted(GOLDEN) == sorted(golden_runs.RUNS)
     assert len(GOLDEN) >= 20
-    assert {name.split("/")[0] for name in GOLDEN} == {"mchs", "fchs", "single", "split", "greedy"}
+    planners = {o.split("=")[1] for run in GOLDEN.values() for o in run["overrides"] if o.startswith("planner=")}
+    assert planners == {"mchs", "fchs", "single", "split", "greedy"}
+    assert any("executor=kinematic" in run["overrides"] for run in GOLDEN.values())
 
 
 @pytest.mark.parametrize("name", sorted(golden_runs.RUNS))
