@@ -33,6 +33,9 @@ import numpy as np
 
 from cdar.errors import InstanceError
 
+#: A point of the table plane, (x, y) in metres.
+Point = tuple[float, float]
+
 ARM0 = 1
 ARM1 = 2
 BOTH = ARM0 | ARM1
@@ -42,11 +45,6 @@ NO_ARM = 0
 EPS_REL = 1e-9
 #: Relative tolerance of "is this the same pose" (``tol`` in formats.md).
 TOL_REL = 1e-6
-
-
-def arms_of(mask: int) -> tuple[int, ...]:
-    """The arm indices in an arm-set bitmask, e.g. ``arms_of(3) == (0, 1)``."""
-    return tuple(k for k in (0, 1) if mask >> k & 1)
 
 
 def strip_reach(width: float, overlap: float) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -68,7 +66,8 @@ class Instance:
     """One CDAR problem: table, radius, reach strips, start and goal centres.
 
     ``start`` and ``goal`` are read-only ``(n, 2)`` float arrays; object ``i``
-    is row ``i`` of both. ``meta`` is free-form provenance (generator, seed...).
+    is row ``i`` of both. ``meta`` is free-form provenance (generator, seed...);
+    ``min_gap`` is the clearance between discs, kept in ``meta.min_gap``.
     Construction checks shapes only; :func:`instance_problems` checks the
     geometry (use :meth:`checked` to raise on the first problem).
     """
@@ -80,8 +79,21 @@ class Instance:
     start: np.ndarray
     goal: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    #: Clearance, in metres, that the arrangements keep between discs (centre distance >= 2r + min_gap),
+    #: so that a physics engine does not push neighbours apart; buffers keep it too. The
+    #: ``cdar-instance/1`` file carries it as ``meta.min_gap`` (absent: 0): a gap given here is
+    #: written there (and wins over it), none given (0) is read from there.
+    min_gap: float = 0.0
 
     def __post_init__(self) -> None:
+        gap: Any = self.min_gap if self.min_gap else self.meta.get("min_gap")
+        try:
+            gap = float(gap or 0.0)
+        except (TypeError, ValueError):
+            raise InstanceError(f"min_gap={gap!r} must be a number of metres") from None
+        if gap and self.meta.get("min_gap") != gap:
+            object.__setattr__(self, "meta", {**self.meta, "min_gap": gap})
+        object.__setattr__(self, "min_gap", gap)
         start = np.array(self.start, dtype=float).reshape(-1, 2) if len(self.start) else np.zeros((0, 2))
         goal = np.array(self.goal, dtype=float).reshape(-1, 2) if len(self.goal) else np.zeros((0, 2))
         if start.shape != goal.shape:
@@ -118,11 +130,6 @@ class Instance:
         """Overlap ratio ``rho = (b0 - a1) / W`` of the strip layout (clipped at 0)."""
         return max(0.0, (self.reach[0][1] - self.reach[1][0]) / self.width)
 
-    @property
-    def min_gap(self) -> float:
-        """Clearance that generated arrangements keep between discs (``meta.min_gap``, else 0)."""
-        return float(self.meta.get("min_gap", 0.0) or 0.0)
-
     # -- reach ----------------------------------------------------------------
     def arms_reaching(self, point: Sequence[float]) -> int:
         """Bitmask of the arms that reach a disc centred at ``point``."""
@@ -151,10 +158,6 @@ class Instance:
         x, y = float(point[0]), float(point[1])
         r, e = self.radius, self.eps
         return r - e <= x <= self.width - r + e and r - e <= y <= self.height - r + e
-
-    def overlaps(self, p: Sequence[float], q: Sequence[float]) -> bool:
-        """Whether discs centred at ``p`` and ``q`` overlap (touching ones do not)."""
-        return float(np.hypot(p[0] - q[0], p[1] - q[1])) < 2.0 * self.radius - self.eps
 
     def checked(self) -> "Instance":
         """Return ``self`` after :func:`instance_problems`; raise :class:`InstanceError` on the first."""
@@ -239,3 +242,33 @@ def distance(p: Iterable[float], q: Iterable[float]) -> float:
     """Euclidean distance of two points."""
     (px, py), (qx, qy) = p, q
     return float(np.hypot(px - qx, py - qy))
+
+
+# -- the robot cell: where the arms rest and hand over -----------------------------
+#: Default distance of the rest points beyond the table edges, metres (the arms' bases stand
+#: beside the left and right edges; the greedy baseline's end-effectors start there too).
+DEFAULT_REST_MARGIN = 0.1
+
+
+def rest_points(instance: Instance, margin: float = DEFAULT_REST_MARGIN) -> tuple[Point, Point]:
+    """The arms' rest points: beside the left and right table edges at mid height.
+
+    >>> rest_points(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
+    ((-0.1, 0.3), (1.0, 0.3))
+    """
+    y = instance.height / 2.0
+    return ((-float(margin), y), (instance.width + float(margin), y))
+
+
+def default_handoff_point(instance: Instance) -> Point:
+    """Centre of the shared strip (the intersection of the reach intervals) at mid height.
+
+    For rho = 0 the strip is the dividing line, so the point is ``(reach[0][1], H/2)``.
+
+    >>> default_handoff_point(Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
+    (0.5, 0.3)
+    >>> default_handoff_point(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.0), [[0.1, 0.1]], [[0.2, 0.1]]))
+    (0.45, 0.3)
+    """
+    (a0, b0), (a1, b1) = instance.reach
+    return ((max(a0, a1) + min(b0, b1)) / 2.0, instance.height / 2.0)

@@ -47,8 +47,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from cdar.config import register_configs
 from cdar.errors import CdarError, InstanceError
+from cdar.executors.base import NO_EXECUTOR
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
+from cdar.status import Status
 
 log = logging.getLogger("cdar.run")
 
@@ -77,9 +79,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     Everything is computed before anything is written, so bad input leaves no file behind.
     """
     from cdar import formats, results
-    from cdar.dependency import cyclic_components, dependency_graph, is_monotone
     from cdar.timing import fc_schedule
-    import numpy as np
 
     instance = build(cfg.instance, "instance")
     problems = instance_problems(instance)
@@ -97,7 +97,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         log.exception("planner %s raised", type(planner).__name__)
         result = PlanResult(
             planner=getattr(planner, "name", type(planner).__name__),
-            status="error",
+            status=Status.ERROR,
             message=f"{type(exc).__name__}: {exc}".splitlines()[0],
             plan=None,
             plan_time=float("nan"),
@@ -109,39 +109,18 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         fc_makespan = fc_schedule(instance, result.plan, fc)[1]
     execution = _execute(cfg, instance, result.plan, out_dir)
 
-    graph = dependency_graph(instance)
     version, rev = results.code_version()
-    meta = instance.meta
     row = results.make_row(
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
         cdar_version=version,
         git_rev=rev,
         run_dir=str(out_dir),
         tag=cfg.get("tag", ""),
-        instance_kind=str(meta.get("generator", "file")),
-        instance_source=_source(meta.get("source")),
-        n=instance.n,
-        density=float(instance.n * np.pi * instance.radius**2 / (instance.width * instance.height)),
-        overlap=instance.overlap,
-        seed=meta.get("seed"),
-        goal=meta.get("goal"),
-        width=instance.width,
-        height=instance.height,
-        radius=instance.radius,
-        monotone=is_monotone(graph),
-        n_cycles=len(cyclic_components(graph)),
-        planner=result.planner,
-        executor=str(cfg.executor.get("name", "none")),
-        status=result.status,
-        message=result.message,
-        plan_time=result.plan_time,
-        nodes=result.nodes,
-        valid=result.plan is not None,
-        clock=result.plan.clock if result.plan else None,
+        executor=str(cfg.executor.get("name", NO_EXECUTOR)),
         fc_makespan=fc_makespan,
         config=results.config_json(OmegaConf.to_container(cfg, resolve=True)),
-        **{k: result.metrics.get(k) for k in ("mc_makespan", "n_actions", "buffer_moves", "handoffs")},
-        **results.certificate_columns(result),
+        **results.instance_columns(instance),
+        **results.planner_columns(result),
         **execution,
     )
 
@@ -166,12 +145,12 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
     """Execute a successful plan with the configured executor: the row's execution columns.
 
     ``executor=none`` or no plan: no columns (they stay null). A relative
-    ``executor.video`` path is put inside the job's folder. A plan the
-    executor refuses is bad input (raised); an executor that crashes is
-    recorded as a failed execution with the exception as its message.
+    ``executor.video`` path is put inside the job's folder. A plan the executor refuses is bad input
+    (raised); an executor that crashes is recorded as a failed execution with
+    the exception as its message.
     """
-    name = str(cfg.executor.get("name", "none"))
-    if plan is None or name == "none":
+    name = str(cfg.executor.get("name", NO_EXECUTOR))
+    if plan is None or name == NO_EXECUTOR:
         return {}
     from cdar.executors.base import result_columns
 
@@ -190,13 +169,6 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
         return {"exec_success": False, "exec_message": f"{type(exc).__name__}: {exc}".splitlines()[0]}
 
 
-def _source(source: Any) -> Any:
-    """A provenance string: TRLB instances name two files (start and goal)."""
-    if isinstance(source, (list, tuple)):
-        return " -> ".join(map(str, source))
-    return None if source is None else str(source)
-
-
 def summary_line(row: dict[str, Any]) -> str:
     """The one-line summary printed after a job (``gap``: makespan over its lower bound; ``fallback`` when used).
 
@@ -207,7 +179,7 @@ def summary_line(row: dict[str, Any]) -> str:
     mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
     """
     parts = [f"{row['planner']}: {row['status']}", f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
-    if row["status"] == "success":
+    if row["status"] == Status.SUCCESS:
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""
         steps += f"gap={row['gap']:.2f} " if row.get("gap") is not None else ""
         steps += "fallback " if row.get("fallback_used") else ""
@@ -244,13 +216,13 @@ def _hydra_main(cfg: DictConfig) -> None:
 
             choices = HydraConfig.get().runtime.choices
             results.write_rows(
-                [config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir), "error", str(exc))],
+                [config_row(OmegaConf.to_container(cfg, resolve=True), choices, str(out_dir), Status.ERROR, str(exc))],
                 out_dir / "result.parquet",
             )
             return
         sys.exit(2)
     print(summary_line(row) + f"  ({time.perf_counter() - started:.2f} s)")
-    if row["status"] == "error" and HydraConfig.get().mode == RunMode.RUN:
+    if row["status"] == Status.ERROR and HydraConfig.get().mode == RunMode.RUN:
         sys.exit(1)  # a single job that crashed inside the planner: its row is written, but say so
 
 

@@ -28,11 +28,12 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 from cdar.errors import CdarError
 from cdar.model import Instance
 from cdar.plan import Plan
+from cdar.registry import Registry
 
 
 class PlanRefused(CdarError):
@@ -80,6 +81,8 @@ class Executor:
     """Base class of every executor: subclasses set ``name`` and implement :meth:`execute`."""
 
     name: str = ""
+    #: Constructor parameters that the run configuration leaves out (see :func:`cdar.config.constructor_schema`).
+    config_skip: tuple[str, ...] = ()
 
     def execute(self, instance: Instance, plan: Plan) -> ExecutionResult:  # pragma: no cover - interface
         raise NotImplementedError
@@ -102,66 +105,54 @@ def check_plan(instance: Instance, plan: Plan) -> None:
         raise PlanRefused(f"plan refused: {report.summary()}")
 
 
-_REGISTRY: dict[str, Callable[..., Executor]] = {}
+#: The executors by name (the built-in ones are the modules imported by :mod:`cdar.executors`).
+EXECUTORS: Registry[type[Executor]] = Registry("executor", package="cdar.executors", error=ExecutorError)
+register = EXECUTORS.register
+get_executor = EXECUTORS.get
+executor_names = EXECUTORS.names
 
 
-def register(cls):
-    """Class decorator: make an executor findable by its ``name``."""
-    _REGISTRY[cls.name] = cls
-    return cls
+#: The executor name of a run that stops at the validated plan (``executor=none``): no executor is built.
+NO_EXECUTOR = "none"
 
 
-def get_executor(name: str) -> Callable[..., Executor]:
-    """The executor class registered under ``name``; an unknown name lists the known ones."""
-    import cdar.executors  # noqa: F401  (importing the package registers the built-in executors)
+def make_executor(name: str, **params: Any) -> Executor:
+    """The executor registered under ``name``, built with ``params``.
 
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise ExecutorError(f"unknown executor {name!r}; known executors: {', '.join(sorted(_REGISTRY))}") from None
+    What an executor's config node builds (``_target_``): the node's ``name``
+    chooses the class and labels the result rows, and is not a parameter of
+    the executor.
 
-
-def executor_names() -> list[str]:
-    """Names of every registered executor."""
-    import cdar.executors  # noqa: F401
-
-    return sorted(_REGISTRY)
+    >>> make_executor("kinematic", dt=0.02).dt
+    0.02
+    """
+    return get_executor(name)(**params)
 
 
-#: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`.
-RESULT_COLUMNS = (
-    "exec_success",
-    "exec_message",
-    "exec_time",
-    "exec_busy0",
-    "exec_busy1",
-    "exec_yield0",
-    "exec_yield1",
-    "exec_idle0",
-    "exec_idle1",
-    "conflict_proportion",
-    "max_pose_error",
-    "exec_wall_time",
-    "n_yields",
-    "n_detours",
-)
+#: The execution columns of the result row, in the order of :data:`cdar.results.RESULT_SCHEMA`:
+#: name -> (pyarrow type alias, unit or None, the column's value for an :class:`ExecutionResult`).
+#: The schema's execution fields are made from this table (null with executor=none or without a plan).
+EXECUTION_COLUMNS: dict[str, tuple[str, Optional[str], Callable[[ExecutionResult], Any]]] = {
+    "exec_success": ("bool", None, lambda r: bool(r.success)),
+    "exec_message": ("string", None, lambda r: str(r.message)),
+    "exec_time": ("double", "s", lambda r: float(r.execution_time)),  # simulated, until both arms are back at rest
+    "exec_busy0": ("double", "s", lambda r: float(r.busy[0])),
+    "exec_busy1": ("double", "s", lambda r: float(r.busy[1])),
+    "exec_yield0": ("double", "s", lambda r: float(r.yielding[0])),
+    "exec_yield1": ("double", "s", lambda r: float(r.yielding[1])),
+    "exec_idle0": ("double", "s", lambda r: float(r.idle[0])),
+    "exec_idle1": ("double", "s", lambda r: float(r.idle[1])),
+    "conflict_proportion": ("double", None, lambda r: float(r.conflict_proportion)),  # sum of yielding / (2 exec_time)
+    "max_pose_error": ("double", "m", lambda r: float(r.max_pose_error)),
+    "exec_wall_time": ("double", "s", lambda r: float(r.wall_time)),  # wall clock
+    "n_yields": ("int64", None, lambda r: int(r.n_yields)),
+    "n_detours": ("int64", None, lambda r: int(r.n_detours)),
+}
+
+#: The names of the execution columns.
+RESULT_COLUMNS = tuple(EXECUTION_COLUMNS)
 
 
 def result_columns(res: ExecutionResult) -> dict[str, Any]:
     """The result-row columns of an execution (names in :data:`RESULT_COLUMNS`)."""
-    return {
-        "exec_success": bool(res.success),
-        "exec_message": str(res.message),
-        "exec_time": float(res.execution_time),
-        "exec_busy0": float(res.busy[0]),
-        "exec_busy1": float(res.busy[1]),
-        "exec_yield0": float(res.yielding[0]),
-        "exec_yield1": float(res.yielding[1]),
-        "exec_idle0": float(res.idle[0]),
-        "exec_idle1": float(res.idle[1]),
-        "conflict_proportion": float(res.conflict_proportion),
-        "max_pose_error": float(res.max_pose_error),
-        "exec_wall_time": float(res.wall_time),
-        "n_yields": int(res.n_yields),
-        "n_detours": int(res.n_detours),
-    }
+    return {name: value(res) for name, (_, _, value) in EXECUTION_COLUMNS.items()}

@@ -7,7 +7,7 @@ Model
     segment from its base to its end-effector, ``arm_radius`` wide on each
     side, plus a disc of radius ``max(arm_radius, r)`` at the end-effector
     for the gripper and the object it holds. The bases are the FC model's
-    rest points (:func:`cdar.timing.rest_points`, beside the left and right
+    rest points (:func:`cdar.model.rest_points`, beside the left and right
     table edges): at rest the end-effector is tucked above the base.
 
 Motion
@@ -77,16 +77,16 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, field, replace
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
 from cdar.executors.base import ExecutionResult, Executor, ExecutorError, check_plan, conflict_proportion, register
-from cdar.model import Instance
+from cdar.executors.geometry import arm_clearance, path_positions, separation
+from cdar.executors.trace import KinematicTrace, breakpoints
+from cdar.model import Instance, Point
 from cdar.plan import Plan
 from cdar.timing import FCParams, plan_orders  # the executor keeps exactly the FC model's orders
-
-Point = tuple[float, float]
 
 #: Default half-width of an arm's top-view capsule, metres. An assumed figure of the order of a
 #: UR5e link's half-width (its links are tubes of roughly 0.06-0.09 m); a model parameter.
@@ -178,144 +178,14 @@ class _Known:
     base: Point
 
 
-@dataclass(frozen=True)
-class KinematicTrace:
-    """Everything the kinematic execution did: each arm's trajectory and each object's moves.
-
-    ``segments[k]`` are arm ``k``'s contiguous stretches ``(t0, t1, p0, p1, kind, cat)``;
-    ``objects[i]`` are object ``i``'s events ``(t, "lift"|"give"|"place", arm or point)``.
-    """
-
-    instance: Instance
-    bases: tuple[Point, Point]
-    segments: tuple[tuple, tuple]
-    objects: tuple[tuple, ...]
-    arm_radius: float
-    tool_radius: float
-    end_time: float
-    handoff_point: Point
-
-    def arm_positions(self, k: int, times: np.ndarray) -> np.ndarray:
-        """End-effector positions of arm ``k`` at ``times`` (``(m, 2)``)."""
-        tb, pts = _breakpoints(self.segments[k], self.bases[k])
-        times = np.asarray(times, dtype=float)
-        return np.stack([np.interp(times, tb, pts[:, 0]), np.interp(times, tb, pts[:, 1])], axis=-1)
-
-    def yielding_at(self, k: int, t: float) -> bool:
-        """Whether arm ``k`` is yielding at time ``t``."""
-        return any(s[5] == "yield" and s[0] <= t < s[1] for s in self.segments[k])
-
-    def object_positions(self, t: float) -> np.ndarray:
-        """Every object's centre at time ``t`` (held objects at their arm's end-effector)."""
-        out = np.array(self.instance.start, dtype=float)
-        for i, events in enumerate(self.objects):
-            for te, what, where in events:
-                if te > t:
-                    break
-                if what == "place":
-                    out[i] = where
-                else:
-                    out[i] = self.arm_positions(where, np.array([t]))[0]
-        return out
-
-
-def _breakpoints(segments: Sequence, base: Point) -> tuple[np.ndarray, np.ndarray]:
-    if not segments:
-        return np.array([0.0]), np.array([base], dtype=float)
-    tb = [segments[0][0]] + [s[1] for s in segments]
-    pts = [segments[0][2]] + [s[3] for s in segments]
-    return np.asarray(tb, dtype=float), np.asarray(pts, dtype=float)
-
-
-# -- geometry -------------------------------------------------------------------------------
-def _point_seg2(px, py, ax, ay, bx, by) -> np.ndarray:
-    """Squared distance from points ``(px, py)`` to segments ``(ax, ay)-(bx, by)`` (coordinates broadcast)."""
-    dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    u = np.clip(((px - ax) * dx + (py - ay) * dy) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-    ex, ey = px - ax - u * dx, py - ay - u * dy
-    return ex * ex + ey * ey
-
-
-def arm_clearance(
-    base_a: Point, ee_a: np.ndarray, base_b: Point, ee_b: np.ndarray, arm_radius: float, tool_radius: float
-) -> np.ndarray:
-    """Gap between two arms' top-view shapes (negative: they overlap), broadcast over samples.
-
-    Each arm is the capsule from its base to its end-effector (half-width
-    ``arm_radius``) plus a disc of radius ``tool_radius`` at the end-effector.
-
-    >>> round(float(arm_clearance((0, 0), np.array([0.5, 0.0]), (1, 0), np.array([0.7, 0.0]), 0.05, 0.05)), 9)
-    0.1
-    >>> float(arm_clearance((0, 0), np.array([0.5, 0.5]), (1, 0), np.array([0.0, 0.5]), 0.05, 0.05)) < 0
-    True
-    """
-    ee_a, ee_b = np.asarray(ee_a, dtype=float), np.asarray(ee_b, dtype=float)
-    (ax, ay), (bx, by) = map(float, base_a), map(float, base_b)
-    ex, ey, fx, fy = ee_a[..., 0], ee_a[..., 1], ee_b[..., 0], ee_b[..., 1]
-    d_a0 = _point_seg2(ax, ay, bx, by, fx, fy)  # base of a to arm b (squared)
-    d_a1 = _point_seg2(ex, ey, bx, by, fx, fy)  # end-effector of a to arm b
-    d_b0 = _point_seg2(bx, by, ax, ay, ex, ey)
-    d_b1 = _point_seg2(fx, fy, ax, ay, ex, ey)
-    # The segments cross iff each one's end points lie strictly on both sides of the other.
-    c1 = (ex - ax) * (by - ay) - (ey - ay) * (bx - ax)
-    c2 = (ex - ax) * (fy - ay) - (ey - ay) * (fx - ax)
-    c3 = (fx - bx) * (ay - by) - (fy - by) * (ax - bx)
-    c4 = (fx - bx) * (ey - by) - (fy - by) * (ex - bx)
-    tip2 = np.minimum(d_a1, d_b1)
-    link2 = np.where((c1 * c2 < 0) & (c3 * c4 < 0), 0.0, np.minimum(np.minimum(d_a0, d_b0), tip2))
-    links = np.sqrt(link2) - 2.0 * arm_radius
-    tips = np.sqrt(tip2) - tool_radius - arm_radius
-    tool = np.hypot(ex - fx, ey - fy) - 2.0 * tool_radius
-    return np.minimum(np.minimum(links, tips), tool)
-
-
-def _path_positions(t0: float, points: np.ndarray, speed: float, times: np.ndarray) -> np.ndarray:
-    """Positions at ``times`` of candidate polylines ``points`` (``(c, v, 2)``) driven from ``t0`` at ``speed``.
-
-    Each candidate then holds its last point.
-
-    >>> _path_positions(0.0, np.array([[[0, 0], [1, 0], [1, 1]]]), 1.0, np.array([0.5, 1.5, 3.0])).tolist()
-    [[[0.5, 0.0], [1.0, 0.5], [1.0, 1.0]]]
-    """
-    points = np.asarray(points, dtype=float)
-    steps = np.diff(points, axis=1)  # (c, v-1, 2)
-    legs = np.hypot(steps[..., 0], steps[..., 1]) / speed  # (c, v-1)
-    starts = np.cumsum(legs, axis=1) - legs
-    tau = np.asarray(times, dtype=float)[None, :, None] - t0  # (1, m, 1)
-    frac = np.clip((tau - starts[:, None, :]) / np.where(legs > 0, legs, 1.0)[:, None, :], 0.0, 1.0)
-    frac = np.where((legs > 0)[:, None, :], frac, 1.0)  # (c, m, v-1)
-    return points[:, None, 0, :] + np.einsum("cml,cld->cmd", frac, steps)
-
-
-def _separation(p: np.ndarray, q: np.ndarray) -> float:
-    """A lower bound on the distance between the convex hulls of point sets ``p`` and ``q``.
-
-    The largest gap between their projections on the normals of every pair of
-    points of either set (the separating-axis test); 0 or less if they may meet.
-
-    >>> round(_separation(np.array([[0, 0], [0, 1]]), np.array([[2, 0], [2, 1]])), 9)
-    2.0
-    """
-    pts = np.concatenate([p, q])
-    i, j = np.triu_indices(len(pts), k=1)
-    d = pts[j] - pts[i]
-    norm = np.hypot(d[:, 0], d[:, 1])
-    keep = norm > 1e-12
-    axes = np.stack([-d[keep, 1], d[keep, 0]], axis=1) / norm[keep, None]
-    if not len(axes):
-        return 0.0
-    pp, qq = p @ axes.T, q @ axes.T
-    gap = np.maximum(qq.min(axis=0) - pp.max(axis=0), pp.min(axis=0) - qq.max(axis=0))
-    return float(gap.max())
-
-
 # -- the executor ------------------------------------------------------------------------------
 @register
 class KinematicExecutor(Executor):
     """The top-view kinematic executor (see the module docstring for the model)."""
 
     name = "kinematic"
+    #: Left out of the run configuration: a cap on simulated events, for tests of a stalled execution.
+    config_skip = ("max_events",)
 
     def __init__(
         self,
@@ -328,11 +198,7 @@ class KinematicExecutor(Executor):
         video_frames: int = 120,
         video_fps: int = 10,
         max_events: Optional[int] = None,
-        name: str = "kinematic",
     ):
-        # `name` is the config node's label (cdar.run reads it); it must not say another executor.
-        if name != self.name:
-            raise KinematicError(f"the kinematic executor was configured with name {name!r}")
         self.fc = fc if fc is not None else FCParams()
         if not isinstance(self.fc, FCParams):
             raise KinematicError(f"fc must be FC parameters (cdar.timing.FCParams), got {type(self.fc).__name__}")
@@ -354,7 +220,7 @@ class KinematicExecutor(Executor):
         """Execute ``plan`` (validated first; :class:`~cdar.executors.base.PlanRefused` if invalid)."""
         result, trace = self.run(instance, plan)
         if self.video:
-            from cdar.executors.animate import write_animation
+            from cdar.viz.animate import write_animation  # matplotlib only when a video is asked for
 
             write_animation(trace, self.video, frames=self.video_frames, fps=self.video_fps)
         return result
@@ -670,7 +536,7 @@ class _Simulation:
         return ok
 
     def _sample(self, t: float, paths: np.ndarray, times: np.ndarray) -> np.ndarray:
-        return _path_positions(t, paths, self.speed, times)
+        return path_positions(t, paths, self.speed, times)
 
     @staticmethod
     def _sample_other(other: "_Known", times: np.ndarray) -> np.ndarray:
@@ -696,7 +562,7 @@ class _Simulation:
         # widened by the tool radius: far-apart hulls need no sampling.
         mine = np.concatenate([np.asarray([arm.base], dtype=float), path[0]])
         theirs = np.concatenate([np.asarray([other.base], dtype=float), known.pts])
-        if _separation(mine, theirs) >= 2.0 * self.tool_radius + self.ex.clearance:
+        if separation(mine, theirs) >= 2.0 * self.tool_radius + self.ex.clearance:
             return ph
         ok = self._check(arm, ph, t, path, dur, known)
         if ok[0]:
@@ -873,7 +739,7 @@ class _Simulation:
         times = np.arange(0.0, T + self.ex.dt, self.ex.dt)
         pos, rdv, dep = [], [], []
         for a in self.arms:
-            tb, pts = _breakpoints([(x.t0, x.t1 if x.t1 is not None else x.t0, x.p0, x.p1) for x in a.segs], a.base)
+            tb, pts = breakpoints([(x.t0, x.t1 if x.t1 is not None else x.t0, x.p0, x.p1) for x in a.segs], a.base)
             pos.append(np.stack([np.interp(times, tb, pts[:, 0]), np.interp(times, tb, pts[:, 1])], axis=-1))
             if a.segs:
                 idx = np.clip(np.searchsorted([x.t0 for x in a.segs], times, side="right") - 1, 0, len(a.segs) - 1)

@@ -26,15 +26,18 @@ from typing import Any, Callable, Optional
 
 from cdar.errors import PlannerError
 from cdar.plan import Plan, plan_metrics
+from cdar.registry import Registry
+from cdar.status import Status
 
-SUCCESS, TIMEOUT, FAILURE = "success", "timeout", "failure"
+SUCCESS, TIMEOUT, FAILURE = Status.SUCCESS, Status.TIMEOUT, Status.FAILURE
+#: What a planner's result may say (a job that raised is a row with Status.ERROR instead).
 STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 
 
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""
 
-    def __init__(self, status: str, message: str, stats: Optional[dict] = None):
+    def __init__(self, status: Status, message: str, stats: Optional[dict] = None):
         super().__init__(message)
         self.status = status
         self.stats = dict(stats or {})  # what the search knew when it stopped (kept in the result)
@@ -137,7 +140,7 @@ class Outcome:
     """What a planner's ``_plan`` returns: a plan (or None) and why."""
 
     plan: Optional[Plan]
-    status: str = SUCCESS
+    status: Status = SUCCESS
     message: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
 
@@ -147,7 +150,7 @@ class PlanResult:
     """A planner's answer on one instance: status, validated plan, metrics and timings."""
 
     planner: str
-    status: str
+    status: Status
     message: str
     plan: Optional[Plan]
     plan_time: float
@@ -164,6 +167,8 @@ class Planner:
     """Base class of every planner: subclasses set ``name`` and implement ``_plan``."""
 
     name: str = "planner"
+    #: Constructor parameters that the run configuration leaves out (see :func:`cdar.config.constructor_schema`).
+    config_skip: tuple[str, ...] = ()
 
     def __init__(self, time_limit: float = 300.0, max_nodes: Optional[int] = None):
         Budget(time_limit, max_nodes)  # fail early on a bad budget
@@ -229,27 +234,8 @@ class Planner:
         )
 
 
-_REGISTRY: dict[str, Callable[..., Planner]] = {}
-
-
-def register(cls):
-    """Class decorator: make a planner findable by its ``name``."""
-    _REGISTRY[cls.name] = cls
-    return cls
-
-
-def get_planner(name: str) -> Callable[..., Planner]:
-    """The planner class registered under ``name``; an unknown name lists the known ones."""
-    import cdar.planners  # noqa: F401  (importing the package registers the built-in planners)
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise PlannerError(f"unknown planner {name!r}; known planners: {', '.join(sorted(_REGISTRY))}") from None
-
-
-def planner_names() -> list[str]:
-    """Names of every registered planner."""
-    import cdar.planners  # noqa: F401
-
-    return sorted(_REGISTRY)
+#: The planners by name (the built-in ones are the modules imported by :mod:`cdar.planners`).
+PLANNERS: Registry[type[Planner]] = Registry("planner", package="cdar.planners", error=PlannerError)
+register = PLANNERS.register
+get_planner = PLANNERS.get
+planner_names = PLANNERS.names

@@ -128,10 +128,12 @@ from cdar.planners.actions import (
 )
 from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
+from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
-from cdar.timing import DEFAULT_REST_MARGIN, DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
+from cdar.model import DEFAULT_REST_MARGIN
+from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
 #: float sums of the same durations in another order differ in the last bits.
@@ -778,8 +780,7 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
     h_start = model.lower_bound(root)
     tol = DOMINANCE_TOL * max(1.0, h_start)
     states = [root]
-    parent = [-1]
-    via: list = [None]
+    parent: list = [None]  # node -> (parent node, commit), None at the root
     dead = [False]
     f_root = model.priority(root)
     tie = count()
@@ -794,12 +795,7 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             continue
         state = states[node]
         if model.is_goal(state):
-            commits = []
-            while parent[node] >= 0:
-                commits.append(via[node])
-                node = parent[node]
-            commits.reverse()
-            return commits, {
+            return path_to(parent, node), {
                 "expanded": expanded,
                 "generated": generated,
                 "pruned": pruned,
@@ -831,17 +827,14 @@ def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
             keep.append((vec, nxt.wait, idx))
             front[key] = keep
             states.append(nxt)
-            parent.append(node)
-            via.append(commit)
+            parent.append((node, commit))
             dead.append(False)
             depth.append(depth[node] + 1)
             nbuf = sum(1 for s in nxt.statuses if s >= B0)
             heapq.heappush(heap, (model.priority(nxt), -depth[idx], nbuf, next(tie), idx))
         if len(states) > max_states:
-            raise BudgetExceeded(
-                FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
-            )
-    raise BudgetExceeded(FAILURE, "search space exhausted without reaching the goal (no plan in the action model)")
+            raise memory_bound_reached(max_states, expanded)
+    raise BudgetExceeded(FAILURE, EXHAUSTED)
 
 
 def rank_timed_moves(commits) -> list:
@@ -924,27 +917,22 @@ class FchsPlanner(LazyPlanner):
     """
 
     name = "fchs"
+    #: Left out of the run configuration, which gives its ``fc`` node whole: the FC parameters one by one.
+    config_skip = ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin", "handoff_point")
 
     def __init__(
         self,
-        time_limit: float = 300.0,
-        max_nodes: Optional[int] = None,
-        max_states: int = 2_000_000,
-        buffer_samples: int = 400,
-        seed: int = 0,
-        fallback: bool = True,
-        weight: float = 1.0,
-        anytime: bool = False,
+        fc: Optional[FCParams] = None,
+        stay_weights: tuple = STAY_WEIGHTS,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
         t_handoff: Optional[float] = None,
         rest_margin: float = DEFAULT_REST_MARGIN,
         handoff_point: Optional[tuple] = None,
-        fc: Optional[FCParams] = None,
-        stay_weights: tuple = STAY_WEIGHTS,
+        **options,
     ):
-        super().__init__(time_limit, max_nodes, max_states, buffer_samples, seed, fallback, weight, anytime)
+        super().__init__(**options)  # the options of every lazy-pipeline planner (LazyPlanner)
         if self.weight != 1.0 or self.anytime:
             raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
         self.stay_weights = tuple(float(w) for w in stay_weights)

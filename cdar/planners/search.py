@@ -20,6 +20,7 @@ from typing import Callable, Optional
 from cdar.errors import PlannerError
 from cdar.planners.actions import B0, S, Problem
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
+from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.heuristic import contribution_table, h_of_counts
 from cdar.planners.operators import OperatorTable, filtered_successors
 
@@ -188,12 +189,7 @@ def astar(
                     continue
                 h_known = h_ref
             if state == goal:
-                steps = []
-                while parent[key] is not None:
-                    prev, step = parent[key]
-                    steps.append(step)
-                    key = prev
-                steps.reverse()
+                steps = path_to(parent, key)
                 bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
                 return steps, {
                     "expanded": expanded,
@@ -262,11 +258,9 @@ def astar(
             if later < math.inf:  # come back for the left-out successors if the search reaches their f
                 heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, REINSERTED, h_known))
             if len(best_g) > max_states:
-                raise BudgetExceeded(
-                    FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions"
-                )
+                raise memory_bound_reached(max_states, expanded)
     except BudgetExceeded as exc:
         if w == 1:  # what the search proved before it stopped: paths below ``level`` (or ``below``) are none
             exc.stats.setdefault("lower_bound", max(h0, int(min(level, limit))))
         raise
-    raise NoPlanExists("search space exhausted without reaching the goal (no plan in the action model)")
+    raise NoPlanExists(EXHAUSTED)

@@ -1,0 +1,39 @@
+"""What the best-first searches share: the path from the root to a node, and how they stop.
+
+Both searches (:func:`cdar.planners.search.astar` and :func:`cdar.planners.fchs.fchs_search`)
+store, for every node, ``parent[node] = (previous node, edge)``, and ``None``
+for the root; ``parent`` is a dict or a list indexed by node.
+
+>>> path_to({"c": ("b", 2), "b": ("a", 1), "a": None}, "c")
+[1, 2]
+>>> path_to([None, (0, "x"), (1, "y")], 2), path_to([None], 0)
+(['x', 'y'], [])
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from cdar.planners.base import FAILURE, BudgetExceeded
+
+#: Why a search stops that has expanded its whole model without reaching the goal.
+EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"
+
+
+def path_to(parent: Any, node: Any) -> list:
+    """The edges from the root to ``node``, in order, by following ``parent`` links to the root."""
+    edges = []
+    while parent[node] is not None:
+        node, edge = parent[node]
+        edges.append(edge)
+    edges.reverse()
+    return edges
+
+
+def memory_bound_reached(max_states: int, expanded: int) -> BudgetExceeded:
+    """The failure of a search that holds ``max_states`` stored states after ``expanded`` expansions.
+
+    >>> str(memory_bound_reached(10, 3)), memory_bound_reached(10, 3).status
+    ('memory bound of 10 stored states reached after 3 expansions', 'failure')
+    """
+    return BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions")
