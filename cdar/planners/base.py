@@ -20,6 +20,7 @@ Example
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Optional
@@ -28,6 +29,11 @@ from cdar.errors import PlannerError
 from cdar.plan import Plan, plan_metrics
 from cdar.registry import Registry
 from cdar.status import Status
+
+log = logging.getLogger("cdar.planners")
+
+#: Seconds between two progress lines of a running planner (INFO on the ``cdar.planners`` logger).
+HEARTBEAT_EVERY = 5.0
 
 SUCCESS, TIMEOUT, FAILURE = Status.SUCCESS, Status.TIMEOUT, Status.FAILURE
 #: What a planner's result may say (a job that raised is a row with Status.ERROR instead).
@@ -80,6 +86,10 @@ class Budget:
     nodes: int = 0
     started: Optional[float] = None
     clock: Callable[[], float] = time.perf_counter
+    #: What the running search reports for the heartbeat (``expanded``, ``f``, ``lower_bound``, ``incumbent``).
+    progress: dict = field(default_factory=dict)
+    heartbeat: float = HEARTBEAT_EVERY
+    _next_beat: float = field(default=0.0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.time_limit > 0:
@@ -88,6 +98,7 @@ class Budget:
             raise PlannerError(f"node budget {self.max_nodes} must be >= 1")
         if self.started is None:
             self.started = self.clock()
+        self._next_beat = self.started + self.heartbeat
 
     @property
     def elapsed(self) -> float:
@@ -131,8 +142,29 @@ class Budget:
         ...
         cdar.planners.base.BudgetExceeded: time limit of 1 s exceeded
         """
-        if self.clock() - self.started > self.time_limit:
+        now = self.clock()
+        if now - self.started > self.time_limit:
             raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
+        if now >= self._next_beat:
+            self._next_beat = now + self.heartbeat
+            log.info("%s", self.progress_line(now))
+
+    def progress_line(self, now: Optional[float] = None) -> str:
+        """One line on the run so far: time, ``progress`` as the search reported it, nodes and time left.
+
+        >>> b = Budget(60.0, started=0.0, clock=lambda: 12.5)
+        >>> b.progress.update(expanded=3100, f=13, lower_bound=13, incumbent=14)
+        >>> b.progress_line()
+        'planning 12.5 s: expanded 3100, f 13, lower bound 13, incumbent 14, 47.5 s left'
+        """
+        now = self.clock() if now is None else now
+        p = self.progress
+        parts = [f"expanded {p.get('expanded', self.nodes)}"]
+        for key, label in (("f", "f"), ("lower_bound", "lower bound"), ("incumbent", "incumbent")):
+            value = p.get(key)
+            parts.append(f"{label} {'none' if value is None else f'{value:g}'}")
+        left = max(0.0, self.time_limit - (now - self.started))
+        return f"planning {now - self.started:.1f} s: {', '.join(parts)}, {left:.1f} s left"
 
 
 @dataclass
@@ -193,18 +225,19 @@ class Planner:
         >>> result.status, result.plan_time
         ('success', 0.0)
         """
+        from cdar.planners.heuristic import mc_lower_bound
         from cdar.validate import validate_plan
 
+        lower = mc_lower_bound(instance)  # before the clock starts: it is the row's, not the planner's
         if budget is None:
             budget = Budget(self.time_limit, self.max_nodes)
+        budget.progress.setdefault("lower_bound", lower)
         try:
             outcome = self._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
-        from cdar.planners.heuristic import mc_lower_bound
-
-        outcome.stats["mc_lower_bound"] = mc_lower_bound(instance)
+        outcome.stats["mc_lower_bound"] = lower
         plan, status, message = outcome.plan, outcome.status, outcome.message
         metrics: dict[str, Any] = {}
         if status == SUCCESS:

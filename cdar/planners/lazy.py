@@ -423,6 +423,9 @@ class LazyPlanner(Planner):
         rounds = 0
         for w, cap in self.rounds():
             below = None if best is None else int(best.plan.makespan)
+            budget.progress["incumbent"] = below
+            if lower is not None:
+                budget.progress["lower_bound"] = max(lower, budget.progress.get("lower_bound") or 0)
             try:
                 out = plan_lazily(
                     instance,

@@ -159,10 +159,11 @@ def astar(
 
     limit = math.inf if below is None else below  # paths must have g < limit
     level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
+    progress = budget.progress  # read by the budget's heartbeat
     try:
         while open_heap:
             f, neg_g, nbuf, _, key, kind, h_known = heapq.heappop(open_heap)
-            level = f
+            level = progress["f"] = f
             g = -neg_g
             taken += 1
             if not taken & 63:
