@@ -1,4 +1,4 @@
-"""Measure the PyBullet UR5e arms' pick, place, handoff and travel times; write conf/fc/ur5e.yaml.
+"""Measure the PyBullet UR5e arms' pick, place, handoff and travel times; write cdar/conf/fc/ur5e.yaml.
 
 Runs single-object plans (pick-n-places by each arm and handoffs, on the
 default 0.9 x 0.6 table at rho = 0.5) through ``executor=pybullet`` and reads
@@ -19,7 +19,7 @@ and the PyBullet time exceed the FC one by about the yielding where they do.
 
 Usage::
 
-    python benchmarks/calibrate_ur5e.py            # writes conf/fc/ur5e.yaml
+    python benchmarks/calibrate_ur5e.py            # writes cdar/conf/fc/ur5e.yaml
     python benchmarks/calibrate_ur5e.py --out FILE --runs 12 --seed 0 --check
 """
 
@@ -29,17 +29,15 @@ import argparse
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from cdar.executors.pybullet_exec import CARRY_HEIGHT, PybulletExecutor
 from cdar.formats import atomic_write_bytes
 from cdar.model import Instance, strip_reach
+from cdar.resources import CONF_DIR
 from cdar.plan import Action, Plan
 from cdar.timing import FCParams
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _plans(runs: int, seed: int):
@@ -109,7 +107,7 @@ def measure(runs: int = 12, seed: int = 0) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "conf" / "fc" / "ur5e.yaml"))
+    ap.add_argument("--out", default=str(CONF_DIR / "fc" / "ur5e.yaml"))
     ap.add_argument("--runs", type=int, default=12)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--check", action="store_true", help="compare FC makespans with PyBullet times after writing")

@@ -14,11 +14,11 @@ cell (D = 0.3, n = 10); seeds 0-4 in every cell. Each instance is planned
 with MCHS, Split and Greedy (``time_limit`` 30 s each); every valid plan is
 executed once by ``executor=kinematic`` and once by ``executor=pybullet``,
 both built from the project's composed Hydra config with ``fc=ur5e``, so both
-read conf/fc/ur5e.yaml (no number of it is copied here).
+read cdar/conf/fc/ur5e.yaml (no number of it is copied here).
 
 Fixed durations and motion time (what is subtracted)
     Per arm ``k`` and per plan, with the calibrated ``t_grasp``, ``t_release``
-    and ``t_handoff`` of conf/fc/ur5e.yaml, each counted once per arm-action::
+    and ``t_handoff`` of cdar/conf/fc/ur5e.yaml, each counted once per arm-action::
 
         F_k = t_grasp   * (pick-n-places by k + handoffs k gives)      # picks by k
             + t_release * (pick-n-places by k + handoffs k receives)   # places by k
@@ -37,7 +37,7 @@ Fixed durations and motion time (what is subtracted)
     (it takes them from the FC model). The PyBullet executor does not read
     them: its gripper closes or opens for its own ``grip_time`` (0.3 s by
     default, not the calibrated 0.65 s) and its descents and ascents are
-    motions; conf/fc/ur5e.yaml's ``t_grasp`` / ``t_release`` are the mean
+    motions; cdar/conf/fc/ur5e.yaml's ``t_grasp`` / ``t_release`` are the mean
     descend + grip + ascend spans and ``t_handoff`` the mean receiver approach
     + exchange measured on PyBullet by benchmarks/calibrate_ur5e.py. So for
     PyBullet the subtracted ``F_k`` is the calibrated (mean) value, not the
@@ -46,7 +46,7 @@ Fixed durations and motion time (what is subtracted)
     to ``F_0 + F_1``, to show how far that approximation is off.
 
 Two diagnostic columns (not the target's measure, which is the one above):
-"FC (no conflicts) motion / PB" is the FC makespan under conf/fc/ur5e.yaml
+"FC (no conflicts) motion / PB" is the FC makespan under cdar/conf/fc/ur5e.yaml
 (= the kinematic executor with conflicts off) minus ``max(F_0, F_1)``, over
 PyBullet's motion time: the part of the gap that is not yielding. "kin / PB,
 PB own fixed" subtracts from PyBullet's time its own spans (per arm, the
@@ -75,7 +75,8 @@ from hydra import compose, initialize_config_dir
 
 from cdar.formats import atomic_write_bytes
 from cdar.generators import random_instance
-from cdar.run import CONF_DIR, build
+from cdar.resources import CONF_DIR
+from cdar.run import build
 from cdar.timing import fc_makespan
 from runlog import machine_line
 
@@ -328,7 +329,7 @@ def section(text, summary, machine, command, took) -> str:
             f"`{command}` (the motion-time agreement target; took {took:.0f} s). Ordered goals, default tables, seeds "
             f"{SEEDS.start}-{SEEDS.stop - 1} per cell; plans by MCHS, Split and Greedy (time limit {TIME_LIMIT:g} s); "
             "each valid plan executed once by `executor=kinematic` and once by `executor=pybullet`, both with "
-            "`fc=ur5e` (conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "
+            "`fc=ur5e` (cdar/conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "
             "minus max over the arms of that arm's calibrated fixed durations (t_grasp per pick, t_release per "
             "place, t_handoff per exchange it takes part in; the same figure subtracted for both executors; "
             "see the script's docstring). PyBullet's own grip lasts its `grip_time` (0.3 s), not the calibrated "

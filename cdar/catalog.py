@@ -1,6 +1,6 @@
-"""Named instance files: the ``instances/`` folder of the repository.
+"""Named instance files: the ``cdar/instances/`` folder shipped in the package.
 
-``instance=file instance.path=fig2_left`` finds ``instances/fig2_left.json``;
+``instance=file instance.path=fig2_left`` finds ``cdar/instances/fig2_left.json``;
 any other path is read as a ``cdar-instance/1`` file relative to the working
 directory. This is an edge module (it reads files); the core never imports it.
 
@@ -18,18 +18,16 @@ from pathlib import Path
 from cdar.errors import FormatError
 from cdar.formats import load_instance
 from cdar.model import Instance
-
-#: The repository's instances/ folder (cdar is installed editable, see the README).
-INSTANCES_DIR = Path(__file__).resolve().parent.parent / "instances"
+from cdar.resources import INSTANCES_DIR
 
 
 def named_instances() -> list[Path]:
-    """Every ``*.json`` instance file under ``instances/`` (recursively), sorted."""
+    """Every ``*.json`` instance file under ``cdar/instances/`` (recursively), sorted."""
     return sorted(INSTANCES_DIR.rglob("*.json")) if INSTANCES_DIR.is_dir() else []
 
 
 def resolve_instance_path(path: str | os.PathLike) -> Path:
-    """``path`` itself if it exists, else the named file ``instances/<path>[.json]``."""
+    """``path`` itself if it exists, else the named file ``cdar/instances/<path>[.json]``."""
     p = Path(path).expanduser()
     if p.is_file():
         return p

@@ -1,6 +1,6 @@
 """Typed schemas of the run configuration, registered in Hydra's ConfigStore.
 
-Each swappable part has a config group under ``conf/`` whose YAML options
+Each swappable part has a config group under ``cdar/conf/`` whose YAML options
 extend one of these dataclasses (``defaults: [base_<name>]``), so a misspelt
 key or a wrongly typed value fails at start with Hydra's own message. Every
 node names the object it builds with ``_target_``; the core functions behind
@@ -10,7 +10,7 @@ Groups:
 
 * ``instance``: ``generated`` (random start, ordered or random goal), ``trlb``
   (the vendored TRLB arrangements), ``file`` (a ``cdar-instance/1`` file or a
-  named file of ``instances/``);
+  named file of ``cdar/instances/``);
 * ``planner``: one option per registered planner (``mchs``, ``fchs``,
   ``single``, ``split``, ``greedy``);
 * ``executor``: ``none`` (stop at the validated plan), ``kinematic`` (the
@@ -18,7 +18,7 @@ Groups:
   arms in PyBullet);
 * ``fc``: the FC time model's parameters, ``default`` (the paper's) or
   ``ur5e`` (measured on the PyBullet arms by ``benchmarks/calibrate_ur5e.py``).
-* ``experiment`` (of ``conf/sweep.yaml``, for :mod:`cdar.sweep`): grids of jobs, e.g. the paper's figures.
+* ``experiment`` (of ``cdar/conf/sweep.yaml``, for :mod:`cdar.sweep`): grids of jobs, e.g. the paper's figures.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class TrlbInstanceConf:
 
 @dataclass
 class FileInstanceConf:
-    """A ``cdar-instance/1`` file, or the name of one in ``instances/``: :func:`cdar.catalog.load_instance_file`."""
+    """A ``cdar-instance/1`` file, or the name of one in ``cdar/instances/``: :func:`cdar.catalog.load_instance_file`."""
 
     _target_: str = "cdar.catalog.load_instance_file"
     path: str = MISSING

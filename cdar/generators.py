@@ -627,7 +627,7 @@ GENERATORS = {"random": random_instance, "trlb": trlb_instance}
 def instance_from_config(config: Mapping[str, Any]) -> Instance:
     """An instance from a plain mapping: ``generator`` (``"random"`` or ``"trlb"``) plus its keywords.
 
-    This is what a Hydra ``conf/instance/*.yaml`` node (as a dict) feeds in;
+    This is what a Hydra ``cdar/conf/instance/*.yaml`` node (as a dict) feeds in;
     unknown keys are refused rather than silently ignored.
 
     >>> instance_from_config({"generator": "random", "n": 8, "density": 0.3, "seed": 2}).meta["seed"]

@@ -216,13 +216,21 @@ def config_json(cfg: Any) -> str:
 
 @lru_cache(maxsize=1)
 def code_version() -> tuple[str, Optional[str]]:
-    """(cdar version, git revision of the source tree or None), with ``+dirty`` for local changes."""
-    root = Path(cdar.__file__).resolve().parent.parent
+    """(cdar version, git revision of the source tree or None), with ``+dirty`` for local changes.
+
+    The revision is that of the checkout the package is imported from; an installed wheel has
+    none, even inside some other repository's folder (a virtualenv in a checkout), because the
+    package's own files must be tracked by that repository.
+    """
+    root = Path(cdar.__file__).resolve().parent
     try:
+        tracked = subprocess.run(
+            ["git", "-C", str(root), "ls-files", "--error-unmatch", "__init__.py"], capture_output=True, timeout=5
+        )
         rev = subprocess.run(
             ["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=5
         )
-        if rev.returncode != 0:
+        if tracked.returncode != 0 or rev.returncode != 0:
             return cdar.__version__, None
         dirty = subprocess.run(
             ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],

@@ -1,6 +1,6 @@
 """``python -m cdar.run``: one job (instance -> planner -> validated plan -> result row).
 
-The Hydra edge of cdar. The job composes ``conf/config.yaml`` (typed by
+The Hydra edge of cdar. The job composes ``cdar/conf/config.yaml`` (typed by
 :mod:`cdar.config`), builds the instance and the planner from their
 ``_target_`` nodes, plans, and writes into its output folder
 (``runs/<date>/<time>/`` by default):
@@ -49,11 +49,10 @@ from cdar.config import register_configs
 from cdar.errors import CdarError, InstanceError
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
+from cdar.resources import CONF_DIR
 
 log = logging.getLogger("cdar.run")
 
-#: The repository's conf/ folder: found from the package, so the CLI works from any directory.
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 register_configs()
 

@@ -1,8 +1,8 @@
 """``python -m cdar.sweep experiment=NAME``: run a grid of jobs in parallel into one parquet table.
 
-The Hydra edge of the sweeps. It composes ``conf/sweep.yaml`` with the chosen
-``conf/experiment/NAME.yaml``, expands the experiment's grid into job configs
-(each one a full ``conf/config.yaml`` job, composed and type-checked as
+The Hydra edge of the sweeps. It composes ``cdar/conf/sweep.yaml`` with the chosen
+``cdar/conf/experiment/NAME.yaml``, expands the experiment's grid into job configs
+(each one a full ``cdar/conf/config.yaml`` job, composed and type-checked as
 ``python -m cdar.run`` would), and runs them with joblib through
 :mod:`cdar.sweeps.runner`: every job is :func:`cdar.run.run_job`, in a watched
 child process. Rows land in ``<out>/results.parquet`` (see
@@ -48,12 +48,10 @@ from omegaconf.errors import OmegaConfBaseException
 from cdar import results
 from cdar.config import SweepConf, register_configs
 from cdar.errors import CdarError
+from cdar.resources import CONF_DIR
 from cdar.sweeps import grid as gridlib
 from cdar.sweeps import store as storelib
 from cdar.sweeps.runner import Job, Progress, run_jobs
-
-#: The repository's conf/ folder (as in cdar.run).
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 #: Columns that differ between two runs of the same job (clocks and places), for comparisons.
 TIMING_COLUMNS = ("created", "plan_time", "wall_time", "run_dir", "exec_wall_time")

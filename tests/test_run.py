@@ -4,7 +4,6 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pandas as pd
 import pyarrow as pa
@@ -16,10 +15,9 @@ from omegaconf.errors import OmegaConfBaseException
 
 from cdar.formats import load_instance, load_plan
 from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA
+from cdar.resources import INSTANCES_DIR
 from cdar.run import CONF_DIR, build, run_job
 from cdar.validate import validate_plan
-
-REPO = Path(__file__).resolve().parent.parent
 
 
 def compose_cfg(*overrides):
@@ -98,7 +96,7 @@ def test_viz_writes_pictures(tmp_path):
 
 
 def test_relative_instance_path_is_read_from_the_working_directory(tmp_path):
-    src = REPO / "instances" / "fig5_top.json"
+    src = INSTANCES_DIR / "fig5_top.json"
     (tmp_path / "mine.json").write_text(src.read_text())
     proc, out = cli(tmp_path, "instance=file", "instance.path=mine.json")
     assert proc.returncode == 0, proc.stderr
@@ -106,7 +104,7 @@ def test_relative_instance_path_is_read_from_the_working_directory(tmp_path):
 
 
 def _bad_instance_file(tmp_path, mutate):
-    doc = json.loads((REPO / "instances" / "fig2_left.json").read_text())
+    doc = json.loads((INSTANCES_DIR / "fig2_left.json").read_text())
     mutate(doc)
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc) if isinstance(doc, dict) else doc)

@@ -6,7 +6,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 import pyarrow as pa
@@ -16,10 +15,10 @@ import pytest
 from cdar import sweep
 from cdar.formats import load_instance, plan_from_dict
 from cdar.validate import validate_plan
+from cdar.resources import CONF_DIR
 from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA, units
 from cdar.sweeps import grid as gridlib
 
-REPO = Path(__file__).resolve().parent.parent
 
 # A small fig8-like grid: 2 planners x 2 n x 2 seeds = 8 jobs of well under a second each.
 SMALL = [
@@ -366,7 +365,7 @@ def test_paper_experiments_compose_to_their_grids(name, planners, rhos, densitie
     small = sweep.prepare([f"experiment={name}_small", "executor=none"])
     assert {j.choices["planner"] for j in small.jobs} == planners
     assert {j.columns["instance.seed"] for j in small.jobs} == {0, 1, 2} and len(small.jobs) <= 54
-    exp = (REPO / "conf" / "experiment" / f"{name}.yaml").read_text()
+    exp = (CONF_DIR / "experiment" / f"{name}.yaml").read_text()
     assert "seed: range(0, 20)" in exp and "executor=kinematic" in exp  # 20 instances per point, as in the paper
 
 

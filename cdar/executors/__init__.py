@@ -5,7 +5,7 @@
 
 Adding an executor: one module here that defines an ``Executor`` subclass
 decorated with :func:`~cdar.executors.base.register`, imported below, plus one
-``conf/executor/<name>.yaml``.
+``cdar/conf/executor/<name>.yaml``.
 """
 
 from cdar.executors.base import (

@@ -2,7 +2,7 @@
 
 Adding a planner: one module here that defines a ``Planner`` subclass decorated
 with :func:`~cdar.planners.base.register`, imported below, plus one
-``conf/planner/<name>.yaml``.
+``cdar/conf/planner/<name>.yaml``.
 """
 
 from cdar.planners.base import (

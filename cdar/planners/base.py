@@ -7,7 +7,7 @@ success: a plan that breaks a rule of ``shared/formats.md`` is reported as
 ``status="failure"`` with the broken rule, never as a success.
 
 Planners are found by name through :func:`get_planner` (registered with
-:func:`register`); adding one is one module plus one ``conf/planner/*.yaml``.
+:func:`register`); adding one is one module plus one ``cdar/conf/planner/*.yaml``.
 
 Example
 -------

@@ -1,6 +1,6 @@
 """A Hydra callback that gathers the rows of a ``-m`` multirun into one ``results.parquet``.
 
-Registered in ``conf/config.yaml`` (``hydra.callbacks.collect``), so
+Registered in ``cdar/conf/config.yaml`` (``hydra.callbacks.collect``), so
 
     python -m cdar.run -m hydra/launcher=joblib planner=greedy,mchs instance.n=10,20 'instance.seed=range(0,5)'
 

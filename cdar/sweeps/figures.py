@@ -63,14 +63,18 @@ def script_args(*defaults: str) -> list[str]:
 
     ``python analysis/fig8.py RESULTS OUT`` sets both (paths as given, from the current
     folder); in Jupyter (or with no arguments) the values of the parameters cell stay,
-    relative paths taken from the checkout's root (a notebook runs in ``analysis/``).
+    relative paths taken from the current folder, or from the folder above when that is
+    ``analysis/`` (Jupyter runs a notebook in its own folder, and in a checkout the sweeps'
+    ``runs/`` sits beside ``analysis/``).
 
     >>> import sys; argv, sys.argv = sys.argv, ["fig8.py", "r.parquet"]
     >>> script_args("runs/x.parquet", "/tmp/out")
     ['r.parquet', '/tmp/out']
     >>> sys.argv = argv
     """
-    root = Path(__file__).resolve().parent.parent.parent
+    root = Path.cwd()
+    if root.name == "analysis":
+        root = root.parent
     defaults = tuple(d if Path(d).is_absolute() else str(root / d) for d in defaults)
     argv = sys.argv[1:]
     in_kernel = "ipykernel" in sys.modules

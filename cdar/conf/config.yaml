@@ -15,7 +15,7 @@ tag: ""
 plan:
   path: null
 
-# The FC (full cost) time model of cdar/timing.py is the `fc` group: conf/fc/default.yaml
+# The FC (full cost) time model of cdar/timing.py is the `fc` group: cdar/conf/fc/default.yaml
 # (the paper's durations), or fc=ur5e (measured on the PyBullet UR5e arms).
 
 hydra:

@@ -1,4 +1,4 @@
-"""Rebuild the named instance files of this folder: ``python instances/build_examples.py``.
+"""Rebuild the named instance files of this folder: ``python cdar/instances/build_examples.py``.
 
 The paper's worked examples (Gao and Yu, ``shared/paper``) are drawn, not
 tabulated, so they are rebuilt here by hand so that their dependency structure
@@ -18,15 +18,12 @@ The small fixed sets under ``tests/`` come from the generators with fixed seeds.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from cdar.formats import save_instance
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
-
-HERE = Path(__file__).resolve().parent
+from cdar.resources import INSTANCES_DIR
 
 
 def fig2_left() -> Instance:
@@ -96,7 +93,7 @@ def main() -> None:
     named = {"fig2_left": fig2_left(), "fig2_right": fig2_right(), "fig5_top": fig5_top(), **small_test_set()}
     for name, inst in named.items():
         inst.checked()
-        save_instance(inst, HERE / f"{name}.json")
+        save_instance(inst, INSTANCES_DIR / f"{name}.json")
         print(f"wrote {name}.json")
 
 
