@@ -7,7 +7,7 @@
 The grid is a fig8-like subset (rho = 0.5; MCHS, Split and Greedy; D in {0.3, 0.4};
 n in {15, 20, 25}; 6 seeds: 108 jobs, executor none) with a deterministic node budget
 (planner.max_nodes=2000, a time limit far above it), so both runs must give the same rows
-apart from the timing columns (cdar.sweep.TIMING_COLUMNS). The sweeps run through the real
+apart from the timing columns (cdar.sweeps.cli.TIMING_COLUMNS). The sweeps run through the real
 command line (`python -m cdar.sweep`), each into a fresh folder under benchmarks/out/.
 """
 
@@ -132,7 +132,7 @@ def main() -> None:
         help="also run the fig8 grid (executor none) on this many seeds and extrapolate to 20",
     )
     a = ap.parse_args()
-    from cdar.sweep import TIMING_COLUMNS
+    from cdar.sweeps.cli import TIMING_COLUMNS
 
     runs = []  # (pair, n_jobs, cores available (1 proc, 2 procs), wall, cpu, table, loads)
     for pair in range(a.repeat):

@@ -11,7 +11,7 @@ The pure core (no files, no Hydra, no global state):
 
 The edges: :mod:`cdar.formats` (JSON files), :mod:`cdar.viz` (pictures),
 :mod:`cdar.results` (parquet rows), :mod:`cdar.run` (the Hydra CLI),
-:mod:`cdar.sweep` (grids of jobs in parallel; its Hydra-free parts in :mod:`cdar.sweeps`).
+:mod:`cdar.sweeps` (grids of jobs in parallel; ``python -m cdar.sweep`` is :mod:`cdar.sweeps.cli`).
 """
 
 __version__ = "0.1.0"

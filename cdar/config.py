@@ -18,7 +18,7 @@ Groups:
   arms in PyBullet);
 * ``fc``: the FC time model's parameters, ``default`` (the paper's) or
   ``ur5e`` (measured on the PyBullet arms by ``benchmarks/calibrate_ur5e.py``).
-* ``experiment`` (of ``cdar/conf/sweep.yaml``, for :mod:`cdar.sweep`): grids of jobs, e.g. the paper's figures.
+* ``experiment`` (of ``cdar/conf/sweep.yaml``, for :mod:`cdar.sweeps.cli`): grids of jobs, e.g. the paper's figures.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from cdar import sweep
+from cdar.sweeps import cli as sweep
 
 REPO = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ["fig7", "fig8", "fig9", "fig11"]

@@ -12,11 +12,11 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from cdar import sweep
 from cdar.formats import load_instance, plan_from_dict
 from cdar.validate import validate_plan
 from cdar.resources import CONF_DIR
 from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA, units
+from cdar.sweeps import cli as sweep
 from cdar.sweeps import grid as gridlib
 
 

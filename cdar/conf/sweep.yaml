@@ -1,5 +1,5 @@
 # `python -m cdar.sweep experiment=NAME [key=value ...]`: run the grid of jobs of
-# cdar/conf/experiment/NAME.yaml in parallel into one parquet table (cdar/sweep.py).
+# cdar/conf/experiment/NAME.yaml in parallel into one parquet table (cdar/sweeps/cli.py).
 # Keys typed by SweepConf in cdar/config.py; any override that is not one of them
 # (e.g. executor=none, planner.time_limit=5) is applied to every job.
 defaults:

@@ -1,10 +1,14 @@
 """Sweeps: many jobs of :func:`cdar.run.run_job` over a grid, in parallel, into one parquet table.
 
-The parts below know nothing of Hydra (the edge is :mod:`cdar.sweep`):
+These parts know nothing of Hydra:
 
 * :mod:`cdar.sweeps.grid` - grid axes to job points, flattened config columns, job keys, code fingerprint
 * :mod:`cdar.sweeps.runner` - one job under a watchdog (a forked child with a deadline), many jobs through joblib
 * :mod:`cdar.sweeps.store` - the sweep table's pyarrow schema, resuming, atomic writes, the plans table
 * :mod:`cdar.sweeps.figures` - the aggregation and plots behind the notebooks of ``analysis/``
-* :mod:`cdar.sweeps.collect` - the Hydra callback that gathers a ``-m`` multirun into one table
+
+and these two are the Hydra edges:
+
+* :mod:`cdar.sweeps.cli` - ``python -m cdar.sweep`` / ``cdar-sweep``: composes an experiment's jobs and runs them
+* :mod:`cdar.sweeps.collect` - the Hydra callback that gathers a ``cdar.run -m`` multirun into one table
 """

@@ -1,7 +1,7 @@
 """Run jobs: each under a watchdog, many in parallel through joblib (no Hydra).
 
 A job is a plain config mapping and an output folder; the job function (by
-default :func:`cdar.sweep.sweep_job`, i.e. :func:`cdar.run.run_job`) turns it
+default :func:`cdar.sweeps.cli.sweep_job`, i.e. :func:`cdar.run.run_job`) turns it
 into a result row. :func:`execute` never raises and never hangs: the job runs
 in a forked child with a deadline, and
 
