@@ -35,8 +35,8 @@ import numpy as np
 from cdar.executors.pybullet_exec import CARRY_HEIGHT, PybulletExecutor
 from cdar.formats import atomic_write_bytes
 from cdar.model import Instance, strip_reach
-from cdar.resources import CONF_DIR
 from cdar.plan import Action, Plan
+from cdar.resources import CONF_DIR
 from cdar.timing import FCParams
 
 
@@ -73,7 +73,7 @@ def measure(runs: int = 12, seed: int = 0) -> dict:
         wall += res.wall_time
         sim += res.execution_time
         log = res.meta["op_log"]
-        for j, (k, label, i, t0, t1, p0, p1) in enumerate(log):
+        for j, (_, label, _, t0, t1, p0, p1) in enumerate(log):
             on_table = all(0.0 <= q[0] <= inst.width for q in (p0, p1))
             if (
                 label in ("travel", "carry")

@@ -75,7 +75,8 @@ def kinematic_part() -> str:
         f"(dt = 10 ms, arm radius 0.045 m, clearance 0.01 m); {platform.python_implementation()} "
         f"{platform.python_version()}, {os.cpu_count()} cores (shared with other jobs).",
         "",
-        "| n | planner | plans | median wall (ms) | max wall (ms) | median CPU (ms) | median sim/real | conflicts off, median wall (ms) "
+        "| n | planner | plans | median wall (ms) | max wall (ms) | median CPU (ms) | median sim/real "
+        "| conflicts off, median wall (ms) "
         "| exec / FC makespan (median) | conflict proportion (mean) | yields (mean) | success, no contact | seeds |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]

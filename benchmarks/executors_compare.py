@@ -72,13 +72,13 @@ import time
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
+from runlog import machine_line
 
 from cdar.formats import atomic_write_bytes
 from cdar.generators import random_instance
 from cdar.resources import CONF_DIR
 from cdar.run import build
 from cdar.timing import fc_makespan
-from runlog import machine_line
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "benchmarks" / "README.md"
@@ -126,7 +126,7 @@ def pybullet_own_fixed(op_log) -> tuple[float, float]:
     out = [0.0, 0.0]
     for k in (0, 1):
         log = [e for e in op_log if e[0] == k]
-        for j, (_, label, _, t0, t1, _, _) in enumerate(log):
+        for j, (_, label, _, _, t1, _, _) in enumerate(log):
             if label in ("pick", "place") and 0 < j < len(log) - 1:
                 out[k] += log[j + 1][4] - log[j - 1][3]
             elif label == "exchange" and j > 0:
@@ -237,7 +237,7 @@ def report(rows, cells, seeds) -> tuple[str, dict]:
                 f"| {statistics.median(r['fc_M'] / r['p_M'] for r in good):.2f} "
                 f"| {statistics.median(r['k_M'] / r['p_M_own'] for r in good):.2f} ({own_within}/{len(good)}) |"
                 if good
-                else f"| {rho:g} | {D:g} | {n} | {p} | {len(planned)}/{len(rs)} | 0 | – | – | – | – | – | – | – | – | – | – | – |"
+                else f"| {rho:g} | {D:g} | {n} | {p} | {len(planned)}/{len(rs)} | 0 |" + " – |" * 11
             )
         common = [
             s

@@ -6,7 +6,10 @@ Used to re-run, on a quiet machine, the fig7 instances that FCHS did not solve w
 the loaded benchmark run (``fig7.py``); prints status, wall and CPU time.
 """
 
-import sys, time, os
+import os
+import sys
+import time
+
 from cdar.generators import random_instance
 from cdar.planners.fchs import FchsPlanner
 
@@ -16,6 +19,7 @@ l0 = os.getloadavg()[0]
 w, c = time.perf_counter(), time.process_time()
 r = FchsPlanner(time_limit=300).solve(inst)
 print(
-    f"seed {seed}: {r.status} wall {time.perf_counter() - w:.1f} s cpu {time.process_time() - c:.1f} s load {l0:.1f}->{os.getloadavg()[0]:.1f} expanded {r.stats.get('expanded')} fc {r.stats.get('fc_makespan')}",
+    f"seed {seed}: {r.status} wall {time.perf_counter() - w:.1f} s cpu {time.process_time() - c:.1f} s"
+    f" load {l0:.1f}->{os.getloadavg()[0]:.1f} expanded {r.stats.get('expanded')} fc {r.stats.get('fc_makespan')}",
     flush=True,
 )

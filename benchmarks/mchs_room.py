@@ -30,7 +30,6 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-
 import runlog
 from planners import lower_bound as root_bound  # the bound the earlier benchmark divided by
 from runlog import fmt
@@ -243,10 +242,12 @@ def report_of(grid: str, out: Path):
                     f"| {D} | {n} | {len(ok)}/{len(cell)} | {sum(bool(r['fallback_used']) for r in ok)} | "
                     f"{fmt(_mean([r['repairs'] for r in ok]))} | "
                     f"{fmt(_mean([r[metric] / r['root_bound'] for r in ok]), '.3f')} | "
-                    f"{fmt(_mean([r[metric] / r['model_lower_bound'] for r in ok if r['model_lower_bound']]), '.3f')} | "
+                    f"{fmt(_mean([r[metric] / r['model_lower_bound'] for r in ok if r['model_lower_bound']]), '.3f')}"
+                    " | "
                     f"{fmt(_mean([r[metric] / r['mc_lower_bound'] for r in ok if r['mc_lower_bound']]), '.3f')} | "
                     f"{sum(bool(r['model_optimal']) for r in ok)} | "
-                    f"{fmt(statistics.median(r['wall'] for r in cell), '.2f')} / {fmt(max(r['wall'] for r in cell), '.1f')} | "
+                    f"{fmt(statistics.median(r['wall'] for r in cell), '.2f')} / "
+                    f"{fmt(max(r['wall'] for r in cell), '.1f')} | "
                     f"{fmt(statistics.median(r['cpu'] for r in cell), '.2f')} |"
                 )
             if grid == "trlb":

@@ -39,8 +39,8 @@ from itertools import count
 
 from cdar.generators import random_instance
 from cdar.planners.actions import Problem, successors
-from cdar.planners.operators import OperatorTable, filtered_successors
 from cdar.planners.heuristic import contribution_table, h_of_counts
+from cdar.planners.operators import OperatorTable, filtered_successors
 
 
 def popped_states(prob, table, limit):
@@ -64,7 +64,7 @@ def popped_states(prob, table, limit):
         c = counts_of[state]
         out.append((state, g, c, f))
         kept, later = reference(prob, table, state, g, c, f)
-        for step, nxt, c1 in kept:
+        for _step, nxt, c1 in kept:
             if best_g.get(nxt, math.inf) <= g + 1:
                 continue
             best_g[nxt], counts_of[nxt] = g + 1, c1
@@ -92,7 +92,7 @@ def run_selected(prob, table, states):
     for s, g, c, f in states:
         g1 = g + 1
 
-        def f_of(c0, c1, cs):
+        def f_of(c0, c1, cs, g1=g1):
             return g1 + h_of_counts(c0, c1, cs)
 
         out.append(ops.select(s, c, f, f_of))  # keep = the number f: f_of(c) <= f
@@ -148,8 +148,12 @@ def main(argv=None) -> int:
             prob = Problem.from_instance(random_instance(n, args.density, args.overlap, seed=seed))
             table = contribution_table(prob)
             states = popped_states(prob, table, args.expansions)
-            tr, ref = best_time(lambda: run_reference(prob, table, states), args.repeat)
-            ts, sel = best_time(lambda: run_selected(prob, table, states), args.repeat)
+            tr, ref = best_time(
+                lambda prob=prob, table=table, states=states: run_reference(prob, table, states), args.repeat
+            )
+            ts, sel = best_time(
+                lambda prob=prob, table=table, states=states: run_selected(prob, table, states), args.repeat
+            )
             assert sel == ref, f"selected_successors differs from the reference at n={n} seed={seed}"
             ups.append(tr / ts)
             n_exp += len(states)

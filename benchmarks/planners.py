@@ -133,7 +133,7 @@ def run(workers: int) -> None:
         active = {(suite, D, rho): set(planners) for suite, D, rho, planners, _, _ in rows()}
         for step in range(max(len(ORDERED["n"]), len(TRLB["n"]))):
             jobs = []
-            for suite, D, rho, planners, ns, idxs in rows():
+            for suite, D, rho, _planners, ns, idxs in rows():
                 if step >= len(ns):
                     continue
                 n = ns[step]
@@ -143,7 +143,7 @@ def run(workers: int) -> None:
                         if key(job) not in done:
                             jobs.append(job)
             runlog.run_jobs(pool, run_one, jobs, done, key, fh, f"n-step {step + 1}", t0)
-            for suite, D, rho, planners, ns, idxs in rows():
+            for suite, D, rho, _planners, ns, idxs in rows():
                 if step >= len(ns):
                     continue
                 for p in list(active[(suite, D, rho)]):
@@ -163,7 +163,8 @@ def report() -> str:
     from cdar.results import code_version
 
     lines = [
-        f"Sources `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"Sources `{rev}` (git `{code_version()[1]}`), {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, "
         f"budget {BUDGET:g} s per run.",
         "",
     ]

@@ -18,7 +18,6 @@ from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Callable
 
-
 #: What a plan depends on: runs made by other versions of these files are recomputed.
 PLANNING_CODE = ("model.py", "plan.py", "dependency.py", "generators.py", "timing.py", "validate.py", "planners")
 

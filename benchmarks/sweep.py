@@ -140,7 +140,7 @@ def main() -> None:
             share = cpu_share()
             wall, cpu, table, loads = run(n_jobs)
             runs.append((pair, n_jobs, share, wall, cpu, table, loads))
-    d1, d2 = runs[0][5], runs[1][5]
+    d1 = runs[0][5]
     drop = [c for c in TIMING_COLUMNS if c in d1.columns]
     tables = [r[5].drop(columns=drop).sort_values("job_key").reset_index(drop=True) for r in runs]
     same = all(t.equals(tables[0]) for t in tables[1:])
@@ -177,7 +177,8 @@ def main() -> None:
         f"{d1.wall_time.sum():.1f} s).",
         f"* rows equal apart from the timing columns ({', '.join(drop)}) in all {len(runs)} runs: "
         f"**{'yes' if same else 'NO: ' + ', '.join(diff_cols)}** ({len(d1)} rows each; status {status}).",
-        f"* machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}.",
+        f"* machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores,"
+        f" Python {platform.python_version()}.",
         "* the fig8 grid at paper size (3 D x 5 n x 3 planners x 20 seeds = 900 jobs, kinematic executor, 60 s "
         "budget) is timed by running it: `python -m cdar.sweep experiment=fig8`.",
     ]

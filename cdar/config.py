@@ -59,7 +59,7 @@ class TrlbInstanceConf:
 
 @dataclass
 class FileInstanceConf:
-    """A ``cdar-instance/1`` file, or the name of one in ``cdar/instances/``: :func:`cdar.catalog.load_instance_file`."""
+    """A ``cdar-instance/1`` file or a named one of ``cdar/instances/``: :func:`cdar.catalog.load_instance_file`."""
 
     _target_: str = "cdar.catalog.load_instance_file"
     path: str = MISSING

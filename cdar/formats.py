@@ -122,8 +122,8 @@ def instance_from_dict(doc: Any, source: str = "instance", check: bool = True) -
         meta=dict(doc.get("meta", {})),
     )
     if check:
-        from cdar.model import instance_problems
         from cdar.errors import InstanceError
+        from cdar.model import instance_problems
 
         problems = instance_problems(inst)
         if problems:

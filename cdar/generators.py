@@ -15,8 +15,9 @@ above it (rejection sampling jams near D = 0.5) overlapping random centres are
 pushed apart and then shaken by hard-disc Monte Carlo moves; if that jams too,
 ``n`` random sites of a hexagonal-ish row lattice with room for at least ``n``
 discs are shaken instead. Beyond that lattice's capacity
-(:func:`max_random_density`) generation is refused. An ordered goal is a centred grid (:func:`ordered_arrangement`), whose
-own limit is :func:`max_ordered_density`.
+(:func:`max_random_density`) generation is refused. An ordered goal is a
+centred grid (:func:`ordered_arrangement`), whose own limit is
+:func:`max_ordered_density`.
 
 Example
 -------

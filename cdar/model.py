@@ -146,7 +146,7 @@ class Instance:
         return masks
 
     # -- geometry ------------------------------------------------------------
-    def inside_table(self, point: Sequence[float]) -> bool:
+    def inside_table(self, point: Sequence[float] | np.ndarray) -> bool:
         """Whether a disc centred at ``point`` lies inside the table."""
         x, y = float(point[0]), float(point[1])
         r, e = self.radius, self.eps
@@ -184,7 +184,7 @@ def outside_table(points: np.ndarray, width: float, height: float, radius: float
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     lo, hi_x, hi_y = radius - eps, width - radius + eps, height - radius + eps
     bad = (pts[:, 0] < lo) | (pts[:, 0] > hi_x) | (pts[:, 1] < lo) | (pts[:, 1] > hi_y)
-    return np.nonzero(bad)[0].tolist()
+    return [int(i) for i in np.nonzero(bad)[0]]
 
 
 def arrangement_problems(points: np.ndarray, instance: Instance, label: str = "arrangement") -> list[str]:
@@ -193,7 +193,8 @@ def arrangement_problems(points: np.ndarray, instance: Instance, label: str = "a
     for i in outside_table(points, instance.width, instance.height, instance.radius, instance.eps):
         x, y = points[i]
         problems.append(
-            f"{label} pose {i} at ({x:g}, {y:g}) is not inside the {instance.width:g} x {instance.height:g} table (radius {instance.radius:g})"
+            f"{label} pose {i} at ({x:g}, {y:g}) is not inside the {instance.width:g} x {instance.height:g} table"
+            f" (radius {instance.radius:g})"
         )
     for i, j in overlapping_pairs(points, instance.radius, instance.eps):
         d = float(np.hypot(*(points[i] - points[j])))

@@ -22,6 +22,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from cdar.model import Instance
+
 CLOCKS = ("steps", "seconds")
 
 
@@ -94,7 +96,7 @@ class PlanMetrics:
         }
 
 
-def plan_metrics(instance, plan: Plan) -> PlanMetrics:
+def plan_metrics(instance: Instance, plan: Plan) -> PlanMetrics:
     """MC makespan (step plans), number of actions, buffer moves and handoffs.
 
     A buffer move is an action whose ``to`` is not its object's goal.
@@ -123,7 +125,7 @@ def plan_metrics(instance, plan: Plan) -> PlanMetrics:
 
 
 # -- plan algebra: shift, join, reverse ------------------------------------------------
-def shifted(actions: Sequence[Action], offset: float) -> list:
+def shifted(actions: Sequence[Action], offset: float) -> list[Action]:
     """The actions moved ``offset`` later (exchange spans too).
 
     >>> [(a.start, a.end) for a in shifted([Action(0, (0,), (0.1, 0.1), (0.2, 0.1), 0, 1)], 2)]
@@ -140,7 +142,7 @@ def shifted(actions: Sequence[Action], offset: float) -> list:
     ]
 
 
-def span(actions: Sequence[Action]) -> int:
+def span(actions: Sequence[Action]) -> float:
     """The duration of a plan whose clock starts at 0: its largest ``end`` (0 when empty).
 
     >>> span([Action(0, (0,), (0.1, 0.1), (0.2, 0.1), 0, 1), Action(1, (1,), (0.8, 0.1), (0.7, 0.1), 1, 3)])
@@ -149,7 +151,7 @@ def span(actions: Sequence[Action]) -> int:
     return max((a.end for a in actions), default=0)
 
 
-def reverse_actions(actions: Sequence[Action], duration: Optional[int] = None) -> list:
+def reverse_actions(actions: Sequence[Action], duration: Optional[float] = None) -> list[Action]:
     """The plan ``actions`` played backwards over ``[0, duration]`` (default: its span).
 
     Each action ``(object, arms, from, to, start, end)`` becomes ``(object,
@@ -204,7 +206,7 @@ def reverse_actions(actions: Sequence[Action], duration: Optional[int] = None) -
     return sorted(out, key=lambda a: (a.start, a.end, a.object))
 
 
-def join(segments: Sequence[Sequence[Action]]) -> list:
+def join(segments: Sequence[Sequence[Action]]) -> list[Action]:
     """The plans ``segments`` (each timed from 0) played one after another.
 
     Each segment starts when the previous one's span ends; at that instant its
@@ -215,8 +217,8 @@ def join(segments: Sequence[Sequence[Action]]) -> list:
     >>> [(x.start, x.end) for x in join([a, [], a, a])]
     [(0, 1), (1, 2), (2, 3)]
     """
-    out: list = []
-    offset = 0
+    out: list[Action] = []
+    offset: float = 0
     for seg in segments:
         out += shifted(seg, offset)
         offset += span(seg)

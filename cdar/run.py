@@ -41,8 +41,8 @@ from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
 from hydra.errors import InstantiationException
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from cdar.config import register_configs
@@ -75,10 +75,11 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
 
     Everything is computed before anything is written, so bad input leaves no file behind.
     """
+    import numpy as np
+
     from cdar import formats, results
     from cdar.dependency import cyclic_components, dependency_graph, is_monotone
     from cdar.timing import fc_schedule
-    import numpy as np
 
     instance = build(cfg.instance, "instance")
     problems = instance_problems(instance)
@@ -204,7 +205,7 @@ def summary_line(row: dict[str, Any]) -> str:
     ...                             mc_makespan=13, gap=13 / 12, fallback_used=True, n_actions=14, buffer_moves=4,
     ...                             handoffs=2, run_dir="runs/x")))
     mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
-    """
+    """  # noqa: E501 - a doctest's expected output is one line
     parts = [f"{row['planner']}: {row['status']}", f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
     if row["status"] == "success":
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""

@@ -50,7 +50,7 @@ import numbers
 import operator
 import sys
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, cast
 
 import numpy as np
 
@@ -208,7 +208,9 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
         indexed = obj is not None and 0 <= obj < n
         t0, t1 = _time(a.start), _time(a.end)
 
-        def report(rule: str, detail: str, t: Optional[float] = _finite_or_none(t0)) -> None:
+        def report(
+            rule: str, detail: str, t: Optional[float] = _finite_or_none(t0), i: int = i, obj: Optional[int] = obj
+        ) -> None:
             found.append(Violation(rule, i, t, detail, obj))
 
         times = [("start", a.start), ("end", a.end)]
@@ -263,7 +265,7 @@ def _check_actions(instance: Instance, plan: Plan, found: list[Violation]) -> _S
             report("object-index", f"object {a.object} is not an index of the instance's {n} objects")
 
         if arms_ok:
-            lifter, placer = arms[0], arms[-1]
+            lifter, placer = cast(int, arms[0]), cast(int, arms[-1])  # arms_ok: each is 0 or 1
             if not instance.reaches(lifter, a.from_):
                 report(
                     "reach-from",
@@ -291,8 +293,8 @@ def _check_arms(plan: Plan, shape: _Shape, found: list[Violation]) -> None:
     for i, a in enumerate(plan.actions):
         if not (shape.timed[i] and shape.arms_ok[i]):
             continue  # already reported; its intervals mean nothing
-        for arm in a.arms:
-            arm = _index(arm)
+        for given in a.arms:
+            arm = cast(int, _index(given))  # arms_ok: 0 or 1
             t0, t1 = a.busy_interval(arm) if shape.exchange_ok[i] else (a.start, a.end)
             t0, t1 = _float(t0), _float(t1)
             if t0 < t1:  # an empty interval (exchange at the very end) holds nothing
@@ -350,7 +352,7 @@ def _check_timeline(instance: Instance, plan: Plan, shape: _Shape, found: list[V
             if kind != 0 or i in dropped:
                 continue
             a = actions[i]
-            obj, to = _index(a.object), np.array(a.to, dtype=float)
+            obj, to = cast(int, _index(a.object)), np.array(a.to, dtype=float)  # live: indexed
             if not instance.inside_table(to):
                 found.append(
                     Violation(
@@ -397,7 +399,7 @@ def _check_timeline(instance: Instance, plan: Plan, shape: _Shape, found: list[V
             if kind != 1:
                 continue
             a = actions[i]
-            obj = _index(a.object)
+            obj = cast(int, _index(a.object))  # live: indexed
             if held_by[obj] >= 0:
                 j = held_by[obj]
                 found.append(
@@ -441,7 +443,7 @@ def _check_timeline(instance: Instance, plan: Plan, shape: _Shape, found: list[V
         )
 
 
-def _order(v: Violation) -> tuple:
+def _order(v: Violation) -> tuple[int, float, float, int, int]:
     """Sort key: plan-level rules, then the timeline by (time, action, rule), then the final arrangement."""
     phase = 0 if v.rule in _PLAN_LEVEL else 2 if v.rule == "final-goal" else 1
     t = -math.inf if v.time is None else (math.inf if math.isnan(v.time) else v.time)
@@ -486,7 +488,7 @@ def _plain(v: float) -> Any:
     return int(f) if f.is_integer() and abs(f) < 2**53 else f
 
 
-def _fmt_num(v: float) -> str:
+def _fmt_num(v: Any) -> str:
     f = _float(v)
     return str(int(f)) if math.isfinite(f) and f.is_integer() and abs(f) < 1e15 else f"{f:.6g}"
 
@@ -499,7 +501,7 @@ def _fmt_fields(fields: Sequence[tuple[str, Any]]) -> str:
     )
 
 
-def _fmt_point(p: Sequence[float]) -> str:
+def _fmt_point(p: Sequence[float] | np.ndarray) -> str:
     return f"({_fmt_num(p[0])}, {_fmt_num(p[1])})" if len(p) == 2 else str(list(p))
 
 

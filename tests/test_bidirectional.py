@@ -12,9 +12,8 @@ from hypothesis import strategies as st
 
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
-from cdar.plan import Action, Plan
+from cdar.plan import Action, Plan, join, reverse_actions, span
 from cdar.planners.base import FAILURE, TIMEOUT, Budget, BudgetExceeded
-from cdar.plan import join, reverse_actions, span
 from cdar.planners.bidirectional import connect, perturbation
 from cdar.planners.buffers import Allocation
 from cdar.planners.lazy import plan_between, sub_instance

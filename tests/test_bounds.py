@@ -1,6 +1,7 @@
 """The cycle bounds: admissible against exhaustive search, never below BufferBound, same A* optimum."""
 
 import pytest
+from exhaustive import bfs_optimum
 
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
@@ -17,7 +18,6 @@ from cdar.planners.heuristic import (
 )
 from cdar.planners.search import astar
 from cdar.validate import validate_plan
-from exhaustive import bfs_optimum
 
 
 def three_cycle() -> Instance:

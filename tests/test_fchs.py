@@ -14,11 +14,11 @@ import pytest
 
 from cdar.catalog import load_instance_file
 from cdar.generators import random_instance
+from cdar.plan import plan_metrics
 from cdar.planners.actions import B0, G
 from cdar.planners.base import Budget
 from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
 from cdar.planners.mchs import MchsPlanner
-from cdar.plan import plan_metrics
 from cdar.timing import FCParams, TimingError, fc_schedule
 from cdar.validate import validate_plan
 

@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cdar import generators as gen
 from cdar.errors import CdarError, FormatError, GenerationError
@@ -148,7 +149,7 @@ def brute_force_ordered_density(n, width, height, gap):
             if c * m < n:
                 continue
 
-            def fits(r):
+            def fits(r, c=c, m=m):
                 xs = np.linspace(r, width - r, c) if c > 1 else np.array([width / 2])
                 ys = np.linspace(r, height - r, m) if m > 1 else np.array([height / 2])
                 if 2 * r > min(width, height):

@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cdar.dependency import dependency_graph, is_monotone
 from cdar.errors import InstanceError, PlannerError

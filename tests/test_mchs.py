@@ -2,19 +2,19 @@
 
 import numpy as np
 import pytest
+from exhaustive import bfs_optimum, small_instances
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cdar.catalog import load_instance_file
 from cdar.dependency import cyclic_components, dependency_graph
 from cdar.generators import random_instance
-from cdar.planners.actions import BS, G, S, Problem, successors
+from cdar.planners.actions import BS, G, Problem, successors
 from cdar.planners.base import Budget
 from cdar.planners.heuristic import BufferBound, cost_counts, h_of_counts, mc_heuristic
 from cdar.planners.mchs import MchsPlanner
 from cdar.planners.search import astar
 from cdar.validate import validate_plan
-from exhaustive import bfs_optimum, small_instances
 
 
 def interesting_instances():

@@ -15,13 +15,13 @@ import math
 
 import numpy as np
 import pytest
+from exhaustive import small_instances
 
-from cdar.planners.actions import B0, BS, G, S, Problem, successors
+from cdar.planners.actions import B0, BS, G, Problem, S, successors
 from cdar.planners.heuristic import mc_heuristic, mc_lower_bound
 from cdar.planners.mchs import MchsPlanner
 from cdar.planners.room import RoomGrid
 from cdar.validate import validate_plan
-from exhaustive import small_instances
 
 
 def stays_of(prob, path):

@@ -6,9 +6,9 @@ import random
 import pytest
 
 from cdar.generators import random_instance
-from cdar.planners.actions import BS, G, S, Move, Problem, successors
-from cdar.planners.operators import OperatorTable, selected_successors
+from cdar.planners.actions import BS, G, Move, Problem, S, successors
 from cdar.planners.heuristic import contribution_table, h_of_counts
+from cdar.planners.operators import OperatorTable, selected_successors
 
 
 def one_arm_h(c0, c1, cs):
@@ -98,7 +98,7 @@ def test_matches_filtered_successors(n, density, rho, goal, arms):
     for depth, state in walk_states(prob, 14 if n < 30 else 8, rng):
         counts = counts_of(table, state)
         every = children(prob, table, state, counts)
-        for step, nxt, c in every:
+        for _step, nxt, c in every:
             assert c == counts_of(table, nxt)  # a child's counts depend on its state alone
         f = depth + h(*counts)
         for keep, f_of, pred in criteria(depth, h, f):
@@ -141,7 +141,7 @@ def test_hand_built_problem_with_handoffs_and_relays():
         every = children(prob, table, state, counts)
         for t in range(0, 5):
             f_of = lambda *c: 1 + h_of_counts(*c)  # noqa: E731
-            keep = lambda *c, t=t: f_of(*c) <= t  # noqa: E731
+            keep = lambda *c, t=t, f_of=f_of: f_of(*c) <= t  # noqa: E731
             assert selected_successors(prob, state, table, counts, keep, f_of) == reference(every, keep, f_of)
     handoff = Move(0, (0, 1), S, G)
     kept, _ = selected_successors(prob, (S, S, G), table, counts_of(table, (S, S, G)), lambda *c: True, lambda *c: 0)
@@ -173,7 +173,7 @@ def test_object_blocking_its_own_goal():
         for t in range(0, 4):
             f_of = lambda *c: 1 + h_of_counts(*c)  # noqa: E731
             assert selected_successors(prob, state, table, counts, t, f_of) == reference(
-                every, lambda *c, t=t: f_of(*c) <= t, f_of
+                every, lambda *c, t=t, f_of=f_of: f_of(*c) <= t, f_of
             )
 
 

@@ -9,8 +9,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from cdar.config import register_configs
-from cdar.executors import PlanRefused, get_executor, result_columns
-from cdar.executors import ur5e
+from cdar.executors import PlanRefused, get_executor, result_columns, ur5e
 from cdar.executors.pybullet_exec import PybulletExecutor
 from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan

@@ -14,8 +14,8 @@ from hydra.errors import ConfigCompositionException
 from omegaconf.errors import OmegaConfBaseException
 
 from cdar.formats import load_instance, load_plan
-from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA
 from cdar.resources import INSTANCES_DIR
+from cdar.results import RESULT_SCHEMA
 from cdar.run import CONF_DIR, build, run_job
 from cdar.validate import validate_plan
 

@@ -13,12 +13,11 @@ import pyarrow.parquet as pq
 import pytest
 
 from cdar.formats import load_instance, plan_from_dict
-from cdar.validate import validate_plan
 from cdar.resources import CONF_DIR
 from cdar.results import CERTIFICATE_KEYS, RESULT_SCHEMA, units
 from cdar.sweeps import cli as sweep
 from cdar.sweeps import grid as gridlib
-
+from cdar.validate import validate_plan
 
 # A small fig8-like grid: 2 planners x 2 n x 2 seeds = 8 jobs of well under a second each.
 SMALL = [

@@ -9,7 +9,8 @@ handoff point (0.5, 0.3), and UNIT = speed 1, t_grasp = t_release = t_handoff
 import math
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 from cdar.errors import CdarError
 from cdar.formats import load_instance, load_plan, save_instance, save_plan

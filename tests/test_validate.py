@@ -320,7 +320,8 @@ def test_violation_str_format():
 def test_collision_message_names_poses_and_objects():
     _, plan, _ = BAD_PLANS["to-collision"]()
     assert str(first(validate_plan(BASE, plan))) == (
-        "rule to-collision at action 2 (object 1, t=2): set-down at (0.25, 0.8) overlaps object 0 resting at (0.15, 0.8)"
+        "rule to-collision at action 2 (object 1, t=2): set-down at (0.25, 0.8)"
+        " overlaps object 0 resting at (0.15, 0.8)"
     )
 
 

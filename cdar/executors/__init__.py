@@ -8,6 +8,7 @@ decorated with :func:`~cdar.executors.base.register`, imported below, plus one
 ``cdar/conf/executor/<name>.yaml``.
 """
 
+from cdar.executors import kinematic, pybullet_exec  # noqa: F401  (importing registers each executor)
 from cdar.executors.base import (
     ExecutionResult,
     Executor,
@@ -19,7 +20,6 @@ from cdar.executors.base import (
     register,
     result_columns,
 )
-from cdar.executors import kinematic, pybullet_exec  # noqa: F401  (importing registers each executor)
 
 __all__ = [
     "ExecutionResult",

@@ -94,7 +94,7 @@ def check_plan(instance: Instance, plan: Plan) -> None:
     Traceback (most recent call last):
     ...
     cdar.executors.base.PlanRefused: plan refused: rule final-goal (object 0, t=0): object 0 ends at (0.2, 0.5) but its goal is (0.8, 0.5) (0.6 away)
-    """
+    """  # noqa: E501 - a doctest's expected output is one line
     from cdar.validate import validate_plan  # the validator is independent of the executors
 
     report = validate_plan(instance, plan)

@@ -105,8 +105,8 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
-from cdar.executors import ur5e
 from cdar.errors import CdarError
+from cdar.executors import ur5e
 from cdar.executors.base import ExecutionResult, Executor, PlanRefused, register
 from cdar.model import Instance
 from cdar.plan import Plan
@@ -348,7 +348,7 @@ class _Sim:
         self.table = p.createMultiBody(0, table, tvis, [0, 0, 0], physicsClientId=c)
         shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
         rng = np.random.default_rng(0)
-        for i, (x, y) in enumerate(inst.start):
+        for x, y in inst.start:
             vis = p.createVisualShape(
                 p.GEOM_CYLINDER,
                 radius=r,
@@ -482,7 +482,10 @@ class _Sim:
             to = np.array(a.to, dtype=float)
             receiver = a.is_handoff and a.arms[1] == k
             if receiver:
-                grasp_at = lambda obj=obj, i=i: self._obj_xy(obj) + self._side(k, i)
+
+                def grasp_at(obj: int = obj, i: int = i) -> np.ndarray:
+                    return self._obj_xy(obj) + self._side(k, i)
+
                 ops.append(
                     _Op(
                         "move",
@@ -1012,9 +1015,8 @@ class _Sim:
             # handoff pose, there again for the other arm once it arrives.
             mark = self._hand_mark(arm)
             back = None if mark is None else (lambda i=op.action, m=mark: self.at_hand.setdefault(i, set()).add(m))
-            arm.ops.insert(
-                0, _Op("move", op.action, "travel", target=lambda pos=self._wait_pos(arm): pos, on_done=back)
-            )
+            wait_at = self._wait_pos(arm)
+            arm.ops.insert(0, _Op("move", op.action, "travel", target=lambda pos=wait_at: pos, on_done=back))
             arm.started = False
             arm.resume_high = True
 

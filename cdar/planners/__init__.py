@@ -5,6 +5,7 @@ with :func:`~cdar.planners.base.register`, imported below, plus one
 ``cdar/conf/planner/<name>.yaml``.
 """
 
+from cdar.planners import fchs, file, greedy, mchs, single, split  # noqa: F401  (importing registers each planner)
 from cdar.planners.base import (
     FAILURE,
     SUCCESS,
@@ -19,7 +20,6 @@ from cdar.planners.base import (
     planner_names,
     register,
 )
-from cdar.planners import fchs, file, greedy, mchs, single, split  # noqa: F401  (importing registers each planner)
 
 __all__ = [
     "Budget",

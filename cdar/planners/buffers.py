@@ -46,8 +46,8 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from cdar.planners.actions import G, S
 from cdar.plan import Action
+from cdar.planners.actions import G, S
 
 #: Most grid candidates tried for one buffer after the random samples fail.
 GRID_POINTS = 6000

@@ -106,27 +106,27 @@ from __future__ import annotations
 
 import heapq
 import math
-from itertools import count
 from dataclasses import dataclass
+from itertools import count
 from typing import Callable, NamedTuple, Optional
 
 import numpy as np
 
+from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.planners.actions import (
     ARM_BIT,
     B0,
-    BUFFER_OF_ARM,
     BS,
+    BUFFER_OF_ARM,
     G,
-    S,
     Move,
     Problem,
+    S,
     arm_options,
     coordinated,
     handoffs,
 )
-from cdar.errors import PlannerError
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
@@ -373,13 +373,13 @@ class FcModel:
             p = where[o]
             arrive = t[g] + D[pos[g]][p]
             picks.append((p, max(arrive, avail[o]) + self.tg))
-        for m, (p, lifted) in zip(moves, picks):
+        for m, (_, lifted) in zip(moves, picks):
             if m.src == S:
                 lift[m.object] = lifted
             elif m.src >= B0:
                 stay += lifted
         events = []
-        for m, (p, lifted) in zip(moves, picks):
+        for m, (_, lifted) in zip(moves, picks):
             o, q = m.object, self.target(m)
             if len(m.arms) == 2:
                 giver, recv = m.arms
@@ -583,7 +583,7 @@ class FcModel:
             hit = self._cycles[key] = tuple(buffer_components(self.prob, key, crossing_free=False))
         return hit
 
-    def lower_bound(self, state: FcState) -> float:
+    def lower_bound(self, state: FcState) -> float:  # noqa: C901 - inlined: FCHS calls it for every state
         """f: a lower bound on the FC makespan of every completion of ``state`` (elapsed time plus h).
 
         For every object not at its goal, its *paths* (:meth:`_object_paths`)

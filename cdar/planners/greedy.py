@@ -103,11 +103,12 @@ from typing import Optional
 
 import numpy as np
 
-from cdar.timing import default_handoff_point as handoff_point, rest_points
 from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.plan import Action, Plan
 from cdar.planners.base import FAILURE, SUCCESS, Budget, Outcome, Planner, register
+from cdar.timing import default_handoff_point as handoff_point
+from cdar.timing import rest_points
 
 Point = tuple[float, float]
 

@@ -109,7 +109,7 @@ Example
 from __future__ import annotations
 
 from cdar.model import ARM0, ARM1, BOTH
-from cdar.planners.actions import G, S, Problem
+from cdar.planners.actions import G, Problem, S
 
 _SHARE = {BOTH: (0, 0, 1), ARM0: (1, 0, 0), ARM1: (0, 1, 0)}
 

@@ -40,7 +40,7 @@ import math
 from typing import Callable, Optional, Union
 
 from cdar.model import ARM0, ARM1
-from cdar.planners.actions import B0, B1, BS, G, S, Move, Problem
+from cdar.planners.actions import B0, B1, BS, G, Move, Problem, S
 
 Counts = tuple  # (c0, c1, shared)
 

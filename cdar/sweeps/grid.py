@@ -12,7 +12,7 @@ product of the axes, in the order the axes are written (the last varies fastest)
 >>> points = expand(axes)
 >>> len(points), points[0], points[-1]
 (8, {'planner': 'mchs', 'instance.n': 10, 'instance.seed': 0}, {'planner': 'greedy', 'instance.n': 20, 'instance.seed': 1})
-"""
+"""  # noqa: E501 - a doctest's expected output is one line
 
 from __future__ import annotations
 

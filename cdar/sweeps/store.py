@@ -13,7 +13,8 @@ A sweep folder holds
 The column types are fixed before any job runs (config columns from the composed configs), so
 a sweep whose first job failed still collects.
 
->>> schema = sweep_schema(config_types([{"instance.n": 10, "planner.time_limit": 5}, {"instance.n": 20, "planner.time_limit": 2.5}]))
+>>> flats = [{"instance.n": 10, "planner.time_limit": 5}, {"instance.n": 20, "planner.time_limit": 2.5}]
+>>> schema = sweep_schema(config_types(flats))
 >>> schema.field("instance.n").type, schema.field("planner.time_limit").type, schema.names[:2]
 (DataType(int64), DataType(double), ['experiment', 'job_key'])
 """
