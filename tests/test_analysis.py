@@ -47,6 +47,7 @@ def run_notebook(name, results, out, capsys):
     return capsys.readouterr().out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_figure_notebook_writes_its_png_and_names_what_is_missing(fixture_sweep, tmp_path, capsys, name):
     text = run_notebook(name, fixture_sweep, tmp_path, capsys)
@@ -56,6 +57,7 @@ def test_figure_notebook_writes_its_png_and_names_what_is_missing(fixture_sweep,
     assert "not in this table" in text and "exec_time" in text
 
 
+@pytest.mark.slow
 def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
     proc = subprocess.run(
         [sys.executable, str(REPO / "analysis" / "claims.py"), str(fixture_sweep), str(tmp_path)],
@@ -74,7 +76,8 @@ def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
 
 
 def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
-    jupytext = pytest.importorskip("jupytext")
+    import jupytext  # the analysis extra, pulled by the test extra: a missing one must fail, not skip
+
     for name in [*NOTEBOOKS, "claims"]:
         nb = jupytext.read(REPO / "analysis" / f"{name}.py")
         tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]

@@ -2,14 +2,10 @@
 
 import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
 import pytest
-from hydra import compose, initialize_config_dir
 from PIL import Image
 
 from cdar.executors import PlanRefused, executor_names, get_executor, result_columns
@@ -24,28 +20,9 @@ from cdar.planners.fchs import FchsPlanner
 from cdar.planners.greedy import GreedyPlanner
 from cdar.planners.mchs import MchsPlanner
 from cdar.results import RESULT_SCHEMA
-from cdar.run import CONF_DIR, build, run_job
+from cdar.run import build, run_job
 from cdar.timing import FCParams, fc_makespan, fc_schedule
 from cdar.validate import validate_plan
-
-
-def compose_cfg(*overrides):
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
-
-
-def cli(tmp_path, *overrides):
-    out = tmp_path / "out"
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.run(
-        [sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        env=env,
-        timeout=120,
-    )
-    return proc, out
 
 
 def plans():
@@ -191,12 +168,12 @@ def test_result_columns_are_the_schemas_execution_columns():
 
 
 # -- the run -----------------------------------------------------------------------------------------
-def test_executor_none_leaves_the_execution_columns_null(tmp_path):
+def test_executor_none_leaves_the_execution_columns_null(compose_cfg, tmp_path):
     row = run_job(compose_cfg("instance.n=6", "planner=greedy"), tmp_path)
     assert all(row[c] is None for c in RESULT_COLUMNS)
 
 
-def test_kinematic_run_writes_execution_figures_and_a_gif(tmp_path):
+def test_kinematic_run_writes_execution_figures_and_a_gif(compose_cfg, tmp_path):
     cfg = compose_cfg(
         "instance.n=6", "planner=greedy", "executor=kinematic", "executor.video=run.gif", "executor.video_frames=5"
     )
@@ -210,7 +187,7 @@ def test_kinematic_run_writes_execution_figures_and_a_gif(tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".run.gif")]  # no temporary left
 
 
-def test_cli_kinematic_adds_execution_figures_to_the_row(tmp_path):
+def test_cli_kinematic_adds_execution_figures_to_the_row(cli, tmp_path):
     proc, out = cli(tmp_path, "planner=greedy", "executor=kinematic", "instance.n=10")
     assert proc.returncode == 0, proc.stderr
     assert "kinematic" in proc.stdout and "conflict" in proc.stdout
@@ -223,7 +200,7 @@ def test_cli_kinematic_adds_execution_figures_to_the_row(tmp_path):
     assert json.loads(row.config)["executor"]["conflicts"] is True
 
 
-def test_planner_file_executes_a_plan_made_elsewhere(tmp_path):
+def test_planner_file_executes_a_plan_made_elsewhere(compose_cfg, tmp_path):
     inst = random_instance(n=6, density=0.3, overlap=0.5, seed=4)
     plan = GreedyPlanner(time_limit=20).solve(inst).plan
     save_instance(inst, tmp_path / "inst.json")
@@ -242,7 +219,7 @@ def test_planner_file_executes_a_plan_made_elsewhere(tmp_path):
     assert load_plan(out / "plan.json").actions == plan.actions
 
 
-def test_cli_refuses_a_plan_invalid_for_its_instance(tmp_path):
+def test_cli_refuses_a_plan_invalid_for_its_instance(cli, tmp_path):
     inst, plan = crossing()
     save_instance(inst, tmp_path / "inst.json")
     bad = Plan("steps", (plan.actions[0],))
@@ -258,7 +235,7 @@ def test_cli_refuses_a_plan_invalid_for_its_instance(tmp_path):
     assert not written & {"instance.json", "plan.json", "result.parquet", "run.gif"}
 
 
-def test_planner_file_without_a_path_is_a_clean_error(tmp_path):
+def test_planner_file_without_a_path_is_a_clean_error(cli, tmp_path):
     proc, out = cli(tmp_path, "planner=file")
     assert proc.returncode == 2 and "plan.path" in proc.stderr
 

@@ -78,6 +78,7 @@ def random_cases(count: int, seed: int = 7) -> list:
     return out
 
 
+@pytest.mark.slow
 def test_mc_lower_bound_never_exceeds_a_valid_plan_of_any_planner():
     checked = 0
     for inst in random_cases(20):

@@ -6,21 +6,23 @@ import hydra
 import numpy as np
 import pybullet as p
 import pytest
-from hydra import compose, initialize_config_dir
 
-from cdar.config import register_configs
 from cdar.executors import PlanRefused, get_executor, result_columns, ur5e
 from cdar.executors.pybullet_exec import PybulletExecutor
 from cdar.model import Instance, strip_reach
 from cdar.plan import Action, Plan
-from cdar.run import CONF_DIR
+
+pytestmark = pytest.mark.pybullet
 
 
-def compose_executor(*overrides):
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=["executor=pybullet", *overrides])
-    return hydra.utils.instantiate(cfg.executor, _convert_="all")
+@pytest.fixture
+def compose_executor(compose_cfg):
+    """The ``executor=pybullet`` node of the composed config (with ``overrides``), built."""
+
+    def build(*overrides):
+        return hydra.utils.instantiate(compose_cfg("executor=pybullet", *overrides).executor, _convert_="all")
+
+    return build
 
 
 def test_urdf_tool_frame_matches_dh_forward_kinematics():
@@ -78,7 +80,7 @@ def _handoff_plan():
     )
 
 
-def test_valid_plan_leaves_every_object_at_its_goal_within_5mm():
+def test_valid_plan_leaves_every_object_at_its_goal_within_5mm(compose_executor):
     ex = compose_executor()
     assert isinstance(ex, PybulletExecutor) and ex.tolerance == 0.005
     res = ex.execute(_handoff_instance(), _handoff_plan())
@@ -144,24 +146,20 @@ def test_priority_goes_to_the_motion_that_began_first():
         sim.close()
 
 
-def test_fc_ur5e_is_the_calibrated_config_group_option():
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        default = compose("config")
-        cfg = compose("config", overrides=["fc=ur5e", "executor=pybullet"])
+def test_fc_ur5e_is_the_calibrated_config_group_option(compose_cfg):
+    default = compose_cfg()
+    cfg = compose_cfg("fc=ur5e", "executor=pybullet")
     assert default.fc.speed == 0.5 and default.fc.t_grasp is None  # the paper's durations stay the default
     fc = hydra.utils.instantiate(cfg.fc, _convert_="all")
     assert 0.3 < fc.speed <= 1.0 and all(t > 0 for t in (fc.t_grasp, fc.t_release, fc.t_handoff))
     assert cfg.executor.fc.speed == fc.speed  # the executor speaks of the same robot
 
 
-def test_bad_executor_settings_are_a_one_line_cdar_error():
+def test_bad_executor_settings_are_a_one_line_cdar_error(compose_cfg):
     from cdar.errors import CdarError
     from cdar.run import build
 
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=["executor=pybullet", "executor.grip_time=0"])
+    cfg = compose_cfg("executor=pybullet", "executor.grip_time=0")
     with pytest.raises(CdarError, match="grip_time = 0.0 must be > 0"):
         build(cfg.executor, "executor")
 
@@ -236,7 +234,8 @@ def test_a_giver_yielding_away_from_the_handoff_pose_is_not_there_for_the_receiv
         sim.close()
 
 
-def test_plan_whose_giver_yields_at_the_handoff_pose_executes():
+@pytest.mark.slow
+def test_plan_whose_giver_yields_at_the_handoff_pose_executes(compose_executor):
     # The instance where the stale mark made the execution fail (MCHS plan, n = 20, D = 0.3, rho = 0.5, seed 4).
     from cdar.executors import pybullet_exec
     from cdar.generators import random_instance

@@ -1,59 +1,35 @@
 """The Hydra edge: real configs compose, the CLI writes its files, bad input fails cleanly."""
 
 import json
-import os
-import subprocess
-import sys
 
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import OmegaConfBaseException
 
 from cdar.formats import load_instance, load_plan
 from cdar.resources import INSTANCES_DIR
 from cdar.results import RESULT_SCHEMA
-from cdar.run import CONF_DIR, build, run_job
+from cdar.run import build, run_job
 from cdar.validate import validate_plan
 
 
-def compose_cfg(*overrides):
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
-
-
-def cli(tmp_path, *overrides, cwd=None):
-    """Run ``python -m cdar.run`` in a subprocess from ``cwd`` (default: an empty folder)."""
-    out = tmp_path / "out"
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    proc = subprocess.run(
-        [sys.executable, "-m", "cdar.run", f"hydra.run.dir={out}", *overrides],
-        capture_output=True,
-        text=True,
-        cwd=cwd or tmp_path,
-        env=env,
-        timeout=120,
-    )
-    return proc, out
-
-
 # -- composition of the real configs ------------------------------------------------------------
-def test_default_config_composes_with_typed_nodes():
+def test_default_config_composes_with_typed_nodes(compose_cfg):
     cfg = compose_cfg()
     assert cfg.instance.n == 10 and cfg.instance.density == 0.3 and cfg.instance.overlap == 0.5
     assert cfg.planner._target_.endswith("MchsPlanner") and cfg.executor.name == "none"
 
 
 @pytest.mark.parametrize("override", ["instance.nn=3", "instance.n=ten", "planner.time_limt=3", "viz=maybe"])
-def test_misspelt_keys_and_wrong_types_fail_at_composition(override):
+def test_misspelt_keys_and_wrong_types_fail_at_composition(compose_cfg, override):
     with pytest.raises((ConfigCompositionException, OmegaConfBaseException)):
         compose_cfg(override)
 
 
-def test_every_group_option_builds():
+def test_every_group_option_builds(compose_cfg):
     inst = build(compose_cfg("instance=trlb", "instance.n=10").instance, "instance")
     assert inst.n == 10 and inst.width == inst.height == 0.6
     inst = build(compose_cfg("instance=file", "instance.path=fig2_left").instance, "instance")
@@ -63,7 +39,7 @@ def test_every_group_option_builds():
         assert planner.name == name and planner.time_limit == 5
 
 
-def test_run_job_in_process(tmp_path):
+def test_run_job_in_process(compose_cfg, tmp_path):
     row = run_job(compose_cfg("instance.n=8", "instance.seed=3"), tmp_path)
     assert row["status"] == "success" and row["n"] == 8
     inst, plan = load_instance(tmp_path / "instance.json"), load_plan(tmp_path / "plan.json")
@@ -74,28 +50,24 @@ def test_run_job_in_process(tmp_path):
 
 
 # -- the command line --------------------------------------------------------------------------
-def test_default_job_from_another_directory_writes_three_valid_files(tmp_path):
+def test_default_job_from_another_directory_writes_three_valid_files(cli, module_cli, tmp_path):
     proc, out = cli(tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "mchs: success" in proc.stdout and len(proc.stdout.strip().splitlines()) == 1
     assert {"instance.json", "plan.json", "result.parquet"} <= {p.name for p in out.iterdir()}
-    check = subprocess.run(
-        [sys.executable, "-m", "cdar.validate", str(out / "instance.json"), str(out / "plan.json")],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    check = module_cli("cdar.validate", str(out / "instance.json"), str(out / "plan.json"))
     assert check.returncode == 0, check.stdout + check.stderr
 
 
-def test_viz_writes_pictures(tmp_path):
+@pytest.mark.slow
+def test_viz_writes_pictures(cli, tmp_path):
     proc, out = cli(tmp_path, "instance=file", "instance.path=fig2_left", "viz=true")
     assert proc.returncode == 0, proc.stderr
     for name in ("instance.png", "plan.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_relative_instance_path_is_read_from_the_working_directory(tmp_path):
+def test_relative_instance_path_is_read_from_the_working_directory(cli, tmp_path):
     src = INSTANCES_DIR / "fig5_top.json"
     (tmp_path / "mine.json").write_text(src.read_text())
     proc, out = cli(tmp_path, "instance=file", "instance.path=mine.json")
@@ -120,14 +92,14 @@ BAD_INPUTS = {
 
 
 @pytest.mark.parametrize("case", sorted(BAD_INPUTS))
-def test_bad_instance_files_fail_with_one_line_and_no_outputs(tmp_path, case):
+def test_bad_instance_files_fail_with_one_line_and_no_outputs(cli, tmp_path, case):
     mutate, needle = BAD_INPUTS[case]
     path = _bad_instance_file(tmp_path, mutate)
     proc, out = cli(tmp_path, "instance=file", f"instance.path={path}")
     assert_clean_failure(proc, out, needle)
 
 
-def test_malformed_json_fails_cleanly(tmp_path):
+def test_malformed_json_fails_cleanly(cli, tmp_path):
     (tmp_path / "broken.json").write_text('{"format": "cdar-instance/1", ')
     proc, out = cli(tmp_path, "instance=file", f"instance.path={tmp_path / 'broken.json'}")
     assert_clean_failure(proc, out, "malformed JSON")
@@ -146,7 +118,7 @@ def test_malformed_json_fails_cleanly(tmp_path):
         (["instance=trlb", "instance.k=19"], "k"),
     ],
 )
-def test_bad_parameters_fail_with_one_line_and_no_outputs(tmp_path, overrides, needle):
+def test_bad_parameters_fail_with_one_line_and_no_outputs(cli, tmp_path, overrides, needle):
     proc, out = cli(tmp_path, *overrides)
     assert_clean_failure(proc, out, needle)
 
@@ -159,14 +131,14 @@ def test_bad_parameters_fail_with_one_line_and_no_outputs(tmp_path, overrides, n
         ["planner=mchs", "instance.n=20", "instance.density=0.4"],
     ],
 )
-def test_readme_commands_write_valid_plans(tmp_path, overrides):
+def test_readme_commands_write_valid_plans(cli, tmp_path, overrides):
     proc, out = cli(tmp_path, *overrides)
     assert proc.returncode == 0, proc.stderr
     assert ": success" in proc.stdout, proc.stdout
     assert validate_plan(load_instance(out / "instance.json"), load_plan(out / "plan.json")).ok
 
 
-def test_fchs_writes_a_valid_timed_plan_and_mchs_rows_carry_an_fc_makespan(tmp_path):
+def test_fchs_writes_a_valid_timed_plan_and_mchs_rows_carry_an_fc_makespan(cli, tmp_path):
     (tmp_path / "fchs").mkdir()
     (tmp_path / "mchs").mkdir()
     proc, out = cli(tmp_path / "fchs", "planner=fchs", "instance.n=8", "planner.time_limit=120")
@@ -238,7 +210,7 @@ MODEL_COLUMNS = [
 
 
 @pytest.fixture(scope="module")
-def cert_runs(tmp_path_factory):
+def cert_runs(cli, tmp_path_factory):
     """name -> (stdout of the job, its result.parquet read back with pyarrow) for each of CERT_JOBS."""
     runs = {}
     for name, overrides in CERT_JOBS.items():
@@ -248,6 +220,7 @@ def cert_runs(tmp_path_factory):
     return runs
 
 
+@pytest.mark.slow
 def test_result_parquet_reads_back_with_its_types_and_units(cert_runs):
     for name, (_, table) in cert_runs.items():
         schema = table.schema
@@ -265,6 +238,7 @@ def _cert_row(cert_runs, name):
     return stdout, table.to_pylist()[0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CERT_JOBS))
 def test_certificate_columns_are_consistent(cert_runs, name):
     stdout, row = _cert_row(cert_runs, name)
@@ -283,6 +257,7 @@ def test_certificate_columns_are_consistent(cert_runs, name):
     assert (" fallback " in stdout) == bool(row["fallback_used"])
 
 
+@pytest.mark.slow
 def test_mchs_rows_carry_their_model_certificate(cert_runs):
     _, row = _cert_row(cert_runs, "mchs")
     assert row["status"] == "success" and row["nodes"] >= 1
@@ -295,6 +270,7 @@ def test_mchs_rows_carry_their_model_certificate(cert_runs):
     assert row["mc_lower_bound"] <= row["mc_makespan"] and row["gap"] >= 1
 
 
+@pytest.mark.slow
 def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
     _, greedy = _cert_row(cert_runs, "greedy")
     assert greedy["status"] == "success" and all(greedy[c] is None for c in MODEL_COLUMNS)
@@ -308,7 +284,7 @@ def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
     assert fchs["clock"] == "seconds" and fchs["mc_makespan"] is None and fchs["gap"] is None
 
 
-def test_fchs_uses_the_runs_fc_model(tmp_path):
+def test_fchs_uses_the_runs_fc_model(compose_cfg, tmp_path):
     cfg = compose_cfg("planner=fchs", "fc.speed=0.25")
     planner = build(cfg.planner, "planner")
     assert planner.fc.speed == 0.25
@@ -322,17 +298,17 @@ def test_fchs_uses_the_runs_fc_model(tmp_path):
         (["planner=fchs", "fc.handoff_point=[0.02,0.3]"], "handoff"),
     ],
 )
-def test_bad_fc_parameters_fail_at_start(tmp_path, overrides, needle):
+def test_bad_fc_parameters_fail_at_start(cli, tmp_path, overrides, needle):
     proc, out = cli(tmp_path, *overrides)
     assert_clean_failure(proc, out, needle)
 
 
-def test_single_on_a_partial_reach_instance_is_a_clean_error(tmp_path):
+def test_single_on_a_partial_reach_instance_is_a_clean_error(cli, tmp_path):
     proc, out = cli(tmp_path, "planner=single", "instance.overlap=0.5")
     assert_clean_failure(proc, out, "rho = 1")
 
 
-def test_unknown_planner_name_fails_with_hydra_message(tmp_path):
+def test_unknown_planner_name_fails_with_hydra_message(cli, tmp_path):
     proc, out = cli(tmp_path, "planner=nosuch")
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
     assert "nosuch" in proc.stderr and "greedy" in proc.stderr  # Hydra lists the available options

@@ -35,13 +35,6 @@ def args(*extra, base=SMALL):
     return [a.strip("'") for a in (*base, *extra)]
 
 
-def cli(*argv, cwd=None, timeout=120):
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    return subprocess.run(
-        [sys.executable, "-m", "cdar.sweep", *argv], capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout
-    )
-
-
 def test_small_sweep_writes_one_typed_row_per_job_then_resumes(tmp_path, capsys):
     out = tmp_path / "s"
     assert sweep.main(args(f"out={out}", "n_jobs=2")) == 0
@@ -146,6 +139,7 @@ def test_two_sweeps_in_one_folder_at_once_is_refused(tmp_path, capsys):
         held.close()
 
 
+@pytest.mark.slow
 def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, capsys):
     out = tmp_path / "s"
     # `single` on a rho = 0.5 table raises a PlannerError inside the job; FCHS at n = 12 runs for
@@ -195,7 +189,8 @@ def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, c
     assert set(pd.read_parquet(out / "stale.parquet").planner) == {"fchs", "single"}
 
 
-def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(tmp_path):
+@pytest.mark.slow
+def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(module_cli, tmp_path):
     out = tmp_path / "s"
     # 16 jobs of about 0.1 s each on one worker, the table rewritten after every row.
     argv = args(
@@ -224,7 +219,7 @@ def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(tmp_path):
     proc.wait(timeout=10)
     before = pd.read_parquet(results)  # the table left behind is whole, not torn
     assert 1 <= len(before) < 16
-    rerun = cli(*argv)
+    rerun = module_cli("cdar.sweep", *argv)
     try:
         os.killpg(proc.pid, signal.SIGKILL)  # anything of the killed sweep still running
     except ProcessLookupError:
@@ -239,8 +234,8 @@ def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(tmp_path):
 
 
 # -- bad input: one line, exit 2, nothing written ------------------------------------------------
-def test_unknown_experiment_fails_with_one_line_and_exit_2(tmp_path):
-    proc = cli("experiment=nope", f"out={tmp_path / 'a'}")
+def test_unknown_experiment_fails_with_one_line_and_exit_2(module_cli, tmp_path):
+    proc = module_cli("cdar.sweep", "experiment=nope", f"out={tmp_path / 'a'}")
     assert proc.returncode == 2 and proc.stderr.startswith("error: unknown or missing experiment")
     assert "fig8_small" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert proc.stdout == "" and not (tmp_path / "a").exists()
@@ -267,11 +262,11 @@ def test_bad_grid_or_option_fails_with_one_line(tmp_path, capsys, bad, says):
     assert not (tmp_path / "s").exists()
 
 
-def test_a_results_path_that_is_not_a_cdar_table_is_left_alone(tmp_path, capsys):
+def test_a_results_path_that_is_not_a_cdar_table_is_left_alone(module_cli, tmp_path, capsys):
     out = tmp_path / "s"
     out.mkdir()
     (out / "results.parquet").write_bytes(b"not parquet at all")
-    proc = cli(*args(f"out={out}"))
+    proc = module_cli("cdar.sweep", *args(f"out={out}"))
     assert proc.returncode == 2 and "is not a parquet file" in proc.stderr
     assert (out / "results.parquet").read_bytes() == b"not parquet at all"
     pd.DataFrame({"a": [1]}).to_parquet(out / "results.parquet")
@@ -285,6 +280,7 @@ def test_a_results_path_that_is_not_a_cdar_table_is_left_alone(tmp_path, capsys)
     assert "is not a folder" in capsys.readouterr().err and (tmp_path / "file").read_text() == "x"
 
 
+@pytest.mark.slow
 def test_hydra_multirun_with_joblib_collects_one_table(tmp_path):
     sweep_dir = tmp_path / "mr"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
@@ -323,7 +319,8 @@ def test_hydra_multirun_with_joblib_collects_one_table(tmp_path):
 
 
 def test_dask_backend_on_a_local_cluster(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # the dask extra, pulled by the test extra: a missing one must fail, not skip
+
     with distributed.LocalCluster(
         n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
     ) as cluster:

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 import time
 from dataclasses import replace
 
@@ -520,32 +518,28 @@ def test_cli_infeasible_instance(files, capsys):
     assert err.startswith("error: ") and "overlap" in err
 
 
-def _run(*args):
-    return subprocess.run([sys.executable, "-m", "cdar.validate", *args], capture_output=True, text=True, timeout=60)
-
-
-def test_cli_module_entry_point_exit_codes(files, tmp_path):
+def test_cli_module_entry_point_exit_codes(module_cli, files, tmp_path):
     ip, pp = files()
-    ok = _run(ip, pp)
+    ok = module_cli("cdar.validate", ip, pp)
     assert ok.returncode == 0 and ok.stdout.startswith("valid plan")
     _, plan, _ = BAD_PLANS["final-goal"]()
     bad = tmp_path / "bad.json"
     save_plan(plan, bad)
-    invalid = _run(ip, str(bad))
+    invalid = module_cli("cdar.validate", ip, str(bad))
     assert invalid.returncode == 1 and invalid.stdout.startswith("rule final-goal at action 2")
-    missing = _run(ip, str(tmp_path / "missing.json"))
+    missing = module_cli("cdar.validate", ip, str(tmp_path / "missing.json"))
     assert missing.returncode == 2 and missing.stderr.startswith("error: ")
     for proc in (ok, invalid, missing):
         assert "Traceback" not in proc.stdout + proc.stderr
 
 
-def test_cli_step_plan_shifted_before_time_zero_exits_1(files, tmp_path):
+def test_cli_step_plan_shifted_before_time_zero_exits_1(module_cli, files, tmp_path):
     # The file is well-formed (the schema admits negative numbers); the validator refuses it.
     ip, _ = files()
     shifted = tmp_path / "shifted.json"
     save_plan(Plan("steps", tuple(a.with_times(a.start - 3, a.end - 3) for a in GOOD.actions)), shifted)
     assert json.loads(shifted.read_text())["actions"][0]["start"] == -3
-    proc = _run(ip, str(shifted))
+    proc = module_cli("cdar.validate", ip, str(shifted))
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert proc.stdout.splitlines() == [
         "rule times-non-negative at action 0 (object 0, t=-3): times must be >= 0 "
