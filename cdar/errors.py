@@ -1,4 +1,4 @@
-"""The exceptions cdar raises for bad input.
+"""The exceptions cdar raises for bad input (and for a feature whose extra is not installed).
 
 Every one of them carries a one-line message naming the problem; the command
 line edges (``cdar.run``, ``cdar.validate``) print it and exit non-zero
@@ -24,3 +24,18 @@ class GenerationError(CdarError):
 
 class PlannerError(CdarError):
     """A planner asked to do something it cannot (bad budget, unsupported instance)."""
+
+
+class MissingExtraError(CdarError, ModuleNotFoundError):
+    """A feature whose packages come with one of cdar's pip extras, which is not installed.
+
+    Also an import error, so ``import cdar.run`` without the ``cli`` extra fails as imports do.
+
+    >>> print(MissingExtraError("matplotlib", "viz"))
+    matplotlib is not installed: it comes with pip install 'cdar[viz]'
+    """
+
+    def __init__(self, module: str | None, extra: str) -> None:
+        package = (module or "a package").partition(".")[0]  # what pip installs: matplotlib, not matplotlib.axes
+        super().__init__(f"{package} is not installed: it comes with pip install 'cdar[{extra}]'")
+        self.name = package

@@ -39,14 +39,18 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-import hydra
-from hydra.core.hydra_config import HydraConfig
-from hydra.errors import InstantiationException
-from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from cdar.errors import CdarError, InstanceError, MissingExtraError
+
+try:
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.errors import InstantiationException
+    from hydra.types import RunMode
+    from omegaconf import DictConfig, OmegaConf
+except ModuleNotFoundError as exc:  # the core installed alone: name the extra, not a bare "No module"
+    raise MissingExtraError(exc.name, "cli") from None
 
 from cdar.config import register_configs
-from cdar.errors import CdarError, InstanceError
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
 from cdar.resources import CONF_DIR
@@ -151,7 +155,10 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     if result.plan is not None:
         files["plan.json"] = formats.json_bytes(formats.plan_to_dict(result.plan))
     if cfg.viz:
-        from cdar import viz
+        try:
+            from cdar import viz
+        except ModuleNotFoundError as exc:
+            raise MissingExtraError(exc.name, "viz") from None
 
         files["instance.png"] = viz.figure_png(viz.instance_figure(instance))
         if result.plan is not None:

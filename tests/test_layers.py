@@ -30,3 +30,29 @@ def test_planning_and_validating_import_no_package_of_the_extras():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == []
+
+
+def _python(code, cwd=None):
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+def test_the_command_line_without_the_cli_extra_names_the_extra():
+    for module in ("cdar.run", "cdar.sweeps.cli"):
+        proc = _python(
+            "import sys; sys.modules['hydra'] = None  # as if hydra-core were not installed\n"
+            f"try:\n    import {module}\nexcept ImportError as exc:\n    print(type(exc).__name__, exc)\n"
+        )
+        assert proc.stdout.strip() == "MissingExtraError hydra is not installed: it comes with pip install 'cdar[cli]'"
+
+
+def test_viz_without_the_viz_extra_is_a_one_line_error_that_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    proc = _python(
+        "import sys; sys.modules['matplotlib'] = None  # as if matplotlib were not installed\n"
+        f"sys.argv = ['cdar-run', 'viz=true', 'hydra.run.dir={out}']\n"
+        "from cdar.run import main\nmain()\n",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "error: matplotlib is not installed: it comes with pip install 'cdar[viz]'"
+    assert not list(out.glob("*.json")) and not (out / "result.parquet").exists()

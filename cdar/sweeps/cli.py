@@ -38,16 +38,20 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-import pyarrow as pa
-import pyarrow.compute as pc
-from hydra import compose, initialize_config_dir
-from hydra.errors import HydraException
-from omegaconf import DictConfig, OmegaConf, open_dict
-from omegaconf.errors import OmegaConfBaseException
+from cdar.errors import CdarError, MissingExtraError
+
+try:
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+    from omegaconf import DictConfig, OmegaConf, open_dict
+    from omegaconf.errors import OmegaConfBaseException
+except ModuleNotFoundError as exc:  # the core installed alone: name the extra, not a bare "No module"
+    raise MissingExtraError(exc.name, "cli") from None
 
 from cdar import results
 from cdar.config import SweepConf, register_configs
-from cdar.errors import CdarError
 from cdar.resources import CONF_DIR
 from cdar.sweeps import grid as gridlib
 from cdar.sweeps import store as storelib
