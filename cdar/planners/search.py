@@ -18,11 +18,10 @@ from itertools import count
 from typing import Callable, Optional
 
 from cdar.errors import PlannerError
-from cdar.planners.actions import B0, S, Problem
+from cdar.planners.actions import B0, Problem, S
 from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
 from cdar.planners.heuristic import contribution_table, h_of_counts
 from cdar.planners.operators import OperatorTable, filtered_successors
-
 
 # Queue-entry kinds: a state as generated, its entry after the cycle bound raised its h, the
 # entry of an expanded state standing for the children its partial expansion left out, and a
