@@ -15,8 +15,9 @@ above it (rejection sampling jams near D = 0.5) overlapping random centres are
 pushed apart and then shaken by hard-disc Monte Carlo moves; if that jams too,
 ``n`` random sites of a hexagonal-ish row lattice with room for at least ``n``
 discs are shaken instead. Beyond that lattice's capacity
-(:func:`max_random_density`) generation is refused. An ordered goal is a centred grid (:func:`ordered_arrangement`), whose
-own limit is :func:`max_ordered_density`.
+(:func:`max_random_density`) generation is refused. An ordered goal is a
+centred grid (:func:`ordered_arrangement`), whose own limit is
+:func:`max_ordered_density`.
 
 Example
 -------
@@ -627,7 +628,7 @@ GENERATORS = {"random": random_instance, "trlb": trlb_instance}
 def instance_from_config(config: Mapping[str, Any]) -> Instance:
     """An instance from a plain mapping: ``generator`` (``"random"`` or ``"trlb"``) plus its keywords.
 
-    This is what a Hydra ``conf/instance/*.yaml`` node (as a dict) feeds in;
+    This is what a Hydra ``cdar/conf/instance/*.yaml`` node (as a dict) feeds in;
     unknown keys are refused rather than silently ignored.
 
     >>> instance_from_config({"generator": "random", "n": 8, "density": 0.3, "seed": 2}).meta["seed"]

@@ -1,6 +1,6 @@
 """``python -m cdar.run``: one job (instance -> planner -> validated plan -> result row).
 
-The Hydra edge of cdar. The job composes ``conf/config.yaml`` (typed by
+The Hydra edge of cdar. The job composes ``cdar/conf/config.yaml`` (typed by
 :mod:`cdar.config`), builds the instance and the planner from their
 ``_target_`` nodes, plans, and writes into its output folder
 (``runs/<date>/<time>/`` by default):
@@ -39,23 +39,26 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-import hydra
-from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
-from hydra.errors import InstantiationException
-from omegaconf import DictConfig, OmegaConf
+from cdar.errors import CdarError, InstanceError, MissingExtraError
+
+try:
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.errors import InstantiationException
+    from hydra.types import RunMode
+    from omegaconf import DictConfig, OmegaConf
+except ModuleNotFoundError as exc:  # the core installed alone: name the extra, not a bare "No module"
+    raise MissingExtraError(exc.name, "cli") from None
 
 from cdar.config import register_configs
-from cdar.errors import CdarError, InstanceError
 from cdar.executors.base import NO_EXECUTOR
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
+from cdar.resources import CONF_DIR
 from cdar.status import Status
 
 log = logging.getLogger("cdar.run")
 
-#: The repository's conf/ folder: found from the package, so the CLI works from any directory.
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 register_configs()
 
@@ -78,6 +81,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
 
     Everything is computed before anything is written, so bad input leaves no file behind.
     """
+
     from cdar import formats, results
     from cdar.timing import fc_schedule
 
@@ -130,7 +134,10 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     if result.plan is not None:
         files["plan.json"] = formats.json_bytes(formats.plan_to_dict(result.plan))
     if cfg.viz:
-        from cdar import viz
+        try:
+            from cdar import viz
+        except ModuleNotFoundError as exc:
+            raise MissingExtraError(exc.name, "viz") from None
 
         files["instance.png"] = viz.figure_png(viz.instance_figure(instance))
         if result.plan is not None:
@@ -177,7 +184,7 @@ def summary_line(row: dict[str, Any]) -> str:
     ...                             mc_makespan=13, gap=13 / 12, fallback_used=True, n_actions=14, buffer_moves=4,
     ...                             handoffs=2, run_dir="runs/x")))
     mchs: success  n=10 D=0.30 rho=0.50  steps=13 gap=1.08 fallback actions=14 buffers=4 handoffs=2  plan 0.250 s  -> runs/x
-    """
+    """  # noqa: E501 - a doctest's expected output is one line
     parts = [f"{row['planner']}: {row['status']}", f"n={row['n']} D={row['density']:.2f} rho={row['overlap']:.2f}"]
     if row["status"] == Status.SUCCESS:
         steps = f"steps={row['mc_makespan']} " if row["mc_makespan"] is not None else ""

@@ -72,7 +72,6 @@ from cdar.errors import CdarError
 from cdar.model import DEFAULT_REST_MARGIN, Instance, Point, default_handoff_point, rest_points
 from cdar.plan import Action, Plan
 
-
 #: Default end-effector speed, m/s: half of the UR5e's typical TCP speed of
 #: 1 m/s (Universal Robots, UR5e technical specifications, e-Series). Half,
 #: because the FC model charges straight-line travel at constant speed with

@@ -5,9 +5,10 @@
 
 Adding an executor: one module here that defines an ``Executor`` subclass
 decorated with :func:`~cdar.executors.base.register`, imported below, plus one
-``conf/executor/<name>.yaml``.
+``cdar/conf/executor/<name>.yaml``.
 """
 
+from cdar.executors import kinematic, pybullet_exec  # noqa: F401  (importing registers each executor)
 from cdar.executors.base import (
     ExecutionResult,
     Executor,
@@ -19,7 +20,6 @@ from cdar.executors.base import (
     register,
     result_columns,
 )
-from cdar.executors import kinematic, pybullet_exec  # noqa: F401  (importing registers each executor)
 
 __all__ = [
     "ExecutionResult",
