@@ -380,7 +380,7 @@ class FcModel:
             elif m.src >= B0:
                 stay += lifted
         events = []
-        for m, (_, lifted) in zip(moves, picks):
+        for m, (p, lifted) in zip(moves, picks):
             o, q = m.object, self.target(m)
             if len(m.arms) == 2:
                 giver, recv = m.arms
