@@ -65,13 +65,17 @@ def astar(
     length divided by ``w`` (rounded up: lengths are integers).
 
     Raises :class:`BudgetExceeded` when the budget runs out or more than
-    ``max_states`` states are stored, and :class:`NoPlanExists` when the
-    model has no path (every state expanded).
+    ``max_states`` states are stored (with ``weight = 1`` its
+    ``stats["lower_bound"]`` is what the search had proved: the f of the last
+    queue entry taken, every entry after it being at least as large, or
+    ``below``), and :class:`NoPlanExists` when the model has no path (every
+    state expanded).
 
     ``room`` (a :class:`~cdar.planners.room.BufferRoom`): a successor is
     generated only if every object it has in a buffer keeps a free grid
     pose for its whole stay so far; states are keyed by their statuses and
-    those free-pose masks. ``forbid``: ``(object, buffer class)`` pairs
+    those free-pose masks, computed when a child's entry reaches the front
+    of the queue (most children never do). ``forbid``: ``(object, buffer class)`` pairs
     whose buffer moves are not generated. ``below``: only paths shorter
     than ``below`` steps are sought (an incumbent's length).
     ``max_pops``: a cap on the queue entries this search takes up (expanded
@@ -80,9 +84,13 @@ def astar(
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
     actions the state still needs; it raises h when a state reaches the front
-    of the queue (lazily: it costs more than the incremental counts). States
-    are re-opened when reached more cheaply, so an admissible bound keeps the
-    result optimal even where the refined h is not consistent.
+    of the queue (lazily: it costs more than the incremental counts). A bound
+    with a ``family(state)`` method (:class:`~cdar.planners.heuristic.CyclePackingBound`)
+    also gives every child a cheap bound from its parent's counted sets, so a
+    child is kept, or left out, by its f with that bound. Every child's h is
+    at least its parent's less one (pathmax: h* drops by at most a step's
+    cost). States are re-opened when reached more cheaply, so admissible
+    bounds keep the result optimal even where the refined h is not consistent.
 
     ``partial`` (default): *partial expansion* (Yoshizumi, Miura and Ishida,
     "A* with Partial Expansion for Large Branching Factor Problems", AAAI
