@@ -185,6 +185,7 @@ class SweepConf:
     progress: bool = True  # a progress bar on stderr
     grace: float = 60.0  # seconds a job may run past planner.time_limit (instance, execution, files)
     flush_every: float = 1.0  # seconds between rewrites of results.parquet (a kill loses at most this much)
+    dry_run: bool = False  # print the job count, how many are already done, and the grid; run nothing
 
 
 def register_configs() -> None:

@@ -394,3 +394,23 @@ def test_an_experiment_from_another_folder_via_hydra_searchpath(tmp_path):
         (5, "random"),
     ]
     assert (df.experiment == "tiny").all() and (df["executor.name"] == "none").all()
+
+
+def test_dry_run_counts_the_jobs_and_those_done_and_runs_nothing(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert sweep.main(args(f"out={out}", "dry_run=true")) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"fig8_small: 8 jobs, 0 already done -> {out / 'results.parquet'}"
+    assert any(line.split() == ["instance.n", "5,", "7"] for line in lines[1:])
+    assert not out.exists() or not (out / "results.parquet").exists()
+    assert sweep.main(args(f"out={out}", "experiment.grid.instance.seed=[0]")) == 0  # run half of it
+    capsys.readouterr()
+    assert sweep.main(args(f"out={out}", "dry_run=true")) == 0
+    assert capsys.readouterr().out.splitlines()[0].startswith("fig8_small: 8 jobs, 4 already done")
+
+
+def test_help_names_the_experiments_and_the_sweep_keys(capsys):
+    assert sweep.main(["--help"]) == 0
+    text = capsys.readouterr().out
+    assert "Experiments (experiment=NAME): " in text and "fig8_small" in text
+    assert "  dry_run=False" in text and "  n_jobs=-1" in text

@@ -16,3 +16,4 @@ retry_failed: false
 progress: true
 grace: 60.0
 flush_every: 1.0
+dry_run: false

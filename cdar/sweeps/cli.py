@@ -34,7 +34,7 @@ import dataclasses
 import sys
 import time
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
@@ -115,6 +115,7 @@ class SweepPlan:
     jobs: list
     schema: pa.Schema
     out: Path
+    axes: dict = field(default_factory=dict)  # the experiment's grid axes, in order
 
 
 def split_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -191,7 +192,7 @@ def prepare(args: Sequence[str]) -> SweepPlan:
         cols = {k: v for k, v in storelib.config_columns(j.columns, types).items() if k not in taken}
         j.columns = {"experiment": name, "job_key": j.key, "code_hash": code_hash, "job_index": j.index, **cols}
         j.out_dir = str(out / "jobs" / j.key)
-    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out)
+    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out, axes=axes)
 
 
 def _compose_jobs(
@@ -352,6 +353,30 @@ def _split_stored(
     return kept.sort_by("job_index"), (storelib.merge_tables(leftover, schema) if changed else None)
 
 
+def dry_run_lines(plan: SweepPlan) -> list[str]:
+    """What running ``plan`` would do: its job count, how many its table already holds, and its grid.
+
+    The jobs counted as done are those a run would reuse (the same rule as :func:`run`).
+    """
+    st = storelib.SweepStore(plan.out)
+    st.check()
+    existing, stale = storelib.read_results(st.results), storelib.read_results(st.stale)
+    kept, _ = _split_stored(existing, stale, {j.key for j in plan.jobs}, plan.settings["retry_failed"], plan.schema)
+    width = max((len(k) for k in plan.axes), default=0)
+    return [
+        f"{plan.name}: {len(plan.jobs)} jobs, {kept.num_rows} already done -> {st.results}",
+        *(f"  {k:<{width}}  {', '.join(map(str, v))}" for k, v in plan.axes.items()),
+    ]
+
+
+def help_text() -> str:
+    """``--help``: the module's usage, the experiments there are, and the sweep's own keys with their defaults."""
+    keys = [f"  {f.name}={f.default}" for f in dataclasses.fields(SweepConf) if f.name != "experiment"]
+    return "\n".join(
+        [__doc__.strip(), "", "Experiments (experiment=NAME): " + ", ".join(_experiments()), "", "Sweep keys:", *keys]
+    )
+
+
 def summary_line(summary: dict) -> str:
     """The one line printed after a sweep."""
     counts = ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items()))
@@ -365,7 +390,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Console entry point (``cdar-sweep``), same as ``python -m cdar.sweep``; returns the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in args):
-        print(__doc__)
+        print(help_text())
         return 0
     # Run as a script (`python -m cdar.sweeps.cli`) this module is __main__, whose functions joblib
     # would ship by value; the job function of the importable module is shipped by name.
@@ -373,6 +398,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     try:
         plan = prepare(args)
+        if plan.settings["dry_run"]:
+            print("\n".join(dry_run_lines(plan)))
+            return 0
         summary = run(plan, job_fn=job_fn)
     except CdarError as exc:
         print(f"error: {exc}", file=sys.stderr)
