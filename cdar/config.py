@@ -178,7 +178,7 @@ class SweepConf:
     experiment: Any = MISSING
     n_jobs: int = -1  # joblib: -1 = all cores
     backend: str = "loky"  # a joblib backend: loky, threading, dask
-    scheduler: Optional[str] = None  # dask scheduler address (backend=dask), e.g. tcp://host:8786
+    scheduler: Optional[str] = None  # dask scheduler (backend=dask): an address, e.g. tcp://host:8786, or local
     scheduler_timeout: float = 10.0  # seconds to wait for the scheduler to answer
     out: Optional[str] = None  # the sweep folder; None: runs/sweeps/<experiment name>
     retry_failed: bool = False  # re-run jobs whose stored row says error or timeout

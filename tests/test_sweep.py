@@ -414,3 +414,10 @@ def test_help_names_the_experiments_and_the_sweep_keys(capsys):
     text = capsys.readouterr().out
     assert "Experiments (experiment=NAME): " in text and "fig8_small" in text
     assert "  dry_run=False" in text and "  n_jobs=-1" in text
+
+
+def test_dask_backend_on_an_in_process_cluster_started_by_the_sweep(tmp_path):
+    out = tmp_path / "s"
+    assert sweep.main(args(f"out={out}", "backend=dask", "scheduler=local", "n_jobs=2")) == 0
+    df = pd.read_parquet(out / "results.parquet")
+    assert len(df) == 8 and (df.status == "success").all() and df.job_key.is_unique

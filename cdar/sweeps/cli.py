@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 import sys
 import time
 from collections import Counter
@@ -250,13 +251,20 @@ def _compose_jobs(
     return jobs
 
 
-def _dask_client(address: Optional[str], timeout: float):
+def _dask_client(address: Optional[str], timeout: float, n_jobs: int = -1):
+    """A client of the scheduler at ``address``, or of an in-process cluster of ``n_jobs`` workers for ``local``.
+
+    The local cluster belongs to the client: closing the client shuts it down.
+    """
     if not address:
-        raise SweepError("backend=dask needs scheduler=ADDRESS (e.g. tcp://127.0.0.1:8786)")
+        raise SweepError("backend=dask needs scheduler=ADDRESS (e.g. tcp://127.0.0.1:8786) or scheduler=local")
     try:
         from dask.distributed import Client
     except ImportError:
         raise SweepError("backend=dask needs the 'distributed' package (pip install 'cdar[dask]')") from None
+    if address == "local":
+        workers = n_jobs if n_jobs > 0 else (os.cpu_count() or 1)
+        return Client(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     try:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as exc:
@@ -271,7 +279,7 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
     st.check()  # a folder holding something else: fail before touching anything
     if s["backend"] not in ("loky", "threading", "multiprocessing", "dask"):
         raise SweepError(f"unknown backend {s['backend']!r} (loky, threading, multiprocessing, dask)")
-    client = _dask_client(s["scheduler"], s["scheduler_timeout"]) if s["backend"] == "dask" else None
+    client = _dask_client(s["scheduler"], s["scheduler_timeout"], s["n_jobs"]) if s["backend"] == "dask" else None
     lock = st.lock()  # one sweep at a time per folder: two would overwrite each other's rows
     try:
         existing = storelib.read_results(st.results)
