@@ -11,6 +11,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+import yaml
 
 from cdar.formats import load_instance, plan_from_dict
 from cdar.resources import CONF_DIR
@@ -421,3 +422,16 @@ def test_dask_backend_on_an_in_process_cluster_started_by_the_sweep(tmp_path):
     assert sweep.main(args(f"out={out}", "backend=dask", "scheduler=local", "n_jobs=2")) == 0
     df = pd.read_parquet(out / "results.parquet")
     assert len(df) == 8 and (df.status == "success").all() and df.job_key.is_unique
+
+
+def test_cfg_job_prints_the_first_composed_job_and_runs_nothing(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert sweep.main(["--cfg", "job", *args(f"out={out}")]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# fig8_small: job 1 of 8\n")
+    cfg = yaml.safe_load(text)
+    assert cfg["planner"]["_target_"].endswith("MchsPlanner") and cfg["instance"]["n"] == 5
+    assert not out.exists()
+    assert sweep.main(["--cfg", "sweep", *args(f"out={out}")]) == 0
+    assert yaml.safe_load(capsys.readouterr().out)["jobs"] == 8
+    assert sweep.main(["--cfg", "all", *args(f"out={out}")]) == 2

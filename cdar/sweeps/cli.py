@@ -377,6 +377,13 @@ def dry_run_lines(plan: SweepPlan) -> list[str]:
     ]
 
 
+def cfg_text(plan: SweepPlan, which: str) -> str:
+    """YAML of the sweep's settings (``sweep``) or of its first job's composed config (``job``)."""
+    if which == "sweep":
+        return OmegaConf.to_yaml({**plan.settings, "experiment": plan.name, "jobs": len(plan.jobs)})
+    return f"# {plan.name}: job 1 of {len(plan.jobs)}\n" + OmegaConf.to_yaml(plan.jobs[0].config)
+
+
 def help_text() -> str:
     """``--help``: the module's usage, the experiments there are, and the sweep's own keys with their defaults."""
     keys = [f"  {f.name}={f.default}" for f in dataclasses.fields(SweepConf) if f.name != "experiment"]
@@ -404,8 +411,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # would ship by value; the job function of the importable module is shipped by name.
     from cdar.sweeps.cli import sweep_job as job_fn
 
+    show = None
+    if "--cfg" in args:  # as Hydra apps do: print the composed config instead of running
+        i = args.index("--cfg")
+        show = args[i + 1] if i + 1 < len(args) else ""
+        args = args[:i] + args[i + 2 :]
+        if show not in ("job", "sweep"):
+            print("error: --cfg takes job (the first job's composed config) or sweep (the sweep's)", file=sys.stderr)
+            return 2
     try:
         plan = prepare(args)
+        if show is not None:
+            print(cfg_text(plan, show), end="")
+            return 0
         if plan.settings["dry_run"]:
             print("\n".join(dry_run_lines(plan)))
             return 0
