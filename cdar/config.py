@@ -186,6 +186,8 @@ class SweepConf:
     grace: float = 60.0  # seconds a job may run past planner.time_limit (instance, execution, files)
     flush_every: float = 1.0  # seconds between rewrites of results.parquet (a kill loses at most this much)
     dry_run: bool = False  # print the job count, how many are already done, and the grid; run nothing
+    cluster: Optional[str] = None  # backend=submitit: submitit's cluster (None: SLURM if there, local, debug)
+    slurm: dict = field(default_factory=dict)  # backend=submitit: executor parameters (slurm_partition, timeout_min...)
 
 
 def register_configs() -> None:

@@ -435,3 +435,21 @@ def test_cfg_job_prints_the_first_composed_job_and_runs_nothing(tmp_path, capsys
     assert sweep.main(["--cfg", "sweep", *args(f"out={out}")]) == 0
     assert yaml.safe_load(capsys.readouterr().out)["jobs"] == 8
     assert sweep.main(["--cfg", "all", *args(f"out={out}")]) == 2
+
+
+def test_submitit_backend_with_its_local_executor_runs_resumes_and_keeps_one_row_per_job(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert sweep.main(args(f"out={out}", "backend=submitit", "cluster=local", "+slurm.timeout_min=5")) == 0
+    df = pd.read_parquet(out / "results.parquet")
+    assert len(df) == 8 and (df.status == "success").all() and df.job_key.is_unique
+    assert df.wall_time.notna().all() and (out / "submitit").is_dir()
+    capsys.readouterr()
+    assert sweep.main(args(f"out={out}", "backend=submitit", "cluster=local")) == 0
+    assert "(0 run, 8 already done)" in capsys.readouterr().out
+
+
+def test_submitit_backend_with_a_bad_parameter_is_a_one_line_error(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert sweep.main(args(f"out={out}", "backend=submitit", "cluster=local", "+slurm.no_such_parameter=1")) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: backend=submitit:") and "no_such_parameter" in err[0]

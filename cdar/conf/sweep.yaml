@@ -17,3 +17,5 @@ progress: true
 grace: 60.0
 flush_every: 1.0
 dry_run: false
+cluster: null
+slurm: {}

@@ -277,8 +277,8 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
     s = plan.settings
     st = storelib.SweepStore(plan.out)
     st.check()  # a folder holding something else: fail before touching anything
-    if s["backend"] not in ("loky", "threading", "multiprocessing", "dask"):
-        raise SweepError(f"unknown backend {s['backend']!r} (loky, threading, multiprocessing, dask)")
+    if s["backend"] not in ("loky", "threading", "multiprocessing", "dask", "submitit"):
+        raise SweepError(f"unknown backend {s['backend']!r} (loky, threading, multiprocessing, dask, submitit)")
     client = _dask_client(s["scheduler"], s["scheduler_timeout"], s["n_jobs"]) if s["backend"] == "dask" else None
     lock = st.lock()  # one sweep at a time per folder: two would overwrite each other's rows
     try:
@@ -303,7 +303,13 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
 
         table = kept
         try:
-            for row in run_jobs(job_fn, todo, n_jobs=s["n_jobs"], backend=s["backend"], progress=progress):
+            if s["backend"] == "submitit":
+                from cdar.sweeps import slurm
+
+                rows_in = slurm.run_jobs(job_fn, todo, plan.out / "submitit", s["cluster"], s["slurm"], progress)
+            else:
+                rows_in = run_jobs(job_fn, todo, n_jobs=s["n_jobs"], backend=s["backend"], progress=progress)
+            for row in rows_in:
                 rows.append(row)
                 if time.perf_counter() - last_flush >= s["flush_every"]:  # not a rewrite per job of a big sweep
                     flush()
