@@ -173,7 +173,14 @@ def validate_plan(instance: Instance, plan: Plan) -> ValidationReport:
     PlanMetrics(mc_makespan=1, n_actions=1, buffer_moves=0, handoffs=1)
     >>> [v.rule for v in validate_plan(inst, Plan("steps", ())).violations]
     ['final-goal']
+    >>> validate_plan(inst, None)
+    Traceback (most recent call last):
+    ...
+    TypeError: validate_plan needs a Plan, got None (a planner's result has no plan unless it succeeded)
     """
+    if not isinstance(plan, Plan):
+        got = "None (a planner's result has no plan unless it succeeded)" if plan is None else type(plan).__name__
+        raise TypeError(f"validate_plan needs a Plan, got {got}")
     problems = instance_problems(instance)
     if problems:
         return ValidationReport(False, [Violation("instance", None, None, p) for p in problems])
