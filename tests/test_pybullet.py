@@ -1,6 +1,8 @@
 """The PyBullet executor: URDF kinematics, execution of small plans, refusals and failures, conflicts."""
 
 import math
+import subprocess
+import sys
 
 import hydra
 import numpy as np
@@ -264,3 +266,18 @@ def test_plan_whose_giver_yields_at_the_handoff_pose_executes(compose_executor):
         pybullet_exec._Sim._start_yield = start_yield
     assert left, "the scenario (an arm yielding away from a handoff pose) did not arise"
     assert res.success, res.message
+
+
+def test_a_job_on_pybullet_prints_no_build_banner_on_stdout():
+    code = (
+        "from cdar.catalog import load_instance_file\n"
+        "from cdar.executors import get_executor\n"
+        "from cdar.planners import get_planner\n"
+        "inst = load_instance_file('fig2_left')\n"
+        "plan = get_planner('greedy')().solve(inst).plan\n"
+        "get_executor('pybullet')().execute(inst, plan)\n"
+        "print('done')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "done\n"

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from typing import TYPE_CHECKING, Optional
 
+from cdar.errors import MissingExtraError
 from cdar.executors.base import ExecutionResult
 from cdar.executors.pybullet_sim.conflicts import _Conflicts
 from cdar.executors.pybullet_sim.motion import _Motion
@@ -24,12 +26,33 @@ if TYPE_CHECKING:
     from cdar.executors.pybullet_exec import PybulletExecutor
 
 
+def import_pybullet():
+    """The ``pybullet`` module, its import's build banner (printed by its C code on stdout) discarded.
+
+    The banner would otherwise land in every job's output and in a CLI's stdout, which scripts read.
+    """
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            try:
+                import pybullet
+            except ModuleNotFoundError as exc:
+                raise MissingExtraError(exc.name or "pybullet", "sim") from None
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    return pybullet
+
+
 class _Sim(_Scene, _Motion, _Script, _Conflicts):
     """One execution: the PyBullet worlds, the two arms' scripts and the clock."""
 
     def __init__(self, ex: PybulletExecutor, instance: Instance, plan: Plan):
-        import pybullet as p
-
+        p = import_pybullet()
         self.p, self.ex, self.inst, self.plan = p, ex, instance, plan
         self.tl = fc_timeline(instance, plan, ex.fc)
         self.acts = plan.actions
