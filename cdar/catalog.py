@@ -31,6 +31,8 @@ def resolve_instance_path(path: str | os.PathLike) -> Path:
     p = Path(path).expanduser()
     if p.is_file():
         return p
+    if p.is_dir():
+        raise FormatError(f"{path}: is a directory, not an instance file")
     for candidate in (INSTANCES_DIR / p, INSTANCES_DIR / f"{p}.json"):
         if candidate.is_file():
             return candidate

@@ -155,6 +155,7 @@ class RunConf:
     plan: PlanSourceConf = field(default_factory=PlanSourceConf)  # planner=file reads plan.path
     viz: bool = False  # save instance.png and plan.png beside the plan
     tag: str = ""  # free text copied into the result row
+    verbose: bool = False  # the cdar loggers' INFO lines (the planners' heartbeat) on stderr too, not only in run.log
 
 
 @dataclass

@@ -2,8 +2,10 @@
 
 Every one of them carries a one-line message naming the problem; the command
 line edges (``cdar.run``, ``cdar.validate``) print it and exit non-zero
-without a traceback.
+without a traceback (:func:`report_error`).
 """
+
+import sys
 
 
 class CdarError(Exception):
@@ -39,3 +41,15 @@ class MissingExtraError(CdarError, ModuleNotFoundError):
         package = (module or "a package").partition(".")[0]  # what pip installs: matplotlib, not matplotlib.axes
         super().__init__(f"{package} is not installed: it comes with pip install 'cdar[{extra}]'")
         self.name = package
+
+
+#: The exit status of a command-line tool given bad input (1 is each tool's own "no": an invalid plan, a crashed job).
+BAD_INPUT = 2
+
+
+def report_error(problem: BaseException | str) -> int:
+    """Print ``error: <problem>`` (one line) on stderr, the one way the command-line tools report a problem;
+    return :data:`BAD_INPUT`, the status to exit with."""
+    text = str(problem).strip() or type(problem).__name__
+    print(f"error: {text.splitlines()[0]}", file=sys.stderr)
+    return BAD_INPUT

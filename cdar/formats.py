@@ -198,14 +198,22 @@ def save_plan(plan: Plan, path: PathLike) -> None:
 def read_json(path: PathLike) -> Any:
     """Parse a JSON file; a missing file or malformed JSON is a one-line :class:`FormatError`."""
     p = Path(path)
+    if p.is_dir():
+        raise FormatError(f"{p}: is a directory, not a JSON file")
     if not p.is_file():
         raise FormatError(f"{p}: no such file")
     try:
-        return json.loads(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise FormatError(f"{p}: not a UTF-8 text file ({exc.reason})") from None
+    except OSError as exc:  # unreadable (permissions, I/O error): the reason, not a traceback
+        raise FormatError(f"{p}: cannot read the file ({exc.strerror or exc})") from None
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise FormatError(f"{p}: malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
+    except RecursionError:  # no cdar format nests deeper than a few levels
+        raise FormatError(f"{p}: JSON nested too deeply to be a cdar file") from None
 
 
 def json_bytes(doc: Any) -> bytes:

@@ -453,8 +453,9 @@ def random_instance(
     n = _check_n(n)
     density = _check_positive("density D", density)
     overlap = _check_overlap(overlap)
-    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
-        raise GenerationError(f"seed={seed!r} must be an integer >= 0")
+    # The result table stores the seed as int64: a larger one could be planned but not recorded.
+    if isinstance(seed, bool) or not isinstance(seed, Integral) or not 0 <= seed < 2**63:
+        raise GenerationError(f"seed={seed!r} must be an integer in [0, 2**63 - 1]")
     if goal not in GOALS:
         raise GenerationError(f"unknown goal kind {goal!r}: expected one of {', '.join(GOALS)}")
     dw, dh = default_table(overlap)

@@ -79,7 +79,7 @@ RESULT_SCHEMA = pa.schema(
         # planner and its outcome
         _f("planner", pa.string()),
         _f("executor", pa.string()),
-        _f("status", pa.string()),  # a cdar.status.Status value: success | timeout | failure | error
+        _f("status", pa.string()),  # a cdar.status.Status value: success | timeout | failure | error | interrupted
         _f("message", pa.string()),
         _f("plan_time", pa.float64(), "s"),  # wall clock
         _f("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)

@@ -39,7 +39,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from cdar.errors import CdarError, InstanceError, MissingExtraError
+from cdar.errors import CdarError, InstanceError, MissingExtraError, report_error
 
 try:
     import hydra
@@ -47,6 +47,7 @@ try:
     from hydra.errors import InstantiationException
     from hydra.types import RunMode
     from omegaconf import DictConfig, OmegaConf
+    from omegaconf.errors import MissingMandatoryValue
 except ModuleNotFoundError as exc:  # the core installed alone: name the extra, not a bare "No module"
     raise MissingExtraError(exc.name, "cli") from None
 
@@ -67,6 +68,8 @@ def build(node: DictConfig, what: str, **overrides: Any) -> Any:
     """``hydra.utils.instantiate(node)``, re-raising a cdar input error as itself (one line)."""
     try:
         return hydra.utils.instantiate(node, _convert_="all", **overrides)
+    except MissingMandatoryValue as exc:
+        raise CdarError(f"{exc.full_key} is missing: add {exc.full_key}=VALUE") from None
     except InstantiationException as exc:
         cause: BaseException | None = exc
         while cause is not None:
@@ -93,8 +96,18 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     fc = build(cfg.fc, "FC time model")
     fc.resolve(instance)  # a handoff point outside a reach region is bad input: fail before planning
 
+    started = time.perf_counter()
     try:
         result = planner.solve(instance)
+    except KeyboardInterrupt:  # Ctrl-C: the job's row says so, rather than a traceback and no files
+        result = PlanResult(
+            planner=getattr(planner, "name", type(planner).__name__),
+            status=Status.INTERRUPTED,
+            message="interrupted (SIGINT) while planning",
+            plan=None,
+            plan_time=time.perf_counter() - started,
+            nodes=0,
+        )
     except CdarError:
         raise  # bad input for this planner (e.g. `single` on a partial-reach table): a clean error
     except Exception as exc:  # a planner bug becomes a recorded "error" row, not a lost job
@@ -211,11 +224,15 @@ def summary_line(row: dict[str, Any]) -> str:
 @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
 def _hydra_main(cfg: DictConfig) -> None:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
+    if cfg.verbose:
+        _console_level(logging.INFO)
     started = time.perf_counter()
     try:
         row = run_job(cfg, out_dir)
+    except KeyboardInterrupt:  # outside the planning (building the instance, writing files): nothing to record
+        sys.exit(report_error("interrupted (SIGINT) before the job's row was written"))
     except CdarError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        code = report_error(exc)
         if HydraConfig.get().mode == RunMode.MULTIRUN:
             # One bad job of a multirun is an error row (collected by cdar.sweeps.collect), not the end of the others.
             from cdar import results
@@ -227,10 +244,19 @@ def _hydra_main(cfg: DictConfig) -> None:
                 out_dir / "result.parquet",
             )
             return
-        sys.exit(2)
+        sys.exit(code)
     print(summary_line(row) + f"  ({time.perf_counter() - started:.2f} s)")
+    if row["status"] == Status.INTERRUPTED:
+        sys.exit(130)  # the shells' status for a command ended by SIGINT
     if row["status"] == Status.ERROR and HydraConfig.get().mode == RunMode.RUN:
         sys.exit(1)  # a single job that crashed inside the planner: its row is written, but say so
+
+
+def _console_level(level: int) -> None:
+    """Set the level of the console handler of Hydra's job logging (``hydra.job_logging.handlers.console``)."""
+    for handler in logging.getLogger().handlers:
+        if handler.get_name() == "console":
+            handler.setLevel(level)
 
 
 def main() -> None:

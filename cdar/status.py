@@ -17,6 +17,7 @@ class Status(str, Enum):
     TIMEOUT = "timeout"  # the time or node budget ran out (or a sweep's watchdog killed the job)
     FAILURE = "failure"  # no plan: the planner gave up, or its plan was invalid
     ERROR = "error"  # the planner or the job raised: a bug or bad input, with the exception as message
+    INTERRUPTED = "interrupted"  # the user stopped the job (Ctrl-C, SIGINT) before the planner finished
 
     __str__ = str.__str__
     __repr__ = str.__repr__

@@ -54,7 +54,7 @@ from typing import Any, Optional, Sequence, cast
 
 import numpy as np
 
-from cdar.errors import CdarError
+from cdar.errors import CdarError, report_error
 from cdar.model import Instance, instance_problems
 from cdar.plan import CLOCKS, Plan, PlanMetrics, plan_metrics
 
@@ -489,8 +489,17 @@ def _plain(v: float) -> Any:
 
 
 def _fmt_num(v: Any) -> str:
+    """``v`` short (6 significant digits) when that is exact, else with every digit it has: a message compares
+    numbers, and two that differ must not print the same.
+
+    >>> _fmt_num(3.0), _fmt_num(0.25), _fmt_num(0.5400000001), _fmt_num(float("nan"))
+    ('3', '0.25', '0.5400000001', 'nan')
+    """
     f = _float(v)
-    return str(int(f)) if math.isfinite(f) and f.is_integer() and abs(f) < 1e15 else f"{f:.6g}"
+    if math.isfinite(f) and f.is_integer() and abs(f) < 1e15:
+        return str(int(f))
+    short = f"{f:.6g}"
+    return short if not math.isfinite(f) or float(short) == f else repr(f)
 
 
 def _fmt_fields(fields: Sequence[tuple[str, Any]]) -> str:
@@ -540,8 +549,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         instance = load_instance(args.instance)
         plan = load_plan(args.plan)
     except CdarError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return report_error(exc)
     report = validate_plan(instance, plan)
     if args.json:
         print(json.dumps(report.as_dict(), indent=1))

@@ -42,6 +42,18 @@ def run_job_cli(
     return run_module("cdar.run", f"hydra.run.dir={out}", *overrides, cwd=cwd or tmp_path), out
 
 
+def assert_clean_failure(proc: subprocess.CompletedProcess, out: Path, needle: str) -> None:
+    """A job refused as bad input: exit code 2, one ``error: ...`` line holding ``needle``, no traceback, and
+    none of a job's result files in ``out``."""
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    assert "Traceback" not in proc.stderr + proc.stdout
+    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+    assert needle in lines[0]
+    written = {p.name for p in out.iterdir()} if out.exists() else set()
+    assert not written & {"instance.json", "plan.json", "result.parquet", "instance.png", "plan.png"}
+
+
 @pytest.fixture(scope="session")
 def compose_cfg() -> Callable[..., DictConfig]:
     """:func:`compose_config`: ``compose_cfg("planner=greedy", "instance.n=6")``."""

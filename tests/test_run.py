@@ -6,6 +6,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from conftest import assert_clean_failure
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import OmegaConfBaseException
 
@@ -313,13 +314,3 @@ def test_unknown_planner_name_fails_with_hydra_message(cli, tmp_path):
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
     assert "nosuch" in proc.stderr and "greedy" in proc.stderr  # Hydra lists the available options
     assert not (out / "result.parquet").exists()
-
-
-def assert_clean_failure(proc, out, needle):
-    assert proc.returncode == 2, (proc.stdout, proc.stderr)
-    assert "Traceback" not in proc.stderr + proc.stdout
-    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
-    assert needle in lines[0]
-    written = {p.name for p in out.iterdir()} if out.exists() else set()
-    assert not written & {"instance.json", "plan.json", "result.parquet", "instance.png", "plan.png"}

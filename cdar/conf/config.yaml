@@ -11,6 +11,9 @@ defaults:
 
 viz: false
 tag: ""
+# verbose=true: the cdar loggers' INFO lines (a running planner's heartbeat every 5 s) on stderr;
+# they always go to the job's run.log.
+verbose: false
 # planner=file executes the cdar-plan/1 file plan.path (made elsewhere).
 plan:
   path: null
@@ -27,6 +30,13 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  # The console shows warnings and errors only, on stderr (stdout is the summary line); verbose=true
+  # lowers it to INFO (cdar/run.py). run.log keeps every INFO line either way.
+  job_logging:
+    handlers:
+      console:
+        stream: ext://sys.stderr
+        level: WARNING
   # `-m` multiruns end with one results.parquet in the sweep folder (cdar/sweeps/collect.py).
   callbacks:
     collect:

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-from cdar.errors import CdarError, MissingExtraError
+from cdar.errors import CdarError, MissingExtraError, report_error
 
 try:
     import pyarrow as pa
@@ -375,8 +375,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         plan = prepare(args)
         summary = run(plan, job_fn=job_fn)
     except CdarError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return report_error(exc)
     except KeyboardInterrupt:
         print("interrupted: the finished jobs are in the table; run the same command to go on", file=sys.stderr)
         return 130
