@@ -121,9 +121,17 @@ def _message(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[str, Any]:
-    """Run one job and return its row (never raises); ``timeout`` overrides ``job.timeout``."""
+def execute(
+    job_fn: JobFn, job: Job, timeout: Optional[float] = None, sweep_pid: Optional[int] = None
+) -> dict[str, Any]:
+    """Run one job and return its row (never raises); ``timeout`` overrides ``job.timeout``.
+
+    ``sweep_pid``: the sweep's main process, when this runs in one of its worker processes (see
+    :func:`_serve_sweep`).
+    """
     timeout = job.timeout if timeout is None else timeout
+    if sweep_pid is not None:
+        _serve_sweep(sweep_pid)
     _warm(job_fn)
     started = time.perf_counter()
     if timeout is None or not hasattr(os, "fork"):
@@ -140,6 +148,8 @@ def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[st
         code = 0
         try:
             os.close(r)
+            # Ctrl-C reaches the whole process group: the sweep (the parent) answers it and kills this job.
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
             _die_with_parent(parent)
             try:
                 payload = ("row", dict(job_fn(job.config, job.out_dir)))
@@ -159,7 +169,7 @@ def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[st
     os.close(w)
     buf = bytearray()
     deadline = started + timeout
-    timed_out = False
+    timed_out = done = False
     try:
         while True:
             remaining = deadline - time.perf_counter()
@@ -172,9 +182,10 @@ def execute(job_fn: JobFn, job: Job, timeout: Optional[float] = None) -> dict[st
                 if not chunk:
                     break  # the child closed the pipe: done (or dead)
                 buf += chunk
+        done = True
     finally:
         os.close(r)
-        if timed_out:
+        if timed_out or not done:  # past its deadline, or the sweep itself is stopping (Ctrl-C)
             _kill(pid)
         _, status = os.waitpid(pid, 0)
     wall = time.perf_counter() - started
@@ -226,6 +237,35 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
+_SERVING: list[int] = []
+
+
+def _serve_sweep(sweep_pid: int) -> None:
+    """Once per worker process that the sweep's process started: leave Ctrl-C to the sweep, and end when
+    the sweep's process ends.
+
+    The sweep's main process answers Ctrl-C (one line, the executor shut down), so its workers ignore
+    SIGINT rather than print tracebacks. Killed (SIGKILL included), the sweep cannot shut its executor
+    down, so each worker watches its parent and exits by itself within a second (at once if the sweep
+    died before the worker's first job), and the kernel then kills the job it had forked
+    (:func:`_die_with_parent`).
+    """
+    if _SERVING or os.getpid() == sweep_pid:
+        return
+    _SERVING.append(sweep_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if os.getppid() != sweep_pid:  # reparented already: the jobs still queued have nobody to report to
+        os._exit(1)
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == sweep_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="cdar-sweep-watch", daemon=True).start()
+
+
 def run_jobs(
     job_fn: JobFn,
     jobs: list[Job],
@@ -256,7 +296,9 @@ def run_jobs(
         return
     with parallel_config(backend=backend, n_jobs=n_jobs):
         par = Parallel(return_as="generator_unordered", batch_size=1, pre_dispatch="2*n_jobs")
-        for row in par(delayed(execute)(job_fn, job) for job in jobs):
+        # Workers of these backends are the sweep's own children (not dask's, on other hosts perhaps).
+        sweep_pid = os.getpid() if backend in ("loky", "multiprocessing") else None
+        for row in par(delayed(execute)(job_fn, job, sweep_pid=sweep_pid) for job in jobs):
             if progress:
                 progress(row)
             yield row
