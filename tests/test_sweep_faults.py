@@ -1,15 +1,21 @@
-"""A parallel sweep under faults: killed with SIGKILL it leaves no process behind; Ctrl-C ends it with one line."""
+"""A sweep under faults: killed with SIGKILL it leaves no process behind; Ctrl-C ends it with one line; its
+tables, lost or damaged, are rebuilt from its job folders."""
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import pyarrow.parquet as pq
 import pytest
+
+from cdar.sweeps import cli as sweep
 
 # Four FCHS jobs at n = 12, each many seconds long, two at a time: the sweep is busy when it is stopped.
 BUSY = [
@@ -93,3 +99,83 @@ def test_ctrl_c_on_a_parallel_sweep_prints_one_line(tmp_path):
     assert "Traceback" not in stdout + stderr and "KeyboardInterrupt" not in stdout + stderr
     lines = [ln for ln in (stdout + stderr).splitlines() if ln.strip()]
     assert lines == ["interrupted: the finished jobs are in the table; run the same command to go on"], lines
+
+
+# -- a store that heals ---------------------------------------------------------------------------------
+# MCHS succeeds at n = 12 in a fraction of a second; FCHS runs past a 2 s watchdog: 2 rows of each.
+HEALING = [
+    "experiment=fig8_small",
+    "executor=none",
+    "progress=false",
+    "experiment.grid.planner=[mchs,fchs]",
+    "experiment.grid.instance.n=[12]",
+    "experiment.grid.instance.density=[0.3]",
+    "experiment.grid.instance.seed=[0,1]",
+    "experiment.timeout=2.0",
+    "n_jobs=2",
+]
+
+
+@pytest.fixture(scope="module")
+def finished_sweep(tmp_path_factory):
+    """A finished sweep folder (2 successes, 2 watchdog timeouts) and its two tables as read."""
+    out = tmp_path_factory.mktemp("healing") / "s"
+    assert sweep.main([*HEALING, f"out={out}"]) == 0
+    results, plans = pq.read_table(out / "results.parquet"), pq.read_table(out / "plans.parquet")
+    assert sorted(results.column("status").to_pylist()) == ["success", "success", "timeout", "timeout"]
+    return out, results, plans
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+DAMAGE = {
+    "results deleted": ("results.parquet", Path.unlink, "results.parquet: missing; rebuilt from"),
+    "results truncated": ("results.parquet", _truncate, "results.parquet: is not a parquet file"),
+    "plans deleted": ("plans.parquet", Path.unlink, "plans.parquet: missing; rebuilt from"),
+    "plans truncated": ("plans.parquet", _truncate, "plans.parquet: not a parquet file"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(DAMAGE))
+def test_a_lost_or_damaged_table_is_rebuilt_from_the_jobs(finished_sweep, tmp_path, capsys, case):
+    original, results, plans = finished_sweep
+    out = tmp_path / "s"
+    shutil.copytree(original, out)
+    name, damage, says = DAMAGE[case]
+    damage(out / name)
+    capsys.readouterr()
+    assert sweep.main([*HEALING, f"out={out}"]) == 0
+    captured = capsys.readouterr()
+    assert "(0 run, 4 already done)" in captured.out  # no job ran again
+    notes = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(notes) == 1 and says in notes[0] and "Traceback" not in captured.err, notes
+    assert pq.read_table(out / "results.parquet").equals(results)
+    assert pq.read_table(out / "plans.parquet").equals(plans)
+
+
+@pytest.mark.slow
+def test_a_damaged_plan_file_runs_its_job_again(finished_sweep, tmp_path, capsys):
+    original, results, plans = finished_sweep
+    out = tmp_path / "s"
+    shutil.copytree(original, out)
+    key = plans.column("job_key")[0].as_py()
+    (out / "jobs" / key / "plan.json").write_text("{")
+    capsys.readouterr()
+    assert sweep.main([*HEALING, f"out={out}"]) == 0
+    captured = capsys.readouterr()
+    assert "(1 run, 3 already done)" in captured.out
+    assert "1 stored job has damaged files and will run again" in captured.err and "malformed JSON" in captured.err
+    again = pq.read_table(out / "plans.parquet").to_pylist()
+    assert {r["job_key"] for r in again} == set(plans.column("job_key").to_pylist())
+    assert json.loads(next(r["plan"] for r in again if r["job_key"] == key))["format"] == "cdar-plan/1"
+
+
+@pytest.mark.slow
+def test_every_row_is_also_in_its_job_folder(finished_sweep):
+    out, results, _ = finished_sweep
+    for row in results.to_pylist():
+        stored = pq.read_table(out / "jobs" / row["job_key"] / "result.parquet").to_pylist()
+        assert stored == [row] and row["wall_time"] > 0

@@ -273,9 +273,11 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
     client = _dask_client(s["scheduler"], s["scheduler_timeout"]) if s["backend"] == "dask" else None
     lock = st.lock()  # one sweep at a time per folder: two would overwrite each other's rows
     try:
-        existing = storelib.read_results(st.results)
+        plans_problem = st.plans_problem()
+        existing = st.load_results([j.key for j in plan.jobs], plan.schema, say=_note)
         old_stale = storelib.read_results(st.stale)
         kept, stale = _split_stored(existing, old_stale, {j.key for j in plan.jobs}, s["retry_failed"], plan.schema)
+        kept = _drop_damaged(st, kept)
         if stale is not None:
             st.write_stale(stale)
         if existing is not None or kept.num_rows:
@@ -295,6 +297,7 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
         table = kept
         try:
             for row in run_jobs(job_fn, todo, n_jobs=s["n_jobs"], backend=s["backend"], progress=progress):
+                st.write_job_row(row, plan.schema)
                 rows.append(row)
                 if time.perf_counter() - last_flush >= s["flush_every"]:  # not a rewrite per job of a big sweep
                     flush()
@@ -303,6 +306,8 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
             progress.close()
             table = flush()  # also on Ctrl-C: every finished row is kept
         n_plans = st.write_plans(table)
+        if plans_problem is not None and existing is not None:
+            _note(f"{st.plans}: {plans_problem}; rebuilt from {st.jobs} ({n_plans} plans)")
     finally:
         lock.close()
         if client is not None:
@@ -318,6 +323,27 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
         "results": str(st.results),
         "seconds": time.perf_counter() - started,
     }
+
+
+def _note(line: str) -> None:
+    """A line about the sweep folder itself (a table rebuilt, jobs run again), on stderr beside the progress bar."""
+    print(line, file=sys.stderr)
+
+
+def _drop_damaged(st: storelib.SweepStore, kept: pa.Table) -> pa.Table:
+    """``kept`` without the rows whose job files do not check (they run again); one line says how many."""
+    damage = {
+        key: why
+        for key, status in zip(kept.column("job_key").to_pylist(), kept.column("status").to_pylist())
+        if (why := st.job_damage(key, status))
+    }
+    if not damage:
+        return kept
+    first = next(iter(damage.values()))
+    jobs = "1 stored job has" if len(damage) == 1 else f"{len(damage)} stored jobs have"
+    _note(f"{jobs} damaged files and will run again ({first})")
+    mask = pa.array([k not in damage for k in kept.column("job_key").to_pylist()], type=pa.bool_())
+    return kept.filter(mask)
 
 
 def _split_stored(

@@ -9,6 +9,10 @@ A sweep folder holds
 * ``stale.parquet`` - rows of earlier runs that no job of the current sweep has (other code or
   another grid): moved there, never deleted.
 * ``jobs/<job_key>/`` - each job's own files (``instance.json``, ``plan.json``, ``result.parquet``).
+  Its ``result.parquet`` is the job's sweep row (timeouts and crashes included, with ``wall_time``):
+  the tables above are derived from these folders, and rebuilt from them when missing or damaged.
+  A job's files enter a table only when they check (:meth:`SweepStore.job_damage`); a damaged job
+  runs again.
 
 The column types are fixed before any job runs (config columns from the composed configs), so
 a sweep whose first job failed still collects.
@@ -23,7 +27,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Optional
+from typing import Any, Callable, Iterable, Mapping, Optional
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -45,6 +49,10 @@ PLANS_SCHEMA = pa.schema([("job_key", pa.string()), ("planner", pa.string()), ("
 
 class ResultsError(CdarError):
     """A results path that exists but is not a cdar sweep table."""
+
+
+class DamagedTable(ResultsError):
+    """A table file that cannot be read at all (truncated, garbled): in a sweep folder, rebuilt from ``jobs/``."""
 
 
 def _type_of(values: Iterable[Any]) -> pa.DataType:
@@ -99,7 +107,7 @@ def read_results(path: str | Path) -> Optional[pa.Table]:
     try:
         table = pq.read_table(p)
     except (pa.ArrowException, OSError) as exc:
-        raise ResultsError(f"{p} is not a parquet file ({str(exc).splitlines()[0]})") from None
+        raise DamagedTable(f"{p} is not a parquet file ({str(exc).splitlines()[0]})") from None
     missing = [n for n in ("job_key", "code_hash", "status", "config") if n not in table.column_names]
     if missing:
         raise ResultsError(f"{p} is not a cdar sweep table (no column {', '.join(missing)})")
@@ -162,19 +170,92 @@ class SweepStore:
         self.jobs = self.folder / "jobs"
 
     def check(self) -> None:
-        """Raise a ResultsError now if any table of the folder is not a cdar one (before any job runs)."""
-        read_results(self.results)
-        read_results(self.stale)
-        if self.plans.exists():
+        """Raise a ResultsError now if any table of the folder is not a cdar one (before any job runs).
+
+        A table that cannot be read at all is refused only in a folder without ``jobs/``; in a sweep
+        folder it is damage, repaired from the jobs' files (:meth:`load_results`, :meth:`write_plans`).
+        """
+        for table in (self.results, self.stale):
             try:
-                names = pq.read_schema(self.plans).names
-            except (pa.ArrowException, OSError):
-                names = []
-            if "job_key" not in names or "plan" not in names:
-                raise ResultsError(f"{self.plans} is not a cdar plans table")
+                read_results(table)
+            except DamagedTable:
+                if not self.jobs.is_dir() or table == self.stale:
+                    raise
+        if self.plans_problem() not in (None, "missing") and not self.jobs.is_dir():
+            raise ResultsError(f"{self.plans} is not a cdar plans table")
+
+    def plans_problem(self) -> Optional[str]:
+        """Why ``plans.parquet`` must be rebuilt (``missing``, or what is wrong with it), None when it is whole."""
+        if not self.plans.exists():
+            return "missing"
+        try:
+            names = pq.read_table(self.plans).column_names
+        except (pa.ArrowException, OSError) as exc:
+            return f"not a parquet file ({str(exc).splitlines()[0]})"
+        if "job_key" not in names or "plan" not in names:
+            return "not a cdar plans table"
+        return None
+
+    def load_results(self, keys: Iterable[str], schema: pa.Schema, say: Callable[[str], None]) -> Optional[pa.Table]:
+        """The stored results table (None when there is none); when it is missing or damaged, the rows of
+        ``keys`` rebuilt from their job folders (announced through ``say``, one line)."""
+        try:
+            table = read_results(self.results)
+            if table is not None:
+                return table
+            why = "missing"
+        except DamagedTable as exc:
+            if not self.jobs.is_dir():
+                raise
+            why = str(exc).removeprefix(f"{self.results} ")
+        rows = [t for t in (self.job_table(key, schema) for key in sorted(keys)) if t is not None]
+        if why == "missing" and not rows:
+            return None  # a new sweep
+        say(f"{self.results}: {why}; rebuilt from {self.jobs} ({len(rows)} rows)")
+        return merge_tables(rows, schema)
 
     def job_dir(self, key: str) -> Path:
         return self.jobs / key
+
+    def write_job_row(self, row: Mapping[str, Any], schema: pa.Schema) -> None:
+        """Store a job's sweep row in its folder (``jobs/<key>/result.parquet``), the row the tables derive from."""
+        folder = self.job_dir(str(row["job_key"]))
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(folder / "result.parquet", table_bytes(pa.Table.from_pylist([dict(row)], schema=schema)))
+
+    def job_table(self, key: str, schema: pa.Schema) -> Optional[pa.Table]:
+        """The stored row of job ``key`` as a one-row table of ``schema``, None when its files do not check."""
+        try:
+            table = pq.read_table(self.job_dir(key) / "result.parquet")
+        except (pa.ArrowException, OSError):
+            return None
+        names = table.column_names
+        if table.num_rows != 1 or "job_key" not in names or "status" not in names:
+            return None
+        if table.column("job_key")[0].as_py() != key or self.job_damage(key, table.column("status")[0].as_py()):
+            return None
+        try:
+            return merge_tables([table], schema)
+        except ResultsError:
+            return None
+
+    def job_damage(self, key: str, status: Optional[str]) -> Optional[str]:
+        """What is wrong with the files of job ``key`` whose row says ``status`` (None: nothing).
+
+        A success needs its ``instance.json`` and a ``plan.json`` that is valid for it: the plans table
+        and anyone reading a job's plan trust that.
+        """
+        if status != "success":
+            return None
+        from cdar.formats import load_instance, load_plan
+        from cdar.validate import validate_plan
+
+        folder = self.job_dir(key)
+        try:
+            report = validate_plan(load_instance(folder / "instance.json"), load_plan(folder / "plan.json"))
+        except CdarError as exc:
+            return str(exc)
+        return None if report.ok else f"{folder / 'plan.json'}: {report.summary()}"
 
     def write(self, table: pa.Table) -> None:
         atomic_write_bytes(self.results, table_bytes(table))
