@@ -43,6 +43,9 @@ class MissingExtraError(CdarError, ModuleNotFoundError):
         self.name = package
 
 
+#: The exit status of a command-line tool stopped by Ctrl-C (SIGINT), as shells report a command the signal ended.
+INTERRUPTED = 130
+
 #: The exit status of a command-line tool given bad input (1 is each tool's own "no": an invalid plan, a crashed job).
 BAD_INPUT = 2
 

@@ -19,6 +19,10 @@ code 1 for a single job, so the crash is not missed); bad input (an infeasible
 instance file, an impossible density, a bad budget...) prints ``error: ...``
 and exits with code 2 without writing any of the files above (in a ``-m``
 multirun it writes a ``status="error"`` row instead, so the other jobs go on).
+Ctrl-C while planning records a ``status="interrupted"`` row, prints the summary
+line and exits with code 130. The ``cdar`` loggers' INFO lines (a running
+planner's heartbeat, every 5 s) go to the job's ``run.log``, and with
+``verbose=true`` to stderr too.
 
 Examples::
 
@@ -39,7 +43,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from cdar.errors import CdarError, InstanceError, MissingExtraError, report_error
+from cdar.errors import INTERRUPTED, CdarError, InstanceError, MissingExtraError, report_error
 
 try:
     import hydra
@@ -230,7 +234,8 @@ def _hydra_main(cfg: DictConfig) -> None:
     try:
         row = run_job(cfg, out_dir)
     except KeyboardInterrupt:  # outside the planning (building the instance, writing files): nothing to record
-        sys.exit(report_error("interrupted (SIGINT) before the job's row was written"))
+        report_error("interrupted (SIGINT) before the job's row was written")
+        sys.exit(INTERRUPTED)
     except CdarError as exc:
         code = report_error(exc)
         if HydraConfig.get().mode == RunMode.MULTIRUN:
@@ -247,7 +252,7 @@ def _hydra_main(cfg: DictConfig) -> None:
         sys.exit(code)
     print(summary_line(row) + f"  ({time.perf_counter() - started:.2f} s)")
     if row["status"] == Status.INTERRUPTED:
-        sys.exit(130)  # the shells' status for a command ended by SIGINT
+        sys.exit(INTERRUPTED)
     if row["status"] == Status.ERROR and HydraConfig.get().mode == RunMode.RUN:
         sys.exit(1)  # a single job that crashed inside the planner: its row is written, but say so
 

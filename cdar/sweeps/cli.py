@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-from cdar.errors import CdarError, MissingExtraError, report_error
+from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, report_error
 
 try:
     import pyarrow as pa
@@ -404,7 +404,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return report_error(exc)
     except KeyboardInterrupt:
         print("interrupted: the finished jobs are in the table; run the same command to go on", file=sys.stderr)
-        return 130
+        return INTERRUPTED
     print(summary_line(summary))
     return 0
 

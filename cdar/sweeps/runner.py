@@ -298,7 +298,15 @@ def run_jobs(
         par = Parallel(return_as="generator_unordered", batch_size=1, pre_dispatch="2*n_jobs")
         # Workers of these backends are the sweep's own children (not dask's, on other hosts perhaps).
         sweep_pid = os.getpid() if backend in ("loky", "multiprocessing") else None
-        for row in par(delayed(execute)(job_fn, job, sweep_pid=sweep_pid) for job in jobs):
+        # The workers start within this call: started while SIGINT is ignored, they ignore it from their
+        # first instruction (the disposition survives fork and exec), not only from their first job on.
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if sweep_pid is not None else None
+        try:
+            rows = par(delayed(execute)(job_fn, job, sweep_pid=sweep_pid) for job in jobs)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
+        for row in rows:
             if progress:
                 progress(row)
             yield row
