@@ -463,76 +463,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except CdarError as exc:
         return report_error(exc)
     except KeyboardInterrupt:
-        _say_interrupted()
+        print("interrupted: the finished jobs are in the table; run the same command to go on", file=sys.stderr)
         return INTERRUPTED
     print(summary_line(summary))
     return 0
 
 
-#: What the sweep prints when Ctrl-C ends it.
-INTERRUPTED_LINE = "interrupted: the finished jobs are in the table; run the same command to go on"
-#: Seconds a Ctrl-C'd sweep may take to wind down (flush its table, shut its executor) before it is ended.
-INTERRUPT_GRACE = 10.0
-_said: list = []  # the interrupted line was printed (once)
-
-
-def _say_interrupted() -> None:
-    if not _said:
-        _said.append(True)
-        print(INTERRUPTED_LINE, file=sys.stderr, flush=True)
-
-
-def _children(pid: int) -> list[int]:
-    """Every descendant of ``pid`` (Linux /proc), deepest last."""
-    kids: dict[int, list[int]] = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat") as fh:
-                    ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
-            except (OSError, IndexError, ValueError):
-                continue
-            kids.setdefault(ppid, []).append(int(entry))
-    out, todo = [], [pid]
-    while todo:
-        for child in kids.get(todo.pop(), []):
-            out.append(child)
-            todo.append(child)
-    return out
-
-
-def _end_now() -> None:
-    """The grace has passed: kill the workers and their jobs and leave (every finished row is in its job folder,
-    from which the next run rebuilds the table)."""
-    import signal
-
-    for child in _children(os.getpid()) if os.path.isdir("/proc") else []:
-        try:
-            os.kill(child, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    _say_interrupted()
-    os._exit(INTERRUPTED)
-
-
-def _on_interrupt(signum, frame) -> None:
-    """Ctrl-C: unwind (the finished rows are flushed on the way out), and end the sweep after
-    :data:`INTERRUPT_GRACE` seconds if unwinding has not (an executor waiting for its workers)."""
-    import threading
-
-    if not getattr(_on_interrupt, "armed", False):
-        _on_interrupt.armed = True  # type: ignore[attr-defined]
-        timer = threading.Timer(INTERRUPT_GRACE, _end_now)
-        timer.daemon = True
-        timer.start()
-    raise KeyboardInterrupt
-
-
 def console() -> None:
     """The ``cdar-sweep`` script and ``python -m cdar.sweep``."""
-    import signal
-
-    signal.signal(signal.SIGINT, _on_interrupt)
     sys.exit(main())
 
 
