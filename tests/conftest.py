@@ -4,6 +4,7 @@ and the command-line tools run in a subprocess."""
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -70,3 +71,12 @@ def cli() -> Callable[..., tuple[subprocess.CompletedProcess[str], Path]]:
 def module_cli() -> Callable[..., subprocess.CompletedProcess[str]]:
     """:func:`run_module`: ``module_cli("cdar.sweep", "experiment=fig8_small", cwd=tmp_path)``."""
     return run_module
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` of a child that a test sends Ctrl-C: SIGINT back at its default.
+
+    A shell that starts the suite in the background leaves SIGINT ignored, children inherit
+    that, and Python then installs no KeyboardInterrupt handler: the child would never see the Ctrl-C.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-from conftest import assert_clean_failure
+from conftest import assert_clean_failure, default_sigint
 
 from cdar.catalog import load_instance_file
 from cdar.formats import save_instance, save_plan
@@ -180,6 +180,7 @@ def test_ctrl_c_on_a_run_writes_an_interrupted_row(tmp_path):
         text=True,
         cwd=tmp_path,
         env=env,
+        preexec_fn=default_sigint,
     )
     deadline = time.monotonic() + 60
     while not (out / "run.log").exists() and time.monotonic() < deadline:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from conftest import default_sigint
 
 from cdar.sweeps import cli as sweep
 
@@ -54,6 +55,7 @@ def start_busy_sweep(tmp_path: Path) -> subprocess.Popen:
         text=True,
         env=env,
         start_new_session=True,
+        preexec_fn=default_sigint,
     )
     deadline = time.monotonic() + 60
     # the sweep, its two workers and their two job processes (and loky's resource tracker)
