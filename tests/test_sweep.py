@@ -160,7 +160,7 @@ def test_raising_job_is_an_error_row_and_slow_job_a_watchdog_timeout(tmp_path, c
     assert rc == 0
     captured = capsys.readouterr()
     assert "error 1, success 1, timeout 1" in captured.out
-    assert "3/3" in captured.err and "failed 2" in captured.err  # the progress bar
+    assert "3/3" in captured.err and "timeout 1, failed 1" in captured.err  # the progress bar: timeouts apart
     df = pd.read_parquet(out / "results.parquet").set_index("planner")
     assert df.loc["single", "status"] == "error" and "PlannerError" in df.loc["single", "message"]
     assert "rho = 1" in df.loc["single", "message"]

@@ -313,9 +313,19 @@ def run_jobs(
 
 
 class Progress:
-    """A progress bar of jobs done, failures and time left (tqdm), or nothing when disabled."""
+    """A progress bar of jobs done, timeouts, other failures and time left (tqdm), or nothing when disabled.
+
+    Timeouts are counted apart: in a grid of hard instances they are expected, a failure or an error is not.
+
+    >>> p = Progress(3, enabled=False)
+    >>> for status in ("success", "timeout", "error"):
+    ...     p({"status": status})
+    >>> p.postfix()
+    'timeout 1, failed 1'
+    """
 
     def __init__(self, total: int, enabled: bool = True, desc: str = "sweep"):
+        self.timeouts = 0
         self.failures = 0
         self.bar = None
         if enabled and total:
@@ -323,11 +333,17 @@ class Progress:
 
             self.bar = tqdm(total=total, desc=desc, unit="job", file=sys.stderr, dynamic_ncols=True)
 
+    def postfix(self) -> str:
+        return f"timeout {self.timeouts}, failed {self.failures}"
+
     def __call__(self, row: Mapping[str, Any]) -> None:
-        if row.get("status") != "success":
+        status = row.get("status")
+        if status == "timeout":
+            self.timeouts += 1
+        elif status != "success":
             self.failures += 1
         if self.bar is not None:
-            self.bar.set_postfix_str(f"failed {self.failures}", refresh=False)
+            self.bar.set_postfix_str(self.postfix(), refresh=False)
             self.bar.update(1)
 
     def close(self) -> None:
