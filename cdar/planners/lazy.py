@@ -339,6 +339,11 @@ def certify(outcome: Outcome) -> Outcome:
     return outcome
 
 
+def _larger(a: Optional[float], b: Optional[float]) -> Optional[float]:
+    """The larger of two lower bounds, either of which may be unknown (None)."""
+    return a if b is None else b if a is None else max(a, b)
+
+
 class LazyPlanner(Planner):
     """A planner whose scheduler runs in the lazy pipeline; the options they share, defined once.
 
@@ -447,12 +452,10 @@ class LazyPlanner(Planner):
             except BudgetExceeded as exc:
                 if best is None or exc.status != TIMEOUT:
                     raise
-                lb = exc.stats.get("model_lower_bound")  # what the stopped search had proved
-                lower = lb if lower is None or (lb is not None and lb > lower) else lower
+                lower = _larger(lower, exc.stats.get("model_lower_bound"))  # what the stopped search had proved
                 break
             rounds += 1
-            lb = out.stats.get("model_lower_bound")
-            lower = lb if lower is None or (lb is not None and lb > lower) else lower
+            lower = _larger(lower, out.stats.get("model_lower_bound"))
             if out.plan is not None and (best is None or out.plan.makespan < best.plan.makespan):
                 best = out
                 first_time = first_time if first_time is not None else budget.elapsed

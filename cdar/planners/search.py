@@ -218,11 +218,13 @@ def astar(
             h_floor = h_known - 1
             # The parent's counted cycle sets give each child a cheap bound (the sets its step leaves
             # whole), so the children kept are those whose f with that bound stays at the level.
-            fam = family(state) if family is not None and state != goal else None
+            extra, owner = family(state) if family is not None and state != goal else (None, None)
 
-            def f_of(c0, c1, cs, g1=g1):
-                h1 = max(h_counts(c0, c1, cs), h_floor)
+            def priority(h1, g1=g1):
                 return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
+
+            def f_of(c0, c1, cs):
+                return priority(max(h_counts(c0, c1, cs), h_floor))
 
             bound = f if partial else math.inf
             if select:
@@ -236,18 +238,17 @@ def astar(
                     budget.check_time()
                 if forbid and any((m.object, m.dst) in forbid for m in step):
                     continue
-                if fam is not None:
-                    extra, owner = fam
+                if owner is not None:
                     hit = {owner.get(m.object, -1) for m in step if m.src == S}
                     hit.discard(-1)
                     h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)
-                    f1 = math.inf if g1 + h1 >= limit else g1 + w * h1
+                    f1 = priority(h1)
                     if f1 > bound:
                         later = min(later, f1)
                         continue
                 else:
                     h1 = max(h_counts(*cn), h_floor)
-                    f1 = f_of(*cn)
+                    f1 = priority(h1)
                 if f1 == math.inf:
                     continue
                 nb = nbuf
