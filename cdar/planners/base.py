@@ -21,9 +21,11 @@ Example
 from __future__ import annotations
 
 import logging
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Iterator, Optional
 
 from cdar.errors import PlannerError
 from cdar.plan import Plan, plan_metrics
@@ -90,6 +92,8 @@ class Budget:
     progress: dict = field(default_factory=dict)
     heartbeat: float = HEARTBEAT_EVERY
     _next_beat: float = field(default=0.0, init=False, repr=False)
+    # Held while a line is logged: the checks of the search and the ticker thread of ticking() both log due lines.
+    _beat_lock: threading.Lock = field(default_factory=threading.Lock, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.time_limit > 0:
@@ -146,8 +150,52 @@ class Budget:
         if now - self.started > self.time_limit:
             raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
         if now >= self._next_beat:
-            self._next_beat = now + self.heartbeat
-            log.info("%s", self.progress_line(now))
+            self.beat(now, due_only=True)
+
+    def beat(self, now: Optional[float] = None, outcome: str = "", due_only: bool = False) -> None:
+        """Log :meth:`progress_line` (INFO on ``cdar.planners``), ``outcome`` appended, and set the next line due.
+
+        The next line is due at the first multiple of ``heartbeat`` (counted from ``started``) after ``now``,
+        so lines stay on a fixed 5 s grid instead of drifting by the work between two checks. With
+        ``due_only``, nothing is logged unless a line is due (another caller may just have logged it).
+
+        >>> b = Budget(60.0, started=0.0, clock=lambda: 7.0)
+        >>> b.beat(); b._next_beat
+        10.0
+        """
+        with self._beat_lock:
+            now = self.clock() if now is None else now
+            if due_only and now < self._next_beat:
+                return
+            marks = int((now - self.started) // self.heartbeat) + 1
+            self._next_beat = self.started + marks * self.heartbeat
+            line = self.progress_line(now)
+            log.info("%s", f"{line}; {outcome}" if outcome else line)
+
+    @contextmanager
+    def ticking(self) -> Iterator[None]:
+        """While the block runs, a daemon thread logs each due line on time, whether or not the work checks the
+        budget: a long stretch between two checks (a slow expansion, a placement, writing out) delays no line.
+
+        Only on the real clock (:func:`time.perf_counter`), whose seconds the thread can wait for; on any other
+        clock the lines come from :meth:`check_time` alone, as the clock's readings make them due.
+        """
+        if self.clock is not time.perf_counter:
+            yield
+            return
+        stop = threading.Event()
+
+        def tick() -> None:
+            while not stop.wait(max(0.0, self._next_beat - self.clock())):
+                self.beat(due_only=True)
+
+        thread = threading.Thread(target=tick, name="cdar-heartbeat", daemon=True)
+        thread.start()
+        try:
+            yield
+        finally:
+            stop.set()
+            thread.join()
 
     def progress_line(self, now: Optional[float] = None) -> str:
         """One line on the run so far: time, ``progress`` as the search reported it, nodes and time left.
@@ -232,8 +280,12 @@ class Planner:
         if budget is None:
             budget = Budget(self.time_limit, self.max_nodes)
         budget.progress.setdefault("lower_bound", lower)
+        # A line when planning starts and one when it ends: a run shorter than the 5 s grid still shows its
+        # progress, and the log of a longer one has no silent first or last seconds.
+        budget.beat()
         try:
-            outcome = self._plan(instance, budget)
+            with budget.ticking():
+                outcome = self._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
@@ -255,6 +307,9 @@ class Planner:
             )
         else:
             plan = None
+        if plan is not None:
+            budget.progress["incumbent"] = plan.makespan  # the last line shows the plan that planning ended with
+        budget.beat(outcome=f"ended: {status}")
         return PlanResult(
             planner=self.name,
             status=status,
