@@ -3,6 +3,8 @@ tables, lost or damaged, are rebuilt from its job folders."""
 
 from __future__ import annotations
 
+import builtins
+import errno
 import json
 import os
 import shutil
@@ -181,3 +183,67 @@ def test_every_row_is_also_in_its_job_folder(finished_sweep):
     for row in results.to_pylist():
         stored = pq.read_table(out / "jobs" / row["job_key"] / "result.parquet").to_pylist()
         assert stored == [row] and row["wall_time"] > 0
+
+
+# -- a folder that stops taking writes mid-sweep ----------------------------------------------------------
+FOUR_GREEDY = [
+    "experiment=fig8_small",
+    "executor=none",
+    "progress=false",
+    "n_jobs=1",
+    "experiment.grid.planner=[greedy]",
+    "experiment.grid.instance.n=[4,5]",
+    "experiment.grid.instance.density=[0.3]",
+    "experiment.grid.instance.seed=[0,1]",
+    "planner.time_limit=5",
+]
+REFUSALS = {
+    "disk full": OSError(errno.ENOSPC, "No space left on device"),
+    "read-only": PermissionError(errno.EACCES, "Permission denied"),  # root too: the open call itself refuses
+}
+
+
+def stored_sweep_rows(out: Path) -> set[str]:
+    """The job keys whose folder holds the sweep's row (a job's own cdar.run row has no job_key column)."""
+    keys = set()
+    for f in out.glob("jobs/*/result.parquet"):
+        if "job_key" in pq.read_schema(f).names:
+            keys.add(f.parent.name)
+    return keys
+
+
+@pytest.mark.parametrize("refusal", sorted(REFUSALS))
+@pytest.mark.parametrize("where", ["every file", "the results table"])
+def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path, monkeypatch, capsys, refusal, where):
+    out = tmp_path / "s"
+    real_open = builtins.open
+
+    def refusing_open(file, mode="r", *args, **kwargs):
+        # A full or read-only folder once two jobs have written their rows; forked job processes inherit it.
+        path = Path(os.fsdecode(file)) if isinstance(file, (str, bytes, os.PathLike)) else None
+        writes = any(c in mode for c in "wax+")
+        if path is not None and writes and out in path.parents and len(list(out.glob("jobs/*/result.parquet"))) >= 2:
+            if where == "every file" or path.name.startswith(".results.parquet."):
+                exc = REFUSALS[refusal]
+                raise type(exc)(exc.errno, exc.strerror, str(path))
+        return real_open(file, mode, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "open", refusing_open)
+    flush = ["flush_every=0"] if where == "the results table" else []  # the table rewritten after every row
+    assert sweep.main([*FOUR_GREEDY, *flush, f"out={out}"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"error: cannot write to the sweep folder {out}: {REFUSALS[refusal].strerror} (")
+    assert "run the same command to go on" in err
+    assert not list(out.rglob("*.tmp"))  # nothing half-written
+    if (out / "results.parquet").exists():  # a whole table, of rows stored in the job folders
+        assert set(pq.read_table(out / "results.parquet").column("job_key").to_pylist()) <= stored_sweep_rows(out)
+
+    # Space freed: the same command keeps the rows stored so far and runs only the other jobs.
+    kept = stored_sweep_rows(out)
+    assert kept
+    monkeypatch.setattr(builtins, "open", real_open)
+    assert sweep.main([*FOUR_GREEDY, f"out={out}"]) == 0
+    assert f"4 jobs ({4 - len(kept)} run, {len(kept)} already done)" in capsys.readouterr().out
+    table = pq.read_table(out / "results.parquet")
+    assert table.num_rows == 4 and len(set(table.column("job_key").to_pylist())) == 4

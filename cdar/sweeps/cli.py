@@ -29,6 +29,7 @@ scheduler that does not answer) with a one-line ``error: ...`` and nothing writt
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import os
@@ -303,7 +304,6 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
             st.write(table)
             return table
 
-        table = kept
         try:
             if s["backend"] == "submitit":
                 from cdar.sweeps import slurm
@@ -317,9 +317,15 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
                 if time.perf_counter() - last_flush >= s["flush_every"]:  # not a rewrite per job of a big sweep
                     flush()
                     last_flush = time.perf_counter()
-        finally:
+        except BaseException:  # Ctrl-C, or a folder that stopped taking writes: keep every finished row
             progress.close()
-            table = flush()  # also on Ctrl-C: every finished row is kept
+            # The rows are in jobs/ already; the table gets them too if the folder still takes a write (when
+            # it does not, the first error is the one to report, and the next run rebuilds the table).
+            with contextlib.suppress(storelib.FolderWriteError):
+                flush()
+            raise
+        progress.close()
+        table = flush()
         n_plans = st.write_plans(table)
         if plans_problem is not None and existing is not None:
             _note(f"{st.plans}: {plans_problem}; rebuilt from {st.jobs} ({n_plans} plans)")
@@ -400,7 +406,9 @@ def dry_run_lines(plan: SweepPlan) -> list[str]:
     """
     st = storelib.SweepStore(plan.out)
     st.check()
-    existing, stale = storelib.read_results(st.results), storelib.read_results(st.stale)
+    keys = [j.key for j in plan.jobs]
+    existing = st.load_results(keys, plan.schema, say=lambda line: None)  # what a run would start from
+    stale = storelib.read_results(st.stale)
     kept, _ = _split_stored(existing, stale, {j.key for j in plan.jobs}, plan.settings["retry_failed"], plan.schema)
     width = max((len(k) for k in plan.axes), default=0)
     return [

@@ -55,6 +55,11 @@ class DamagedTable(ResultsError):
     """A table file that cannot be read at all (truncated, garbled): in a sweep folder, rebuilt from ``jobs/``."""
 
 
+class FolderWriteError(ResultsError):
+    """The sweep folder refused a write (disk full, read-only, no permission). Every write is atomic, so what
+    the folder held before stays whole; the sweep stops, and a re-run goes on from the stored rows."""
+
+
 def _type_of(values: Iterable[Any]) -> pa.DataType:
     kinds = {type(v) for v in values if v is not None}
     if not kinds:
@@ -202,7 +207,7 @@ class SweepStore:
         try:
             table = read_results(self.results)
             if table is not None:
-                return table
+                return self._with_newer_job_rows(table, keys, schema, say)
             why = "missing"
         except DamagedTable as exc:
             if not self.jobs.is_dir():
@@ -214,14 +219,55 @@ class SweepStore:
         say(f"{self.results}: {why}; rebuilt from {self.jobs} ({len(rows)} rows)")
         return merge_tables(rows, schema)
 
+    def _with_newer_job_rows(
+        self, table: pa.Table, keys: Iterable[str], schema: pa.Schema, say: Callable[[str], None]
+    ) -> pa.Table:
+        """``table`` plus the rows of ``keys`` it lacks that their job folders hold: the rows a sweep stored
+        after its last rewrite of the table (it was killed, or the folder refused that rewrite)."""
+        if not self.jobs.is_dir():
+            return table
+        have = set(table.column("job_key").to_pylist())
+        rows = [t for t in (self.job_table(k, schema) for k in sorted(set(keys) - have)) if t is not None]
+        if not rows:
+            return table
+        say(f"{self.results}: {len(rows)} row{'s' * (len(rows) != 1)} newer than the table taken from {self.jobs}")
+        return merge_tables([table, *rows], schema)
+
     def job_dir(self, key: str) -> Path:
         return self.jobs / key
 
+    def _write(self, path: Path, data: bytes) -> None:
+        """``atomic_write_bytes(path, data)``; an OSError (ENOSPC, EROFS, EACCES...) is a :class:`FolderWriteError`
+        naming the folder, the problem and the file."""
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(path, data)
+        except OSError as exc:
+            raise self.write_error(exc, path) from None
+
+    def write_error(self, exc: OSError, path: Path) -> FolderWriteError:
+        """The one-line error of a write to ``path`` that raised ``exc``.
+
+        >>> import errno
+        >>> st = SweepStore("out")
+        >>> print(st.write_error(OSError(errno.ENOSPC, "No space left on device"), st.results))
+        ... # doctest: +NORMALIZE_WHITESPACE
+        cannot write to the sweep folder out: No space left on device (results.parquet); the rows stored so far are
+        kept: free space or make the folder writable, then run the same command to go on
+        """
+        try:
+            where = path.relative_to(self.folder)
+        except ValueError:
+            where = path
+        return FolderWriteError(
+            f"cannot write to the sweep folder {self.folder}: {exc.strerror or exc} ({where}); "
+            "the rows stored so far are kept: free space or make the folder writable, then run the same command to go on"
+        )
+
     def write_job_row(self, row: Mapping[str, Any], schema: pa.Schema) -> None:
         """Store a job's sweep row in its folder (``jobs/<key>/result.parquet``), the row the tables derive from."""
-        folder = self.job_dir(str(row["job_key"]))
-        folder.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(folder / "result.parquet", table_bytes(pa.Table.from_pylist([dict(row)], schema=schema)))
+        path = self.job_dir(str(row["job_key"])) / "result.parquet"
+        self._write(path, table_bytes(pa.Table.from_pylist([dict(row)], schema=schema)))
 
     def job_table(self, key: str, schema: pa.Schema) -> Optional[pa.Table]:
         """The stored row of job ``key`` as a one-row table of ``schema``, None when its files do not check."""
@@ -258,14 +304,17 @@ class SweepStore:
         return None if report.ok else f"{folder / 'plan.json'}: {report.summary()}"
 
     def write(self, table: pa.Table) -> None:
-        atomic_write_bytes(self.results, table_bytes(table))
+        self._write(self.results, table_bytes(table))
 
     def write_stale(self, table: pa.Table) -> None:
         """Write the rows no longer part of the sweep (they are kept, not lost), or remove an empty table."""
         if table.num_rows:
-            atomic_write_bytes(self.stale, table_bytes(table))
-        else:
+            self._write(self.stale, table_bytes(table))
+            return
+        try:
             self.stale.unlink(missing_ok=True)
+        except OSError as exc:
+            raise self.write_error(exc, self.stale) from None
 
     def lock(self):
         """An exclusive lock of the folder for one sweep (an open file; close it to release)."""
@@ -296,5 +345,5 @@ class SweepStore:
             f = self.job_dir(key) / "plan.json"
             if status == "success" and f.is_file():
                 rows.append({"job_key": key, "planner": planner, "plan": f.read_text()})
-        atomic_write_bytes(self.plans, table_bytes(pa.Table.from_pylist(rows, schema=PLANS_SCHEMA)))
+        self._write(self.plans, table_bytes(pa.Table.from_pylist(rows, schema=PLANS_SCHEMA)))
         return len(rows)
