@@ -261,7 +261,8 @@ class SweepStore:
             where = path
         return FolderWriteError(
             f"cannot write to the sweep folder {self.folder}: {exc.strerror or exc} ({where}); "
-            "the rows stored so far are kept: free space or make the folder writable, then run the same command to go on"
+            "the rows stored so far are kept: free space or make the folder writable, "
+            "then run the same command to go on"
         )
 
     def write_job_row(self, row: Mapping[str, Any], schema: pa.Schema) -> None:
