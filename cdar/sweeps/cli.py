@@ -22,9 +22,16 @@ Examples::
     python -m cdar.sweep experiment=fig8_small executor=none 'experiment.grid.instance.n=[6]'
     python -m cdar.sweep experiment=fig8 backend=dask scheduler=tcp://10.0.0.5:8786
 
+Options: ``--help``; ``--cfg job`` (the first job's composed config) or
+``--cfg sweep`` (the sweep's settings), nothing run; ``-sc install=bash`` (or
+``zsh``) prints Hydra's tab completion for the ``cdar-sweep`` script, to
+``eval`` in the shell.
+
 Exit codes: 0 when every job has a row (whatever its status); 2 for bad input
 (unknown experiment or grid key, a results path that is not a cdar table, a
-scheduler that does not answer) with a one-line ``error: ...`` and nothing written.
+scheduler that does not answer) with a one-line ``error: ...`` and nothing
+written, and for a sweep folder that stops taking writes (disk full, read-only)
+with a one-line ``error: ...`` and every row stored so far kept; 130 after Ctrl-C.
 """
 
 from __future__ import annotations
@@ -38,7 +45,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Iterator, Optional, Sequence
 
 from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, report_error
 
@@ -432,6 +439,62 @@ def help_text() -> str:
     )
 
 
+def shell_completion(command: str) -> int:
+    """``-sc install=bash`` (also ``zsh``, ``uninstall=...``) and ``-sc query=bash``: Hydra's shell completion,
+    its answers drawn from both configs a sweep command line edits: the sweep's (``experiment=``, ``n_jobs=``...)
+    and a job's (``planner=``, ``instance.n=``...). Returns the exit code.
+
+    The installed function completes the ``cdar-sweep`` script (Hydra's completes scripts and ``python FILE.py``,
+    not ``python -m``).
+    """
+    import io
+
+    from hydra.core.global_hydra import GlobalHydra
+
+    what, _, shell = command.partition("=")
+    if what not in ("install", "uninstall", "query") or shell not in ("bash", "zsh"):
+        return report_error(f"-sc takes install=SHELL, uninstall=SHELL or query=SHELL (bash or zsh), not {command!r}")
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name="cdar_sweep"):
+        app = GlobalHydra.instance().hydra
+        assert app is not None
+        # zsh completes through bash's function (bashcompinit), so its queries are bash's.
+        plugin = app.get_shell_to_plugin_map(app.config_loader)["bash" if what == "query" else shell][0]
+        if what != "query":
+            getattr(plugin, what)()
+            return 0
+        line = os.environ.get("COMP_LINE", "")
+        head, *done = line.split()
+        current = "" if line.endswith(" ") or not done else done.pop()
+        # Each config is queried with the overrides that are its own (a job's config has no n_jobs, the
+        # sweep's no planner), and the sweep's only with an experiment, which any one provides.
+        sweep_words, job_words = split_args(done)
+        if not any(w.startswith("experiment=") for w in sweep_words):
+            sweep_words.insert(0, f"experiment={_experiments()[0]}")
+        words: dict[str, None] = {}
+        for config, own in (("sweep", sweep_words), ("config", job_words)):
+            comp_line = " ".join([head, *own, current])
+            answer = io.StringIO()
+            with contextlib.redirect_stdout(answer), _env("COMP_LINE", comp_line):
+                plugin.query(config_name=config)
+            words.update(dict.fromkeys(answer.getvalue().split()))
+    print(" ".join(words))
+    return 0
+
+
+@contextlib.contextmanager
+def _env(name: str, value: str) -> Iterator[None]:
+    """The environment variable ``name`` set to ``value`` within the block, then as it was."""
+    old = os.environ.get(name)
+    os.environ[name] = value
+    try:
+        yield
+    finally:
+        if old is None:
+            del os.environ[name]
+        else:
+            os.environ[name] = old
+
+
 def summary_line(summary: dict) -> str:
     """The one line printed after a sweep."""
     counts = ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items()))
@@ -447,6 +510,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if any(a in ("-h", "--help") for a in args):
         print(help_text())
         return 0
+    if args[:1] in (["-sc"], ["--shell-completion"]):
+        return shell_completion(args[1] if len(args) > 1 else "")
     # Run as a script (`python -m cdar.sweeps.cli`) this module is __main__, whose functions joblib
     # would ship by value; the job function of the importable module is shipped by name.
     from cdar.sweeps.cli import sweep_job as job_fn
