@@ -20,7 +20,11 @@
 # several joined with commas, e.g. fig8 + fig9 + fig11). Writes `claims.md` and `claims.csv`.
 
 # %% tags=["parameters"]
-RESULTS = "runs/sweeps/fig8/results.parquet,runs/sweeps/fig9/results.parquet,runs/sweeps/fig11/results.parquet"
+# The quick-start sweeps (python -m cdar.sweep experiment=fig8_small, fig9_small, fig11_small).
+RESULTS = (
+    "runs/sweeps/fig8_small/results.parquet,runs/sweeps/fig9_small/results.parquet,"
+    "runs/sweeps/fig11_small/results.parquet"
+)
 OUT = "analysis/out"
 
 # %%

@@ -19,7 +19,8 @@
 # Run as a script: `python analysis/fig11.py RESULTS OUT_DIR`.
 
 # %% tags=["parameters"]
-RESULTS = "runs/sweeps/fig11/results.parquet"
+# The quick-start sweep (python -m cdar.sweep experiment=fig11_small); the paper-size one is fig11.
+RESULTS = "runs/sweeps/fig11_small/results.parquet"
 OUT = "analysis/out"
 
 # %%

@@ -20,7 +20,8 @@
 # Run as a script: `python analysis/fig7.py RESULTS OUT_DIR`.
 
 # %% tags=["parameters"]
-RESULTS = "runs/sweeps/fig7/results.parquet"
+# The quick-start sweep (python -m cdar.sweep experiment=fig7_small); the paper-size one is fig7.
+RESULTS = "runs/sweeps/fig7_small/results.parquet"
 OUT = "analysis/out"
 
 # %%

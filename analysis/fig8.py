@@ -19,7 +19,8 @@
 # Run as a script: `python analysis/fig8.py RESULTS OUT_DIR`.
 
 # %% tags=["parameters"]
-RESULTS = "runs/sweeps/fig8/results.parquet"
+# The quick-start sweep (python -m cdar.sweep experiment=fig8_small); the paper-size one is fig8.
+RESULTS = "runs/sweeps/fig8_small/results.parquet"
 OUT = "analysis/out"
 
 # %%

@@ -20,7 +20,8 @@
 # Run as a script: `python analysis/fig9.py RESULTS OUT_DIR`.
 
 # %% tags=["parameters"]
-RESULTS = "runs/sweeps/fig9/results.parquet"
+# The quick-start sweep (python -m cdar.sweep experiment=fig9_small); the paper-size one is fig9.
+RESULTS = "runs/sweeps/fig9_small/results.parquet"
 OUT = "analysis/out"
 
 # %%

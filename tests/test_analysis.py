@@ -82,3 +82,38 @@ def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
         nb = jupytext.read(REPO / "analysis" / f"{name}.py")
         tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1 and "RESULTS" in tagged[0].source and "OUT" in tagged[0].source
+
+
+def test_each_notebook_defaults_to_its_quick_start_sweep():
+    import jupytext
+
+    for name in NOTEBOOKS:
+        cells = jupytext.read(REPO / "analysis" / f"{name}.py").cells
+        source = next(c.source for c in cells if "parameters" in c.metadata.get("tags", []))
+        assert f'RESULTS = "runs/sweeps/{name}_small/results.parquet"' in source
+    claims = jupytext.read(REPO / "analysis" / "claims.py")
+    source = next(c.source for c in claims.cells if "parameters" in c.metadata.get("tags", []))
+    assert all(f"runs/sweeps/{name}_small/results.parquet" in source for name in ("fig8", "fig9", "fig11"))
+
+
+@pytest.mark.slow
+def test_papermill_runs_a_notebook_in_a_kernel_with_the_results_path_as_a_parameter(fixture_sweep, tmp_path):
+    import jupytext
+    import papermill
+
+    source = tmp_path / "fig8.ipynb"
+    jupytext.write(jupytext.read(REPO / "analysis" / "fig8.py"), source)
+    out = tmp_path / "figures"
+    nb = papermill.execute_notebook(
+        str(source),
+        str(tmp_path / "ran.ipynb"),
+        parameters={"RESULTS": str(fixture_sweep), "OUT": str(out)},
+        kernel_name="python3",
+        cwd=str(tmp_path),
+        progress_bar=False,
+    )
+    injected = [c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", [])]
+    assert len(injected) == 1 and str(fixture_sweep) in injected[0].source
+    printed = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
+    assert "runs; D = [0.3]" in printed  # the fixture's table, not the default path's
+    assert (out / "fig8.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -63,9 +63,10 @@ def script_args(*defaults: str) -> list[str]:
 
     ``python analysis/fig8.py RESULTS OUT`` sets both (paths as given, from the current
     folder); in Jupyter (or with no arguments) the values of the parameters cell stay,
-    relative paths taken from the current folder, or from the folder above when that is
-    ``analysis/`` (Jupyter runs a notebook in its own folder, and in a checkout the sweeps'
-    ``runs/`` sits beside ``analysis/``).
+    relative paths (each of a comma-separated list) taken from the current folder, or from the
+    folder above when that is ``analysis/`` (Jupyter runs a notebook in its own folder, and in a
+    checkout the sweeps' ``runs/`` sits beside ``analysis/``). Parameters that papermill injects
+    (``papermill NB.ipynb OUT.ipynb -p RESULTS PATH``) are such values.
 
     >>> import sys; argv, sys.argv = sys.argv, ["fig8.py", "r.parquet"]
     >>> script_args("runs/x.parquet", "/tmp/out")
@@ -75,9 +76,15 @@ def script_args(*defaults: str) -> list[str]:
     root = Path.cwd()
     if root.name == "analysis":
         root = root.parent
-    defaults = tuple(d if Path(d).is_absolute() else str(root / d) for d in defaults)
+
+    def rooted(value: str) -> str:  # each path of a comma-separated list (the claims notebook reads several)
+        return ",".join(p if Path(p).is_absolute() else str(root / p) for p in value.split(","))
+
+    defaults = tuple(rooted(d) for d in defaults)
     argv = sys.argv[1:]
-    in_kernel = "ipykernel" in sys.modules
+    # A running IPython shell, not merely an imported module (running a notebook imports ipykernel in the caller).
+    ipython = sys.modules.get("IPython")
+    in_kernel = ipython is not None and ipython.get_ipython() is not None
     if in_kernel or not argv:
         return list(defaults)
     return [*argv[: len(defaults)], *defaults[len(argv) :]]
