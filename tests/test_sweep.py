@@ -417,6 +417,16 @@ def test_help_names_the_experiments_and_the_sweep_keys(capsys):
     assert "  dry_run=False" in text and "  n_jobs=-1" in text
 
 
+def test_info_says_where_the_configs_come_from_what_every_job_gets_and_runs_nothing(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert sweep.main([*args(f"out={out}"), "--info"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("configs: ") and "experiment/fig8_small.yaml" in lines[0]
+    assert "fig8_small" in lines[1] and "executor=none" in lines[2]
+    assert f"fig8_small: 8 jobs, 0 already done -> {out / 'results.parquet'}" in lines
+    assert not out.exists()
+
+
 def test_dask_backend_on_an_in_process_cluster_started_by_the_sweep(tmp_path):
     out = tmp_path / "s"
     assert sweep.main(args(f"out={out}", "backend=dask", "scheduler=local", "n_jobs=2")) == 0

@@ -23,7 +23,8 @@ Examples::
     python -m cdar.sweep experiment=fig8 backend=dask scheduler=tcp://10.0.0.5:8786
 
 Options: ``--help``; ``--cfg job`` (the first job's composed config) or
-``--cfg sweep`` (the sweep's settings), nothing run; ``-sc install=bash`` (or
+``--cfg sweep`` (the sweep's settings), ``--info`` (where the configs come
+from, what every job gets, the job count and the grid), nothing run; ``-sc install=bash`` (or
 ``zsh``) prints Hydra's tab completion for the ``cdar-sweep`` script, to
 ``eval`` in the shell.
 
@@ -125,6 +126,7 @@ class SweepPlan:
     schema: pa.Schema
     out: Path
     axes: dict = field(default_factory=dict)  # the experiment's grid axes, in order
+    overrides: list = field(default_factory=list)  # applied to every job: the experiment's, then the command line's
 
 
 def split_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -201,7 +203,7 @@ def prepare(args: Sequence[str]) -> SweepPlan:
         cols = {k: v for k, v in storelib.config_columns(j.columns, types).items() if k not in taken}
         j.columns = {"experiment": name, "job_key": j.key, "code_hash": code_hash, "job_index": j.index, **cols}
         j.out_dir = str(out / "jobs" / j.key)
-    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out, axes=axes)
+    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out, axes=axes, overrides=base)
 
 
 def _compose_jobs(
@@ -424,6 +426,17 @@ def dry_run_lines(plan: SweepPlan) -> list[str]:
     ]
 
 
+def info_lines(plan: SweepPlan) -> list[str]:
+    """``--info``: where the sweep's configs come from, what every job gets, its code version and its grid."""
+    return [
+        f"configs: {CONF_DIR} (sweep.yaml, experiment/{plan.name}.yaml on the search path, config.yaml per job)",
+        f"experiments: {', '.join(_experiments())}",
+        f"every job: {' '.join(plan.overrides) or 'no overrides'}",
+        f"code hash: {plan.jobs[0].columns['code_hash']} (part of each job's key)",
+        *dry_run_lines(plan),
+    ]
+
+
 def cfg_text(plan: SweepPlan, which: str) -> str:
     """YAML of the sweep's settings (``sweep``) or of its first job's composed config (``job``)."""
     if which == "sweep":
@@ -516,6 +529,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # would ship by value; the job function of the importable module is shipped by name.
     from cdar.sweeps.cli import sweep_job as job_fn
 
+    info = "--info" in args
+    args = [a for a in args if a != "--info"]
     show = None
     if "--cfg" in args:  # as Hydra apps do: print the composed config instead of running
         i = args.index("--cfg")
@@ -528,6 +543,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         plan = prepare(args)
         if show is not None:
             print(cfg_text(plan, show), end="")
+            return 0
+        if info:
+            print("\n".join(info_lines(plan)))
             return 0
         if plan.settings["dry_run"]:
             print("\n".join(dry_run_lines(plan)))
