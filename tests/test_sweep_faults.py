@@ -112,9 +112,9 @@ HEALING = [
     "executor=none",
     "progress=false",
     "experiment.grid.planner=[mchs,fchs]",
-    "experiment.grid.instance.n=[12]",
+    "experiment.grid.instance.n=[6,12]",
     "experiment.grid.instance.density=[0.3]",
-    "experiment.grid.instance.seed=[0,1]",
+    "experiment.grid.instance.seed=[0,1,2,3,4]",
     "experiment.timeout=2.0",
     "n_jobs=2",
 ]
@@ -122,11 +122,15 @@ HEALING = [
 
 @pytest.fixture(scope="module")
 def finished_sweep(tmp_path_factory):
-    """A finished sweep folder (2 successes, 2 watchdog timeouts) and its two tables as read."""
+    """A finished sweep folder of 20 jobs (FCHS at n = 12 runs into the watchdog) and its two tables as read."""
     out = tmp_path_factory.mktemp("healing") / "s"
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     results, plans = pq.read_table(out / "results.parquet"), pq.read_table(out / "plans.parquet")
-    assert sorted(results.column("status").to_pylist()) == ["success", "success", "timeout", "timeout"]
+    statuses = results.column("status").to_pylist()
+    assert len(statuses) == 20 and set(statuses) == {"success", "timeout"}
+    assert all(
+        m.startswith("watchdog:") for m, s in zip(results.column("message").to_pylist(), statuses) if s == "timeout"
+    )
     return out, results, plans
 
 
@@ -153,7 +157,7 @@ def test_a_lost_or_damaged_table_is_rebuilt_from_the_jobs(finished_sweep, tmp_pa
     capsys.readouterr()
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     captured = capsys.readouterr()
-    assert "(0 run, 4 already done)" in captured.out  # no job ran again
+    assert "(0 run, 20 already done)" in captured.out  # no job ran again
     notes = [ln for ln in captured.err.splitlines() if ln.strip()]
     assert len(notes) == 1 and says in notes[0] and "Traceback" not in captured.err, notes
     assert pq.read_table(out / "results.parquet").equals(results)
@@ -170,7 +174,7 @@ def test_a_damaged_plan_file_runs_its_job_again(finished_sweep, tmp_path, capsys
     capsys.readouterr()
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     captured = capsys.readouterr()
-    assert "(1 run, 3 already done)" in captured.out
+    assert "(1 run, 19 already done)" in captured.out
     assert "1 stored job has damaged files and will run again" in captured.err and "malformed JSON" in captured.err
     again = pq.read_table(out / "plans.parquet").to_pylist()
     assert {r["job_key"] for r in again} == set(plans.column("job_key").to_pylist())
