@@ -160,9 +160,28 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         if result.plan is not None:
             files["plan.png"] = viz.figure_png(viz.draw_plan_timeline(instance, result.plan))
     files["result.parquet"] = results.rows_parquet([row])
-    for name, data in files.items():
-        formats.atomic_write_bytes(out_dir / name, data)
+    _write_files(out_dir, files)
     return row
+
+
+def _write_files(out_dir: Path, files: dict[str, bytes]) -> None:
+    """Write each file into ``out_dir`` atomically, or none of them.
+
+    A folder that refuses a write (disk full, read-only, no permission) is a one-line
+    :class:`~cdar.errors.CdarError` naming the folder, the file and the problem; the files this call
+    had already written are removed, so the folder holds no job that looks finished but is not.
+    """
+    from cdar import formats
+
+    written = []
+    try:
+        for name, data in files.items():
+            formats.atomic_write_bytes(out_dir / name, data)
+            written.append(out_dir / name)
+    except OSError as exc:
+        for path in written:
+            path.unlink(missing_ok=True)
+        raise CdarError(f"cannot write to the job folder {out_dir}: {exc.strerror or exc} ({name})") from None
 
 
 def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[str, Any]:

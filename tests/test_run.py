@@ -1,6 +1,10 @@
 """The Hydra edge: real configs compose, the CLI writes its files, bad input fails cleanly."""
 
+import errno
 import json
+import os
+import subprocess
+import sys
 
 import pandas as pd
 import pyarrow as pa
@@ -314,3 +318,25 @@ def test_unknown_planner_name_fails_with_hydra_message(cli, tmp_path):
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
     assert "nosuch" in proc.stderr and "greedy" in proc.stderr  # Hydra lists the available options
     assert not (out / "result.parquet").exists()
+
+
+@pytest.mark.parametrize("refusal", ["ENOSPC", "EACCES"])
+def test_a_job_folder_that_refuses_a_write_is_one_line_and_keeps_no_file(tmp_path, refusal):
+    # The open of plan.json's temporary file fails (as on a full disk, or a read-only folder even for root);
+    # instance.json, written before it, is removed again.
+    out = tmp_path / "out"
+    code = f"""
+import builtins, errno, os, sys
+real_open = builtins.open
+def refusing_open(file, mode="r", *args, **kwargs):
+    if isinstance(file, str) and os.path.basename(file).startswith(".plan.json.") and "w" in mode:
+        raise OSError(errno.{refusal}, os.strerror(errno.{refusal}), file)
+    return real_open(file, mode, *args, **kwargs)
+builtins.open = refusing_open
+sys.argv = ["cdar-run", "hydra.run.dir={out}", "planner=greedy"]
+from cdar.run import main
+main()
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    strerror = os.strerror(getattr(errno, refusal))
+    assert_clean_failure(proc, out, f"cannot write to the job folder {out}: {strerror} (plan.json)")

@@ -218,15 +218,16 @@ def stored_sweep_rows(out: Path) -> set[str]:
 
 @pytest.mark.parametrize("refusal", sorted(REFUSALS))
 @pytest.mark.parametrize("where", ["every file", "the results table"])
-def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path, monkeypatch, capsys, refusal, where):
+def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path, monkeypatch, capfd, refusal, where):
     out = tmp_path / "s"
     real_open = builtins.open
 
     def refusing_open(file, mode="r", *args, **kwargs):
-        # A full or read-only folder once two jobs have written their rows; forked job processes inherit it.
+        # Full or read-only once the second job has made its folder: its own process (forked, so it inherits
+        # this) cannot write its files, and then the sweep cannot write the job's row.
         path = Path(os.fsdecode(file)) if isinstance(file, (str, bytes, os.PathLike)) else None
         writes = any(c in mode for c in "wax+")
-        if path is not None and writes and out in path.parents and len(list(out.glob("jobs/*/result.parquet"))) >= 2:
+        if path is not None and writes and out in path.parents and len(list(out.glob("jobs/*/"))) >= 2:
             if where == "every file" or path.name.startswith(".results.parquet."):
                 exc = REFUSALS[refusal]
                 raise type(exc)(exc.errno, exc.strerror, str(path))
@@ -235,7 +236,7 @@ def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path
     monkeypatch.setattr(builtins, "open", refusing_open)
     flush = ["flush_every=0"] if where == "the results table" else []  # the table rewritten after every row
     assert sweep.main([*FOUR_GREEDY, *flush, f"out={out}"]) == 2
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err  # the job processes' stderr too
     assert err.count("\n") == 1 and "Traceback" not in err, err
     assert err.startswith(f"error: cannot write to the sweep folder {out}: {REFUSALS[refusal].strerror} (")
     assert "run the same command to go on" in err
@@ -248,6 +249,6 @@ def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path
     assert kept
     monkeypatch.setattr(builtins, "open", real_open)
     assert sweep.main([*FOUR_GREEDY, f"out={out}"]) == 0
-    assert f"4 jobs ({4 - len(kept)} run, {len(kept)} already done)" in capsys.readouterr().out
+    assert f"4 jobs ({4 - len(kept)} run, {len(kept)} already done)" in capfd.readouterr().out
     table = pq.read_table(out / "results.parquet")
     assert table.num_rows == 4 and len(set(table.column("job_key").to_pylist())) == 4
