@@ -124,3 +124,28 @@ def test_bad_budget_and_exhausted_budget():
     inst = random_instance(n=20, density=0.4, overlap=0.5, seed=0)
     result = MchsPlanner(time_limit=30, max_nodes=3).solve(inst)
     assert result.status == "timeout" and result.plan is None and "node budget" in result.message
+
+
+def test_a_rejected_path_is_a_dead_end_and_the_bound_stays_the_first_paths_length():
+    # fig5_top needs a buffer: its room search reaches the goal by several 4-step paths.
+    from cdar.planners.heuristic import CyclePackingBound
+    from cdar.planners.room import BufferRoom
+
+    inst = load_instance_file("fig5_top")
+    prob = Problem.from_instance(inst)
+    room = BufferRoom(inst)
+    seen = []
+
+    def accept(steps):
+        seen.append(tuple(steps))
+        return len(seen) > 1  # the first path reached is refused
+
+    kw = dict(cycle_bound=CyclePackingBound(prob), room=room)
+    plain, plain_stats = astar(prob, Budget(30), **kw)
+    steps, stats = astar(prob, Budget(30), accept=accept, **kw)
+    assert seen[0] == tuple(plain) and tuple(steps) == seen[1] != seen[0]
+    assert stats["rejected"] == 1 and stats["accepted"]
+    assert stats["lower_bound"] == len(plain) == plain_stats["lower_bound"] <= len(steps)
+    # Every path refused: after max_rejected of them the first is returned, marked not accepted.
+    steps, stats = astar(prob, Budget(30), accept=lambda s: False, max_rejected=3, **kw)
+    assert steps == plain and stats["rejected"] == 3 and not stats["accepted"]

@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import hydra
 import numpy as np
@@ -238,13 +239,16 @@ def test_a_giver_yielding_away_from_the_handoff_pose_is_not_there_for_the_receiv
 
 @pytest.mark.slow
 def test_plan_whose_giver_yields_at_the_handoff_pose_executes(compose_executor):
-    # The instance where the stale mark made the execution fail (MCHS plan, n = 20, D = 0.3, rho = 0.5, seed 4).
+    # The instance where the stale mark made the execution fail (n = 20, D = 0.3, rho = 0.5, seed 4) with
+    # the MCHS plan that showed it, kept as a file so that the scenario does not depend on the planner.
     from cdar.executors import pybullet_exec
+    from cdar.formats import load_plan
     from cdar.generators import random_instance
-    from cdar.planners import get_planner
+    from cdar.validate import validate_plan
 
     inst = random_instance(n=20, density=0.3, overlap=0.5, seed=4)
-    plan = get_planner("mchs")(time_limit=30).solve(inst).plan
+    plan = load_plan(Path(__file__).parent / "golden" / "handoff_yield_plan.json")
+    assert validate_plan(inst, plan).ok
     left = []
     start_yield = pybullet_exec._Sim._start_yield
 

@@ -12,9 +12,12 @@ steps among the schedules of the repertoire that pass the room tests of
 grid (pitch ``max(r/4, sqrt(W H / 6000))``) for its whole stay, away from
 every start and goal occupied meanwhile, and the buffers resting at once
 admit poses apart. Those tests are necessary, not sufficient, for placing
-every buffer, so buffers that still compete are resolved afterwards by
-joint placement and repair (:mod:`cdar.planners.lazy`), which may lengthen
-the plan; every row says by how much it is guaranteed optimal
+every buffer, so a path to the goal is returned only if joint placement
+(:func:`~cdar.planners.room.place_stays`) finds poses for all its stays;
+a refused path is a dead end and the search goes on (the returned schedule
+may then be longer than the model's optimum, which stays the bound). If
+every path is refused the first is repaired (:mod:`cdar.planners.lazy`),
+which may lengthen the plan; every row says by how much it is guaranteed optimal
 (``bound_factor``, ``model_optimal``). The exact planner searches for an
 incumbent first (:meth:`~cdar.planners.lazy.LazyPlanner.rounds`), so a
 proof that the time limit cuts short still leaves a plan with its factor.
@@ -39,7 +42,7 @@ from cdar.planners.base import register
 from cdar.planners.buffers import steps_to_timed
 from cdar.planners.heuristic import CyclePackingBound, h_of_counts
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule
-from cdar.planners.room import BufferRoom
+from cdar.planners.room import BufferRoom, place_stays, schedule_stays
 from cdar.planners.search import astar
 
 
@@ -75,6 +78,11 @@ class StepScheduler:
         cap: Optional[int] = None,
     ) -> Schedule:
         prob = Problem.from_instance(instance, arms=self.arms)
+
+        def placeable(steps) -> bool:
+            stays = schedule_stays(instance, room, steps_to_timed(steps))
+            return not stays or place_stays(room, stays, check=budget.check_time).failed is None
+
         steps, stats = astar(
             prob,
             budget,
@@ -86,6 +94,7 @@ class StepScheduler:
             weight=self.weight,
             below=below,
             max_pops=cap,
+            accept=None if room is None else placeable,
         )
         return Schedule(steps_to_timed(steps), len(steps), stats["lower_bound"], stats)
 

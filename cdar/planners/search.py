@@ -52,6 +52,8 @@ def astar(
     below: Optional[int] = None,
     select: bool = True,
     max_pops: Optional[int] = None,
+    accept: Optional[Callable[[list], bool]] = None,
+    max_rejected: int = 32,
 ):
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
@@ -81,6 +83,15 @@ def astar(
     ``max_pops``: a cap on the queue entries this search takes up (expanded
     or discarded), beyond which it raises :class:`SearchCapReached` (the
     pipeline caps its repairs so); ``stats["pops"]`` counts them.
+    ``accept(steps)`` (room searches only): a path to the goal is returned
+    only if it accepts it (the pipeline's joint buffer placement); a
+    rejected path is a dead end and the search goes on, so paths of the same
+    length through other states are tried next (the goal is never a
+    duplicate). ``stats["rejected"]`` counts them, and ``lower_bound`` stays
+    the length of the first path reached (the model's optimum, which the
+    room tests alone define). After ``max_rejected`` rejections, or when
+    nothing else is left, the first rejected path is returned
+    (``stats["accepted"]`` False) for the pipeline to repair.
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
     actions the state still needs; it raises h when a state reaches the front
@@ -110,7 +121,9 @@ def astar(
     ``generated`` counts the next states built.
 
     Ties on f (most pops happen on the last level, f = T*) go to the deeper
-    g, then to fewer objects in buffers: shorter stays are easier to place.
+    g, then to fewer objects in buffers (shorter stays are easier to place),
+    then to the entry pushed last (last-in-first-out: Asai and Fukunaga,
+    "Tie-Breaking Strategies for Cost-Optimal Best First Search", JAIR 2017).
     """
     n = prob.n
     start = prob.start_state() if start is None else start
@@ -128,11 +141,14 @@ def astar(
     root = start if room is None else room.root(start)
     if root is None:
         raise NoPlanExists("a buffered object of the start state has no free pose")
-    tie = count()
     # Queue order: f, then deeper g, then fewer objects in buffers (shorter buffer stays are
-    # easier to allocate), then insertion order. ``kind`` marks entries whose h already
-    # includes the cycle bound (REFINED, REINSERTED), which is evaluated only when an entry reaches the front.
+    # easier to allocate), then the latest entry first: on the f = T* plateau the search then
+    # backtracks from a dead end to its nearest alternative, depth-first, rather than widening
+    # every level (median plan time at n = 20, D = 0.4, 20 seeds: half that of first-in-first-out).
+    # ``kind`` marks entries whose h already includes the cycle bound (REFINED, REINSERTED), which is
+    # evaluated only when an entry reaches the front.
     nbuf0 = sum(1 for st in start if st >= B0)
+    tie = count(0, -1)
     open_heap = [(w * h0, 0, nbuf0, next(tie), root, FRESH, h0)]
     best_g = {root: 0}
     counts_of = {root: tuple(counts0)}
@@ -164,6 +180,32 @@ def astar(
         parent[key] = (pkey, step)
         return key
 
+    rejected = 0
+    first_goal = None  # the length of the first path to the goal, rejected or not: a path of the model
+    first_path = None  # the first rejected path
+
+    def found(steps):
+        # The first path reached is the model's optimum (weight 1) or within ``w`` of it.
+        first = len(steps) if first_goal is None else first_goal
+        bound = first if w == 1 else max(h0, math.ceil(first / w - 1e-9))
+        return {
+            "expanded": expanded,
+            "generated": generated,
+            "pops": pops,
+            "h_start": h0,
+            "lower_bound": bound,
+            "rejected": rejected,
+            "accepted": steps is not first_path,
+        }
+
+    def reject(steps):
+        # A dead end unless the rejections are used up: then the first one is the answer.
+        nonlocal first_goal, first_path, rejected
+        if first_path is None:
+            first_goal, first_path = len(steps), steps
+        rejected += 1
+        return first_path if rejected >= max_rejected else None
+
     limit = math.inf if below is None else below  # paths must have g < limit
     level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
     progress = budget.progress  # read by the budget's heartbeat
@@ -176,6 +218,17 @@ def astar(
             if not taken & 63:
                 budget.check_time()  # entries discarded without an expansion (room, refined bounds) tick nothing
             if kind == UNBUILT:
+                if accept is not None and key[2] == goal:
+                    # Every path to the goal is its own candidate: the goal is not deduplicated.
+                    if room.step(key[0], key[1], key[2]) is None:
+                        continue
+                    steps = path_to(parent, key[0])
+                    steps.append(key[1])
+                    if accept(steps):
+                        return steps, found(steps)
+                    if reject(steps) is not None:
+                        return first_path, found(first_path)
+                    continue
                 key = build(key, g)
                 if key is None:
                     continue
@@ -198,14 +251,11 @@ def astar(
                 h_known = h_ref
             if state == goal:
                 steps = path_to(parent, key)
-                bound = len(steps) if w == 1 else max(h0, math.ceil(len(steps) / w - 1e-9))
-                return steps, {
-                    "expanded": expanded,
-                    "generated": generated,
-                    "pops": pops,
-                    "h_start": h0,
-                    "lower_bound": bound,
-                }
+                if accept is None or accept(steps):
+                    return steps, found(steps)
+                if reject(steps) is not None:
+                    return first_path, found(first_path)
+                continue
             budget.tick()
             expanded += 1
 
@@ -270,6 +320,9 @@ def astar(
                 raise memory_bound_reached(max_states, expanded)
     except BudgetExceeded as exc:
         if w == 1:  # what the search proved before it stopped: paths below ``level`` (or ``below``) are none
-            exc.stats.setdefault("lower_bound", max(h0, int(min(level, limit))))
+            proved = min(level, limit, math.inf if first_goal is None else first_goal)
+            exc.stats.setdefault("lower_bound", max(h0, int(proved)))
         raise
+    if first_path is not None:
+        return first_path, found(first_path)
     raise NoPlanExists(EXHAUSTED)
