@@ -82,6 +82,7 @@ RESULT_SCHEMA = pa.schema(
         _f("status", pa.string()),  # a cdar.status.Status value: success | timeout | failure | error | interrupted
         _f("message", pa.string()),
         _f("plan_time", pa.float64(), "s"),  # wall clock
+        _f("plan_cpu", pa.float64(), "s"),  # CPU time of the planning process over the same span
         _f("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)
         _f("valid", pa.bool_()),
         _f("clock", pa.string()),
@@ -188,6 +189,7 @@ def planner_columns(result: Any) -> dict[str, Any]:
         "status": result.status,
         "message": result.message,
         "plan_time": result.plan_time,
+        "plan_cpu": result.plan_cpu,
         "nodes": result.nodes,
         "valid": result.plan is not None,
         "clock": result.plan.clock if result.plan else None,

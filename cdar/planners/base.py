@@ -189,6 +189,9 @@ class PlanResult:
     nodes: int
     metrics: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    #: CPU seconds of this process over the same span as ``plan_time`` (None when not measured): on a
+    #: shared machine the wall clock carries other work's load, the CPU time does not.
+    plan_cpu: Optional[float] = None
 
     @property
     def success(self) -> bool:
@@ -232,11 +235,13 @@ class Planner:
         if budget is None:
             budget = Budget(self.time_limit, self.max_nodes)
         budget.progress.setdefault("lower_bound", lower)
+        cpu_started = time.process_time()
         try:
             outcome = self._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
+        plan_cpu = time.process_time() - cpu_started
         outcome.stats["mc_lower_bound"] = lower
         plan, status, message = outcome.plan, outcome.status, outcome.message
         metrics: dict[str, Any] = {}
@@ -264,6 +269,7 @@ class Planner:
             nodes=budget.nodes,
             metrics=metrics,
             stats=outcome.stats,
+            plan_cpu=plan_cpu,
         )
 
 

@@ -37,7 +37,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 
 from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, report_error
 
@@ -59,7 +59,7 @@ from cdar.sweeps import store as storelib
 from cdar.sweeps.runner import Job, Progress, run_jobs
 
 #: Columns that differ between two runs of the same job (clocks and places), for comparisons.
-TIMING_COLUMNS = ("created", "plan_time", "wall_time", "run_dir", "exec_wall_time")
+TIMING_COLUMNS = ("created", "plan_time", "plan_cpu", "wall_time", "run_dir", "exec_wall_time")
 
 register_configs()
 
@@ -177,11 +177,12 @@ def prepare(args: Sequence[str]) -> SweepPlan:
         name = exp["name"]
         axes = gridlib.grid_axes(exp.get("grid") or {})
         base = gridlib.merge_overrides(exp.get("overrides") or [], job_args)
-        clash = sorted(set(axes) & {gridlib.override_key(o) for o in base})
+        keys = gridlib.axis_keys(axes)
+        clash = sorted(set(keys) & {gridlib.override_key(o) for o in base})
         if clash:
             raise SweepError(f"experiment {name}: {clash[0]} is both a grid axis and an override")
-        group_axes = [k for k in axes if _is_group(k)]
-        value_axes = [k for k in axes if k not in group_axes]
+        group_axes = [k for k in keys if _is_group(k)]
+        value_axes = [k for k in keys if k not in group_axes]
         jobs = _compose_jobs(name, axes, group_axes, value_axes, base, exp.get("timeout"), settings)
     out = Path(settings["out"] or Path("runs") / "sweeps" / name)
     flats = [j.columns for j in jobs]
@@ -204,8 +205,12 @@ def _compose_jobs(
     code_hash = gridlib.code_fingerprint()
     jobs: list[Job] = []
     seen: set[str] = set()
-    for index, point in enumerate(gridlib.expand(axes)):
-        groups = tuple(f"{k}={point[k]}" for k in group_axes)
+    try:
+        points = gridlib.expand(axes)
+    except gridlib.GridError as exc:
+        raise SweepError(f"experiment {name}: {exc}") from None
+    for index, point in enumerate(points):
+        groups = tuple(f"{k}={point[k]}" for k in group_axes if k in point)
         if groups not in cache:
             try:
                 c = compose(config_name="config", overrides=[*base, *groups], return_hydra_config=True)
@@ -220,6 +225,8 @@ def _compose_jobs(
         c, choices = cache[groups]
         c = copy.deepcopy(c)
         for k in value_axes:
+            if k not in point:  # a key that only some points of a points axis set
+                continue
             try:
                 OmegaConf.update(c, k, point[k], merge=True)
             except OmegaConfBaseException as exc:
@@ -405,8 +412,19 @@ def dry_run_lines(plan: SweepPlan) -> list[str]:
     width = max((len(k) for k in plan.axes), default=0)
     return [
         f"{plan.name}: {len(plan.jobs)} jobs, {kept.num_rows} already done -> {st.results}",
-        *(f"  {k:<{width}}  {', '.join(map(str, v))}" for k, v in plan.axes.items()),
+        *(f"  {k:<{width}}  {_axis_text(v)}" for k, v in plan.axes.items()),
     ]
+
+
+def _axis_text(values: list) -> str:
+    """An axis in the dry-run listing: its values, or for a points axis their count and keys.
+
+    >>> _axis_text([1, 2]), _axis_text([{"instance.n": 4, "instance.seed": 1}, {"instance.n": 5}])
+    ('1, 2', '2 points of instance.n, instance.seed')
+    """
+    if values and isinstance(values[0], Mapping):
+        return f"{len(values)} points of {', '.join(gridlib.axis_keys({'': values}))}"
+    return ", ".join(map(str, values))
 
 
 def cfg_text(plan: SweepPlan, which: str) -> str:

@@ -12,6 +12,21 @@ product of the axes, in the order the axes are written (the last varies fastest)
 >>> points = expand(axes)
 >>> len(points), points[0], points[-1]
 (8, {'planner': 'mchs', 'instance.n': 10, 'instance.seed': 0}, {'planner': 'greedy', 'instance.n': 20, 'instance.seed': 1})
+
+An axis of *points* is a list of mappings: each mapping is one point (several keys set
+together, e.g. drawn cases that are no product of axes), crossed with the other axes. Its
+own key only names the axis; the points' keys are relative to the mapping that holds it,
+so ``{"instance": {"cases": [{"n": 4, "seed": 1}]}}`` sets ``instance.n`` and
+``instance.seed`` (at the top level of the grid, write full dotted keys).
+
+>>> axes = grid_axes({"planner": ["mchs", "split"],
+...                   "instance": {"cases": [{"n": 4, "seed": 1}, {"n": 9, "seed": 5}]}})
+>>> axes["instance.cases"]
+[{'instance.n': 4, 'instance.seed': 1}, {'instance.n': 9, 'instance.seed': 5}]
+>>> [(p["planner"], p["instance.n"], p["instance.seed"]) for p in expand(axes)]
+[('mchs', 4, 1), ('mchs', 9, 5), ('split', 4, 1), ('split', 9, 5)]
+>>> axis_keys(axes)
+['planner', 'instance.n', 'instance.seed']
 """  # noqa: E501 - a doctest's expected output is one line
 
 from __future__ import annotations
@@ -57,8 +72,31 @@ def axis_values(key: str, spec: Any) -> list:
     return values
 
 
+def is_points(spec: Any) -> bool:
+    """Whether a grid value is an axis of points (a non-empty list of mappings), not a list of values.
+
+    >>> is_points([{"n": 4}]), is_points([4, 5]), is_points([[0.4, 0.3]]), is_points([])
+    (True, False, False, False)
+    """
+    return isinstance(spec, (list, tuple)) and bool(spec) and all(isinstance(p, Mapping) for p in spec)
+
+
+def _points(key: str, prefix: str, spec: list) -> list[dict[str, Any]]:
+    """The points of a points axis, their keys flattened and put under ``prefix``."""
+    out = []
+    for i, point in enumerate(spec):
+        flat = flatten(point, prefix)
+        if not flat:
+            raise GridError(f"grid axis {key!r}: point {i} sets no key")
+        out.append(flat)
+    return out
+
+
 def grid_axes(grid: Mapping[str, Any], prefix: str = "") -> dict[str, list]:
-    """The axes of a nested grid mapping, keyed by dotted path, in written order."""
+    """The axes of a nested grid mapping, keyed by dotted path, in written order.
+
+    A points axis (:func:`is_points`) keeps its points as mappings of full dotted keys.
+    """
     axes: dict[str, list] = {}
     for k, v in grid.items():
         key = f"{prefix}{k}"
@@ -66,15 +104,44 @@ def grid_axes(grid: Mapping[str, Any], prefix: str = "") -> dict[str, list]:
             if not v:
                 raise GridError(f"grid axis {key!r} has no values")
             axes.update(grid_axes(v, key + "."))
+        elif is_points(v):
+            axes[key] = _points(key, prefix, v)
         else:
+            if isinstance(v, (list, tuple)) and any(isinstance(p, Mapping) for p in v):
+                raise GridError(f"grid axis {key!r} mixes points (mappings) with plain values")
             axes[key] = axis_values(key, v)
     return axes
 
 
+def axis_keys(axes: Mapping[str, list]) -> list[str]:
+    """The config keys the axes set, in order: an axis's own key, or the keys of its points."""
+    keys: dict[str, None] = {}
+    for k, values in axes.items():
+        if values and isinstance(values[0], Mapping):
+            for point in values:
+                keys.update(dict.fromkeys(point))
+        else:
+            keys[k] = None
+    return list(keys)
+
+
 def expand(axes: Mapping[str, list]) -> list[dict[str, Any]]:
-    """The cartesian product of the axes: one dict (axis -> value) per job."""
+    """The cartesian product of the axes: one dict (config key -> value) per job.
+
+    A point of a points axis contributes all its keys; a key set by two axes is an error.
+    """
     keys = list(axes)
-    return [dict(zip(keys, combo)) for combo in itertools.product(*(axes[k] for k in keys))]
+    jobs = []
+    for combo in itertools.product(*(axes[k] for k in keys)):
+        job: dict[str, Any] = {}
+        for k, value in zip(keys, combo):
+            items = value.items() if isinstance(value, Mapping) else [(k, value)]
+            for key, v in items:
+                if key in job:
+                    raise GridError(f"grid key {key!r} is set by two axes")
+                job[key] = v
+        jobs.append(job)
+    return jobs
 
 
 def override_key(override: str) -> str:
