@@ -165,6 +165,7 @@ CERT_JOBS = {
 }
 UNITS = {
     "plan_time": "s",
+    "plan_cpu": "s",
     "mc_makespan": "steps",
     "fc_makespan": "s",
     "width": "m",
@@ -250,6 +251,7 @@ def test_certificate_columns_are_consistent(cert_runs, name):
     else:
         assert gap is None
     assert row["bound_factor"] is None or row["bound_factor"] >= 1
+    assert row["plan_cpu"] is not None and row["plan_cpu"] >= 0  # measured by Planner.solve for every planner
     if row["model_optimal"]:
         assert row["bound_factor"] == 1
     if row["time_to_first"] is not None:

@@ -156,7 +156,8 @@ def prepare(args: Sequence[str]) -> SweepPlan:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name="cdar_sweep"):
         try:
             cfg = compose(config_name="sweep", overrides=sweep_args)
-        except (HydraException, OmegaConfBaseException) as exc:
+        # ValueError: OmegaConf reading a key below a list as a list index (experiment.grid.cases.n=1)
+        except (HydraException, OmegaConfBaseException, ValueError) as exc:
             line = _hydra_line(exc)
             if "experiment" in line and (
                 "Could not find" in line or "must specify" in line.lower() or "Missing" in line

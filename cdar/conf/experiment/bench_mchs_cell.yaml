@@ -5,9 +5,8 @@ defaults:
 
 name: bench_mchs_cell
 description: exact MCHS plan time, ordered goals, rho = 0.5, D = 0.4, n = 20, 20 seeds, 60 s (run with n_jobs=1)
-overrides: [executor=none, planner.time_limit=60]
+overrides: [planner=mchs, executor=none, planner.time_limit=60]
 grid:
-  planner: [mchs]
   instance:
     goal: [ordered]
     overlap: [0.5]

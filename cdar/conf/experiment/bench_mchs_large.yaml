@@ -5,10 +5,8 @@ defaults:
 
 name: bench_mchs_large
 description: MCHS planner.anytime=true, ordered goals, rho = 0.5, D = 0.4, n in {60, 100}, 10 seeds, 60 s
-overrides: [executor=none, planner.time_limit=60]
+overrides: [planner=mchs, planner.anytime=true, executor=none, planner.time_limit=60]
 grid:
-  planner: [mchs]
-  planner.anytime: [true]
   instance:
     goal: [ordered]
     overlap: [0.5]

@@ -6,9 +6,8 @@ defaults:
 
 name: bench_mchs_ordered
 description: exact MCHS, ordered goals, rho = 0.5, D in {0.3, 0.4}, n 10-40, 20 seeds, 60 s
-overrides: [executor=none, planner.time_limit=60]
+overrides: [planner=mchs, executor=none, planner.time_limit=60]
 grid:
-  planner: [mchs]
   instance:
     goal: [ordered]
     overlap: [0.5]

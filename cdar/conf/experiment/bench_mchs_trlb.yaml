@@ -6,12 +6,10 @@ defaults:
 
 name: bench_mchs_trlb
 description: single planner.anytime=true on the TRLB cells, rho = 1, D 0.3-0.5, n 10-50, k 0-8, 30 s
-overrides: [executor=none, planner.time_limit=30]
+overrides: [instance=trlb, planner=single, planner.anytime=true, executor=none, planner.time_limit=30]
 grid:
-  instance: [trlb]
-  planner: [single]
-  planner.anytime: [true]
-  instance.overlap: [1.0]
-  instance.density: [0.3, 0.4, 0.5]
-  instance.n: [10, 20, 30, 40, 50]
-  instance.k: [0, 2, 4, 6, 8]
+  instance:
+    overlap: [1.0]
+    density: [0.3, 0.4, 0.5]
+    n: [10, 20, 30, 40, 50]
+    k: [0, 2, 4, 6, 8]
