@@ -22,7 +22,7 @@ YAML = Path(__file__).resolve().parent.parent / "cdar" / "conf" / "experiment" /
 
 HEADER = """\
 # 300 random instances, MCHS against Greedy and Split, 30 s per planner: how often is an MCHS
-# success longer than a Greedy or Split success on the same instance? Report: analysis/bench_mchs.py.
+# success longer than a Greedy or Split success on the same instance? Report: analysis/bench.py.
 # The cases below are written by `python benchmarks/random300.py` (seed 0): edit that script, not them.
 defaults:
   - base_experiment

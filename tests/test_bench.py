@@ -1,5 +1,5 @@
 """The benchmark grids: each bench_* experiment composes to its grid, small subsets run end to end through
-``cdar.sweep``, and ``analysis/bench_mchs.py`` reports their tables, refusing a table of mixed code."""
+``cdar.sweep``, and ``analysis/bench.py`` reports their tables, refusing a table of mixed code."""
 
 import runpy
 import shutil
@@ -23,6 +23,8 @@ GRIDS = {
     "bench_mchs_trlb": (75, {"single"}, 30.0, True, "trlb_instance"),
     "bench_mchs_cell": (20, {"mchs"}, 60.0, False, "random_instance"),
     "bench_mchs_random300": (900, {"mchs", "greedy", "split"}, 30.0, False, "random_instance"),
+    "bench_planners": (720, {"mchs", "split", "greedy"}, 60.0, False, "random_instance"),
+    "bench_planners_trlb": (600, {"single", "mchs", "greedy"}, 60.0, False, "trlb_instance"),
 }
 
 # Small subsets of each grid: 2 seeds (or cases) of small instances, a 2 s budget.
@@ -38,6 +40,16 @@ SUBSETS = {
     "bench_mchs_random300": [
         "experiment.grid.instance.cases=[{n:4,density:0.2,overlap:0.5,goal:ordered,seed:1},"
         "{n:5,density:0.3,overlap:1.0,goal:random,seed:2}]"
+    ],
+    "bench_planners": [
+        "experiment.grid.instance.n=[5]",
+        "experiment.grid.instance.density=[0.3]",
+        "experiment.grid.instance.seed=range(0,2)",
+    ],
+    "bench_planners_trlb": [
+        "experiment.grid.instance.n=[10]",
+        "experiment.grid.instance.density=[0.3]",
+        "experiment.grid.instance.k=[0,2]",
     ],
 }
 
@@ -60,6 +72,10 @@ def test_bench_experiments_compose_to_their_grids(name):
             (d, n, k) for d in (0.3, 0.4, 0.5) for n in (10, 20, 30, 40, 50) for k in (0, 2, 4, 6, 8)
         }
         assert {c["instance.overlap"] for c in cols} == {1.0}
+    if name == "bench_planners_trlb":  # a points axis of (planner, rho) pairs, crossed with the cells
+        pairs = {(j.choices["planner"], j.columns["instance.overlap"]) for j in plan.jobs}
+        assert pairs == {("single", 1.0), ("mchs", 1.0), ("mchs", 0.5), ("greedy", 0.5)}
+        assert {c["instance.k"] for c in cols} == set(range(0, 19, 2))
 
 
 def test_a_bench_dry_run_counts_its_jobs_and_those_done(tmp_path, capsys):
@@ -127,9 +143,9 @@ def subsets(tmp_path_factory):
 
 def report(results, out, capsys):
     old = sys.argv
-    sys.argv = ["analysis/bench_mchs.py", str(results), str(out), str(REPO / "benchmarks" / "trlb_reference.json")]
+    sys.argv = ["analysis/bench.py", str(results), str(out), str(REPO / "benchmarks" / "trlb_reference.json")]
     try:
-        runpy.run_path(str(REPO / "analysis" / "bench_mchs.py"), run_name="__main__")
+        runpy.run_path(str(REPO / "analysis" / "bench.py"), run_name="__main__")
     finally:
         sys.argv = old
     return capsys.readouterr().out
@@ -143,6 +159,15 @@ def test_a_small_subset_runs_through_the_sweep_and_the_report_prints_its_table(s
     text = report(subsets[name], tmp_path, capsys)
     assert (tmp_path / f"{name}.md").read_text().strip() == text.strip()
     assert f"rows from code `{gridlib.code_fingerprint()}`" in text and "the code of this checkout" in text
+    if name.startswith("bench_planners"):
+        rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| n |")]
+        assert len(rows) == df.groupby(["instance.density", "instance.overlap", "instance.n", "planner"]).ngroups
+        assert all(line.split(" | ")[2] == "2/2" for line in rows)
+        mchs = next(line for line in rows if line.split(" | ")[1] == "mchs")
+        assert "worse w/o fall-back" in mchs.split(" | ")[6]
+        if name == "bench_planners_trlb":
+            assert "vs TRLB 1.04" in text and "MCHS MC makespan / single-arm actions at rho = 1" in text
+        return
     assert "Targets:" in text
     if name == "bench_mchs_random300":
         assert "Solved: mchs 2, greedy 2, split 2 of 2 instances." in text

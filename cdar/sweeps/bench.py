@@ -1,4 +1,4 @@
-"""What the benchmark report (``analysis/bench_mchs.py``) computes from the tables of the ``bench_*`` sweeps.
+"""What the benchmark report (``analysis/bench.py``) computes from the tables of the ``bench_*`` sweeps.
 
 A benchmark table is a sweep table (:mod:`cdar.sweeps.store`) of one ``bench_*`` experiment.
 The report reads the certificate columns of each row (``mc_lower_bound``, ``model_lower_bound``,
@@ -355,3 +355,98 @@ def targets(experiment: str, df: pd.DataFrame, reference: Optional[dict] = None)
 
 def _trlb_key(r: dict) -> tuple:
     return tuple(r[k] for k in TRLB_KEY)
+
+
+#: TRLB (arc-l/TRLB, running-buffer minimisation, not action-optimal) on the instances of the
+#: ``bench_planners_trlb`` grid (k = 0, 2, ..., 18 per cell), measured once side by side on the
+#: 2-core machine: (D, n) -> (median plan time in s, mean actions per object).
+TRLB_CELLS = {
+    (0.3, 10): (0.001, 1.04),
+    (0.3, 20): (0.001, 1.08),
+    (0.3, 30): (0.001, 1.05),
+    (0.3, 40): (0.002, 1.02),
+    (0.3, 50): (0.003, 1.06),
+    (0.4, 10): (0.001, 1.15),
+    (0.4, 20): (0.001, 1.08),
+    (0.4, 30): (0.005, 1.13),
+    (0.4, 40): (0.011, 1.17),
+    (0.4, 50): (0.074, 1.19),
+    (0.5, 10): (0.024, 1.63),
+    (0.5, 20): (0.017, 1.43),
+    (0.5, 30): (0.110, 1.52),
+    (0.5, 40): (0.510, 1.35),
+    (0.5, 50): (3.3, 1.42),
+}
+
+#: The order of the planners in a table.
+PLANNER_ORDER = ("single", "mchs", "split", "greedy", "fchs")
+
+#: The config columns naming one instance of a planner-comparison grid (its ``k`` for TRLB's).
+INSTANCE_KEY = ("instance.density", "instance.overlap", "instance.n", "instance.seed", "instance.k")
+
+
+def _versus(cell: pd.DataFrame, other: str) -> str:
+    """MCHS against ``other`` on the instances both solve: the mean makespan ratio and how many MCHS
+    plans made without the fall-back are longer (``0.916 (0 worse w/o fall-back)``)."""
+    keys = [k for k in INSTANCE_KEY if k in cell.columns]
+    ok = cell[cell.status == "success"]
+    pairs = ok[ok.planner == "mchs"].merge(ok[ok.planner == other], on=keys, suffixes=("", "_o"))
+    if not len(pairs):
+        return ""
+    ratio = (pairs.mc_makespan / pairs.mc_makespan_o).mean()
+    worse = int(((pairs.mc_makespan > pairs.mc_makespan_o) & ~pairs.fallback_used.fillna(False).astype(bool)).sum())
+    return f"{ratio:.3f} ({worse} worse w/o fall-back)"
+
+
+def planner_tables(df: pd.DataFrame, trlb_cells: Optional[dict] = None) -> list[str]:
+    """Markdown: one table per (D, rho) of a planner-comparison grid, one row per (n, planner).
+
+    Columns: solved; median / 90th-percentile plan time (wall); the mean plan length (actions for
+    ``single``, MC steps otherwise) and its mean over the root bound (``df.root_bound``); MCHS
+    against Greedy and Split (:func:`_versus`); fall-backs; for ``single`` on TRLB's instances, the
+    actions per object beside TRLB's (``trlb_cells``, e.g. :data:`TRLB_CELLS`).
+    """
+    lines: list[str] = []
+    for (D, rho), block in df.groupby(["instance.density", "instance.overlap"], sort=True):
+        lines += [
+            f"#### D = {D:g}, rho = {rho:g}",
+            "",
+            "| n | planner | solved | median / p90 plan time (s) | mean length | length / root bound "
+            "| MCHS vs Greedy | MCHS vs Split | fall-back | note |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for n, cell in block.groupby("instance.n", sort=True):
+            present = set(cell.planner)
+            for planner in [p for p in PLANNER_ORDER if p in present] + sorted(present - set(PLANNER_ORDER)):
+                runs = cell[cell.planner == planner]
+                ok = runs[runs.status == "success"]
+                metric = metric_of(planner)
+                vs = {o: _versus(cell, o) for o in ("greedy", "split")} if planner == "mchs" else {}
+                note = ""
+                if planner == "single" and trlb_cells and (D, n) in trlb_cells:
+                    t_time, t_actions = trlb_cells[(D, n)]
+                    note = f"actions/object {fmt(_mean(ok.n_actions / n), '.2f')} vs TRLB {t_actions:.2f}; "
+                    note += f"TRLB median {t_time:g} s"
+                fallback = "" if planner == "greedy" else str(int(ok.fallback_used.fillna(False).sum()))
+                lines.append(
+                    f"| {n} | {planner} | {len(ok)}/{len(runs)} | {fmt(runs.plan_time.median())} / "
+                    f"{fmt(runs.plan_time.quantile(0.9))} | {fmt(_mean(ok[metric]), '.2f')} | "
+                    f"{fmt(_ratio(ok, metric, 'root_bound'))} | {vs.get('greedy', '')} | {vs.get('split', '')} | "
+                    f"{fallback} | {note} |"
+                )
+        lines.append("")
+    return lines
+
+
+def halving_line(df: pd.DataFrame) -> Optional[str]:
+    """MCHS's MC makespan over the single-arm planner's actions at rho = 1, on the instances both solve."""
+    keys = [k for k in INSTANCE_KEY if k in df.columns]
+    ok = df[(df.status == "success") & (df["instance.overlap"] == 1.0)]
+    pairs = ok[ok.planner == "mchs"].merge(ok[ok.planner == "single"], on=keys, suffixes=("", "_s"))
+    if not len(pairs):
+        return None
+    ratio = pairs.mc_makespan / pairs.n_actions_s
+    return (
+        f"MCHS MC makespan / single-arm actions at rho = 1 ({len(pairs)} instances solved by both): "
+        f"median {ratio.median():.3f}, max {ratio.max():.3f}."
+    )

@@ -1,5 +1,5 @@
 # MCHS on large instances in anytime mode (weights 2, 1.5, 1.25, 1.1, then exact, within the
-# budget): success and makespan against the root bound. Report: analysis/bench_mchs.py.
+# budget): success and makespan against the root bound. Report: analysis/bench.py.
 defaults:
   - base_experiment
 

@@ -1,6 +1,6 @@
 # Exact MCHS with buffer room on ordered goals: success, fall-backs, makespan against the root
 # bound, the room model's bound and mc_lower_bound; the generator, seeds and 60 s budget of the
-# earlier planner benchmark. Report: analysis/bench_mchs.py.
+# planner benchmark (bench_planners). Report: analysis/bench.py.
 defaults:
   - base_experiment
 

@@ -1,6 +1,6 @@
 # The single-arm planner on TRLB's own instances (start = arrangement k, goal = arrangement
 # k + 1 of cdar/datasets/trlb, rho = 1): 75 instances, one configuration, 30 s each. The report
-# (analysis/bench_mchs.py) compares actions with TRLB's own runs (benchmarks/trlb_reference.json).
+# (analysis/bench.py) compares actions with TRLB's own runs (benchmarks/trlb_reference.json).
 defaults:
   - base_experiment
 

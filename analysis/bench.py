@@ -12,14 +12,14 @@
 # ---
 
 # %% [markdown]
-# # MCHS benchmarks: the tables of the `bench_mchs_*` grids
+# # Benchmarks: the tables of the `bench_*` grids
 #
-# Input: the table of one `bench_mchs_*` sweep (or several joined with commas), e.g.
+# Input: the table of one `bench_*` sweep (or several joined with commas), e.g.
 # `python -m cdar.sweep experiment=bench_mchs_ordered out=benchmarks/out/bench_mchs_ordered n_jobs=2`.
-# Run as a script: `python analysis/bench_mchs.py RESULTS OUT_DIR`. Prints, and writes as
-# `OUT_DIR/<experiment>.md`, per grid: the code its rows came from, the table per
-# (planner, D, n) cell, the grid's own comparison (TRLB's runs, the random cases' pairs, the
-# plan-time cell) and its targets, each met or missed.
+# Run as a script: `python analysis/bench.py RESULTS OUT_DIR`. Prints, and writes as
+# `OUT_DIR/<experiment>.md`, per grid: the code its rows came from, the planner configuration,
+# the table per cell, the grid's own comparison (TRLB's runs, the random cases' pairs, the
+# plan-time cell, MCHS against the single-arm planner) and the grid's targets, met or missed.
 #
 # A table whose rows come from more than one version of cdar's sources is refused
 # (`ALLOW_MIXED = True` reports it anyway, flagged), and rows made by other code than this
@@ -56,6 +56,11 @@ for path in [p for p in RESULTS.split(",") if p]:
         lines += [f"Planner configuration{'' if one else 's'}: `{config}`.", ""]
         if experiment != "bench_mchs_random300":
             rows = B.with_root_bounds(rows, jobs)
+        if str(experiment).startswith("bench_planners"):
+            lines += B.planner_tables(rows, B.TRLB_CELLS if experiment == "bench_planners_trlb" else None)
+            halving = B.halving_line(rows)
+            lines += [halving, ""] if halving else []
+        elif experiment != "bench_mchs_random300":
             lines += [B.cell_table(rows), ""]
         reference = None
         if experiment == "bench_mchs_trlb":
