@@ -19,7 +19,7 @@ import argparse
 import os
 import time
 
-from runlog import machine_line
+from machine import machine_line
 
 PLANNERS = ("mchs", "single", "split", "greedy", "fchs")
 

@@ -72,7 +72,7 @@ import time
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
-from runlog import machine_line
+from machine import machine_line
 
 from cdar.formats import atomic_write_bytes
 from cdar.generators import random_instance

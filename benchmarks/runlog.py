@@ -1,7 +1,8 @@
-"""What the resumable benchmark scripts share: their JSONL run log, percentiles and table cells.
+"""The JSONL run log and job runner of ``fig7.py``, the one benchmark script whose grid is not yet a sweep.
 
-Each script appends one JSON record per finished run to ``benchmarks/out/<name>.jsonl`` and keys
-runs by what they measured plus a fingerprint of the code, so a killed script resumes and runs of
+Every other grid is an experiment run by ``python -m cdar.sweep`` (``benchmarks/README.md``).
+``fig7.py`` appends one JSON record per finished run to ``benchmarks/out/fig7.jsonl`` and keys
+runs by what they measured plus a fingerprint of the code, so a killed run resumes and runs of
 other code are recomputed (``load`` drops them).
 """
 
@@ -11,7 +12,6 @@ import argparse
 import hashlib
 import json
 import os
-import platform
 import sys
 import time
 from concurrent.futures import as_completed
@@ -88,19 +88,6 @@ def pct(values, q: float) -> float:
 def fmt(x, spec: str = ".2f") -> str:
     """A table cell: ``x`` formatted, or a dash for None and NaN."""
     return "—" if x is None or x != x else format(x, spec)
-
-
-def machine_line(load0, load1) -> str:
-    """The machine a benchmark ran on and its load averages (1, 5, 15 min) at start and at end.
-
-    >>> machine_line((0.5, 0.25, 0.0), (1.0, 0.5, 0.25)).endswith("at start 0.5 0.2 0.0, at end 1.0 0.5 0.2")
-    True
-    """
-    return (
-        f"machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs), "
-        f"{platform.python_implementation()} {platform.python_version()}; load average at start "
-        f"{' '.join(f'{x:.1f}' for x in load0)}, at end {' '.join(f'{x:.1f}' for x in load1)}"
-    )
 
 
 def main(doc: str, out: Path, run: Callable[[int], None], report: Callable[[], str]) -> None:

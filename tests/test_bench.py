@@ -199,3 +199,11 @@ def test_rows_of_other_code_are_labelled_as_such():
     df = pd.DataFrame({"code_hash": ["a1"] * 2, "git_rev": ["c0ffee"] * 2})
     line, single = B.code_revisions(df, current="b2")
     assert single and "NOT the code of this checkout (`b2`)" in line
+
+
+def test_the_report_is_a_jupytext_percent_file_with_a_parameters_cell():
+    import jupytext
+
+    nb = jupytext.read(REPO / "analysis" / "bench.py")
+    tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1 and "RESULTS" in tagged[0].source and "ALLOW_MIXED" in tagged[0].source
