@@ -6,6 +6,7 @@ These parts know nothing of Hydra:
 * :mod:`cdar.sweeps.runner` - one job under a watchdog (a forked child with a deadline), many jobs through joblib
 * :mod:`cdar.sweeps.store` - the sweep table's pyarrow schema, resuming, atomic writes, the plans table
 * :mod:`cdar.sweeps.figures` - the aggregation and plots behind the notebooks of ``analysis/``
+* :mod:`cdar.sweeps.bench` - the tables of the benchmark grids (``analysis/bench.py``): root bound, code versions
 
 and these two are the Hydra edges:
 
