@@ -30,6 +30,8 @@ RESULTS = "benchmarks/out/bench_mchs_ordered/results.parquet"
 OUT = "analysis/out"
 TRLB_REFERENCE = "benchmarks/trlb_reference.json"
 ALLOW_MIXED = False
+# Seconds per instance for the geometry-free optimum of bench_mchs_ordered's plans (0: leave it out).
+GEOMETRY_FREE_LIMIT = 10.0
 
 # %%
 from pathlib import Path
@@ -56,6 +58,8 @@ for path in [p for p in RESULTS.split(",") if p]:
         lines += [f"Planner configuration{'' if one else 's'}: `{config}`.", ""]
         if experiment != "bench_mchs_random300":
             rows = B.with_root_bounds(rows, jobs)
+        if experiment == "bench_mchs_ordered" and GEOMETRY_FREE_LIMIT:
+            rows = B.with_geometry_free(rows, jobs, float(GEOMETRY_FREE_LIMIT))
         if str(experiment).startswith("bench_planners"):
             lines += B.planner_tables(rows, B.TRLB_CELLS if experiment == "bench_planners_trlb" else None)
             halving = B.halving_line(rows)

@@ -87,16 +87,17 @@ def test_a_bench_dry_run_counts_its_jobs_and_those_done(tmp_path, capsys):
 
 
 def test_a_points_axis_is_listed_by_count_in_the_dry_run(tmp_path, capsys):
-    assert sweep.main(["experiment=bench_mchs_random300", f"out={tmp_path / 's'}", "dry_run=true"]) == 0
-    lines = capsys.readouterr().out.splitlines()
-    assert lines[0].startswith("bench_mchs_random300: 900 jobs, 0 already done")
-    assert lines[2].split() == [
-        "instance.cases",
-        "300",
-        "points",
-        "of",
-        *"instance.n, instance.density, instance.overlap, instance.goal, instance.seed".split(),
+    argv = [
+        "experiment=bench_mchs_random300",
+        f"out={tmp_path / 's'}",
+        "dry_run=true",
+        *SUBSETS["bench_mchs_random300"],
     ]
+    assert sweep.main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("bench_mchs_random300: 6 jobs, 0 already done")  # 2 points x 3 planners
+    keys = "instance.n, instance.density, instance.overlap, instance.goal, instance.seed"
+    assert lines[2].split() == ["instance.cases", "2", "points", "of", *keys.split()]
 
 
 @pytest.mark.parametrize(
@@ -178,6 +179,9 @@ def test_a_small_subset_runs_through_the_sweep_and_the_report_prints_its_table(s
     first = df.groupby(["instance.density", "instance.n"]).size().iloc[0]
     cells = rows[0].split(" | ")
     assert cells[3] == f"{first}/{first}" and float(cells[6]) >= 1.0  # no plan below its root bound
+    if name == "bench_mchs_ordered":  # an exact plan that places its buffers is never below the geometry-free optimum
+        above = rows[0].rsplit(" | ", 1)[1].rstrip(" |").split()
+        assert "steps above geometry-free optimum" in text and float(above[0]) >= 0 and above[1] == f"({first})"
     if name == "bench_mchs_trlb":
         assert "Against TRLB (arc-l/TRLB" in text and "cdar `planner=single planner.anytime=True" in text
     if name == "bench_mchs_cell":

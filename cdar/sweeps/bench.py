@@ -72,6 +72,41 @@ def with_root_bounds(df: pd.DataFrame, jobs: Path) -> pd.DataFrame:
     return df.assign(root_bound=bounds)
 
 
+def geometry_free_steps(instance: Any, time_limit: float) -> Optional[int]:
+    """The optimal MC makespan with no buffer room (buffers anywhere, free of geometry), or None when the
+    exact search does not finish within ``time_limit`` seconds.
+
+    This is the optimum of the plain action model, the schedule an exact search without buffer
+    room returns: a plan that must place its buffers can be longer, never shorter.
+
+    >>> from cdar.catalog import load_instance_file
+    >>> geometry_free_steps(load_instance_file("fig2_right"), time_limit=10)
+    3
+    """
+    from cdar.planners.base import Budget, BudgetExceeded
+    from cdar.planners.mchs import StepScheduler
+
+    try:
+        return StepScheduler()(instance, Budget(time_limit)).length
+    except BudgetExceeded:
+        return None
+
+
+def with_geometry_free(df: pd.DataFrame, jobs: Path, time_limit: float) -> pd.DataFrame:
+    """``df`` with a ``geometry_free`` column: :func:`geometry_free_steps` of each successful two-arm job's
+    stored instance (NaN for other rows and where the search did not finish in ``time_limit`` s)."""
+    from cdar.formats import load_instance
+
+    steps = []
+    for key, planner, status in zip(df["job_key"], df["planner"], df["status"]):
+        path = jobs / str(key) / "instance.json"
+        found = None
+        if status == "success" and planner != "single" and path.is_file():
+            found = geometry_free_steps(load_instance(path), time_limit)
+        steps.append(float("nan") if found is None else found)
+    return df.assign(geometry_free=steps)
+
+
 def code_revisions(df: pd.DataFrame, current: Optional[str] = None) -> tuple[str, bool]:
     """(a line naming the code its rows came from, whether that is one version of the sources).
 
@@ -133,12 +168,15 @@ def cell_table(df: pd.DataFrame) -> str:
     for ``single``, MC steps otherwise) over the root bound, ``model_lower_bound`` and
     ``mc_lower_bound`` (over the solved runs); how many were proved optimal in the planner's model
     and the largest ``bound_factor``; median and max ``plan_time`` (wall), median ``plan_cpu``.
+    With a ``geometry_free`` column (:func:`with_geometry_free`): the mean steps above the
+    geometry-free optimum over the solved runs where it was found, and how many those were.
     """
+    free = "geometry_free" in df.columns
     head = [
         "| planner | D | n | solved | fall-back | repairs (mean) | length / root bound | length / model bound "
         "| length / mc_lower_bound | model-optimal | bound_factor (max) | median / max plan time (s) "
-        "| median CPU (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| median CPU (s) |" + (" steps above geometry-free optimum (mean, of) |" if free else ""),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if free else ""),
     ]
     lines = []
     for (planner, D, n), cell in df.groupby(["planner", "instance.density", "instance.n"], sort=True):
@@ -150,9 +188,14 @@ def cell_table(df: pd.DataFrame) -> str:
             f"{fmt(_ratio(ok, metric, 'model_lower_bound'))} | {fmt(_ratio(ok, metric, 'mc_lower_bound'))} | "
             f"{int(ok.model_optimal.fillna(False).sum())} | {fmt(ok.bound_factor.max())} | "
             f"{fmt(cell.plan_time.median(), '.2f')} / {fmt(cell.plan_time.max(), '.1f')} | "
-            f"{fmt(cell.plan_cpu.median(), '.2f')} |"
+            f"{fmt(cell.plan_cpu.median(), '.2f')} |" + (f" {_above(ok, metric)} |" if free else "")
         )
     return "\n".join(head + lines)
+
+
+def _above(ok: pd.DataFrame, metric: str) -> str:
+    have = ok[ok.geometry_free.notna()]
+    return f"{fmt(_mean(have[metric] - have.geometry_free), '.2f')} ({len(have)})"
 
 
 def configuration(df: pd.DataFrame) -> tuple[str, bool]:
