@@ -237,6 +237,9 @@ class PlanResult:
     nodes: int
     metrics: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    #: CPU seconds of this process over the same span as ``plan_time`` (None when not measured): on a
+    #: shared machine the wall clock carries other work's load, the CPU time does not.
+    plan_cpu: Optional[float] = None
 
     @property
     def success(self) -> bool:
@@ -283,12 +286,14 @@ class Planner:
         # A line when planning starts and one when it ends: a run shorter than the 5 s grid still shows its
         # progress, and the log of a longer one has no silent first or last seconds.
         budget.beat()
+        cpu_started = time.process_time()
         try:
             with budget.ticking():
                 outcome = self._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
+        plan_cpu = time.process_time() - cpu_started
         outcome.stats["mc_lower_bound"] = lower
         plan, status, message = outcome.plan, outcome.status, outcome.message
         metrics: dict[str, Any] = {}
@@ -319,6 +324,7 @@ class Planner:
             nodes=budget.nodes,
             metrics=metrics,
             stats=outcome.stats,
+            plan_cpu=plan_cpu,
         )
 
 
