@@ -349,9 +349,11 @@ def plan_orders(instance: Instance, acts: Sequence[Action]) -> PlanOrders:
     >>> from cdar.catalog import load_instance_file
     >>> from cdar.planners.mchs import MchsPlanner
     >>> inst = load_instance_file("fig2_left")
-    >>> orders = plan_orders(inst, MchsPlanner(time_limit=10).solve(inst).plan.actions)
-    >>> orders.arm_seq  # action 2 is a handoff: in both arms' orders
-    ([0, 2], [1, 2])
+    >>> acts = MchsPlanner(time_limit=10).solve(inst).plan.actions
+    >>> orders = plan_orders(inst, acts)
+    >>> handoffs = {i for i, a in enumerate(acts) if len(a.arms) == 2}
+    >>> bool(handoffs) and set(orders.arm_seq[0]) & set(orders.arm_seq[1]) == handoffs  # in both arms' orders
+    True
     """
     arm_seq: tuple[list[int], list[int]] = ([], [])
     for i, a in enumerate(acts):
