@@ -1,0 +1,38 @@
+"""The console scripts: a tool whose extra is missing stops with one line and exit 2."""
+
+import builtins
+import subprocess
+import sys
+
+import pytest
+
+from cdar import console
+from cdar.errors import BAD_INPUT
+
+
+@pytest.mark.parametrize("script", ["run", "sweep"])
+def test_a_missing_extra_is_one_line_and_exit_2(script, monkeypatch, capsys):
+    real_import = builtins.__import__
+
+    def without_hydra(name, *args, **kwargs):
+        if name == "hydra" or name.startswith("hydra."):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return real_import(name, *args, **kwargs)
+
+    for mod in ("cdar.run", "cdar.sweeps.cli"):
+        monkeypatch.delitem(sys.modules, mod, raising=False)
+    monkeypatch.setattr(builtins, "__import__", without_hydra)
+    with pytest.raises(SystemExit) as stop:
+        getattr(console, script)()
+    assert stop.value.code == BAD_INPUT
+    assert capsys.readouterr().err == "error: hydra is not installed: it comes with pip install 'cdar[cli]'\n"
+
+
+def test_the_scripts_start_their_tools():
+    out = subprocess.run(
+        [sys.executable, "-c", "import sys; sys.argv = ['cdar-sweep', '--help']; from cdar.console import sweep; sweep()"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0 and "experiment" in out.stdout, out.stderr
