@@ -30,7 +30,7 @@ def test_a_missing_extra_is_one_line_and_exit_2(script, monkeypatch, capsys):
 
 def test_the_scripts_start_their_tools():
     out = subprocess.run(
-        [sys.executable, "-c", "import sys; sys.argv = ['cdar-sweep', '--help']; from cdar.console import sweep; sweep()"],
+        [sys.executable, "-c", "import sys; sys.argv = ['cdar-sweep', '--help']; import cdar.console as c; c.sweep()"],
         capture_output=True,
         text=True,
         timeout=120,
