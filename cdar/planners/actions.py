@@ -52,12 +52,15 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterator, NamedTuple
+from typing import TYPE_CHECKING, Iterator, NamedTuple, Optional
 
 import numpy as np
 
 from cdar.dependency import dependency_matrix
 from cdar.model import ARM0, ARM1, BOTH
+
+if TYPE_CHECKING:
+    from cdar.model import Instance
 
 S, G, B0, B1, BS = 0, 1, 2, 3, 4
 STATUS_NAMES = ("S", "G", "B0", "B1", "BS")
@@ -69,7 +72,7 @@ class Move(NamedTuple):
     """One primitive action: ``object`` goes from status ``src`` to ``dst`` by ``arms``."""
 
     object: int
-    arms: tuple
+    arms: tuple[int, ...]
     src: int
     dst: int
 
@@ -78,7 +81,10 @@ class Move(NamedTuple):
         return f"Move(o{self.object} arm{arms} {STATUS_NAMES[self.src]}->{STATUS_NAMES[self.dst]})"
 
 
-Step = tuple  # tuple[Move, ...]: the moves of one action step
+#: An arrangement state: one status (``S``, ``G``, ``B0``, ``B1``, ``BS``) per object.
+State = tuple[int, ...]
+#: The moves of one action step, arm 0's first.
+Step = tuple[Move, ...]
 
 
 @dataclass(frozen=True)
@@ -93,16 +99,16 @@ class Problem:
     """
 
     n: int
-    start_mask: tuple
-    goal_mask: tuple
-    blockers: tuple
-    blocking: tuple
+    start_mask: tuple[int, ...]
+    goal_mask: tuple[int, ...]
+    blockers: tuple[tuple[int, ...], ...]
+    blocking: tuple[tuple[int, ...], ...]
     shared: bool
-    arms: tuple = (0, 1)
-    home: tuple = ()  # objects whose start is their goal: at G from the start
+    arms: tuple[int, ...] = (0, 1)
+    home: tuple[int, ...] = ()  # objects whose start is their goal: at G from the start
 
     @classmethod
-    def from_instance(cls, instance, arms: tuple = (0, 1)) -> "Problem":
+    def from_instance(cls, instance: Instance, arms: tuple[int, ...] = (0, 1)) -> "Problem":
         dep = dependency_matrix(instance)
         blockers = tuple(tuple(np.nonzero(dep[i])[0].tolist()) for i in range(instance.n))
         blocking = tuple(tuple(np.nonzero(dep[:, j])[0].tolist()) for j in range(instance.n))
@@ -121,11 +127,11 @@ class Problem:
             home=home,
         )
 
-    def start_state(self) -> tuple:
+    def start_state(self) -> State:
         """Every object at its start, except those whose start is their goal (already ``G``)."""
         return tuple(G if i in self.home else S for i in range(self.n))
 
-    def goal_state(self) -> tuple:
+    def goal_state(self) -> State:
         return (G,) * self.n
 
     def status_mask(self, i: int, status: int) -> int:
@@ -136,7 +142,7 @@ class Problem:
             return self.goal_mask[i]
         return (ARM0, ARM1, BOTH)[status - B0]
 
-    def goal_free(self, state: tuple, i: int, lifted: int = -1) -> bool:
+    def goal_free(self, state: State, i: int, lifted: int = -1) -> bool:
         """Whether ``i``'s goal is free: no blocker at its start (``lifted`` has just left it)."""
         return all(state[j] != S or j == lifted for j in self.blockers[i])
 
@@ -147,15 +153,15 @@ class Problem:
         return BUFFER_OF_ARM[arm]
 
 
-def _needs_vacating(prob: Problem, state: tuple, j: int) -> bool:
+def _needs_vacating(prob: Problem, state: State, j: int) -> bool:
     """Whether object ``j`` (at S) blocks the goal of some object not at G."""
     return any(state[i] != G for i in prob.blocking[j])
 
 
-def arm_options(prob: Problem, state: tuple, arm: int) -> list:
+def arm_options(prob: Problem, state: State, arm: int) -> list[Move]:
     """Individual pick-n-places arm ``arm`` can do in ``state`` on its own (goals free now)."""
     bit = ARM_BIT[arm]
-    out = []
+    out: list[Move] = []
     for i, st in enumerate(state):
         if st == G:
             continue
@@ -172,11 +178,11 @@ def arm_options(prob: Problem, state: tuple, arm: int) -> list:
     return out
 
 
-def handoffs(prob: Problem, state: tuple) -> list:
+def handoffs(prob: Problem, state: State) -> list[Move]:
     """Coordinated handoffs: objects no single arm takes from their pose to their goal."""
     if len(prob.arms) < 2:
         return []
-    out = []
+    out: list[Move] = []
     for i, st in enumerate(state):
         if st == G:
             continue
@@ -192,11 +198,11 @@ def handoffs(prob: Problem, state: tuple) -> list:
     return out
 
 
-def coordinated(prob: Problem, state: tuple) -> list:
+def coordinated(prob: Problem, state: State) -> list[Step]:
     """Coordinated pick-n-places: one arm fills a goal whose last blocker the other arm clears."""
     if len(prob.arms) < 2:
         return []
-    out = []
+    out: list[Step] = []
     for i, st in enumerate(state):
         if st == G:
             continue
@@ -218,7 +224,7 @@ def coordinated(prob: Problem, state: tuple) -> list:
     return out
 
 
-def apply(state: tuple, step: Step) -> tuple:
+def apply(state: State, step: Step) -> State:
     """The state after ``step``."""
     s = list(state)
     for m in step:
@@ -226,16 +232,16 @@ def apply(state: tuple, step: Step) -> tuple:
     return tuple(s)
 
 
-def successors(prob: Problem, state: tuple) -> Iterator[tuple]:
+def successors(prob: Problem, state: State) -> Iterator[tuple[Step, State]]:
     """Every ``(step, next_state)`` of the repertoire, one per distinct next state.
 
     Steps are tuples of moves, arm 0's first. With a single arm in use only
     one-move steps are generated.
     """
-    seen = set()
+    seen: set[State] = set()
     opts = {k: arm_options(prob, state, k) for k in prob.arms}
 
-    def emit(step):
+    def emit(step: Step) -> Optional[State]:
         nxt = apply(state, step)
         if nxt not in seen:
             seen.add(nxt)

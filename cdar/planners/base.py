@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Optional
 
 from cdar.errors import PlannerError
+from cdar.model import Instance
 from cdar.plan import Plan, plan_metrics
 from cdar.registry import Registry
 from cdar.status import Status
@@ -43,7 +44,7 @@ STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""
 
-    def __init__(self, status: Status, message: str, stats: Optional[dict] = None):
+    def __init__(self, status: Status, message: str, stats: Optional[dict[str, Any]] = None):
         super().__init__(message)
         self.status = status
         self.stats = dict(stats or {})  # what the search knew when it stopped (kept in the result)
@@ -54,7 +55,7 @@ class NoPlanExists(Exception):
 
     status = FAILURE
 
-    def __init__(self, message: str, stats: Optional[dict] = None):
+    def __init__(self, message: str, stats: Optional[dict[str, Any]] = None):
         super().__init__(message)
         self.stats = dict(stats or {})
 
@@ -84,10 +85,12 @@ class Budget:
     time_limit: float = 300.0
     max_nodes: Optional[int] = None
     nodes: int = 0
-    started: Optional[float] = None
+    # The default None stands for the clock's reading when the budget is made: __post_init__ sets it,
+    # so every Budget holds a float here.
+    started: float = None  # type: ignore[assignment]
     clock: Callable[[], float] = time.perf_counter
     #: What the running search reports for the heartbeat (``expanded``, ``f``, ``lower_bound``, ``incumbent``).
-    progress: dict = field(default_factory=dict)
+    progress: dict[str, Any] = field(default_factory=dict)
     heartbeat: float = HEARTBEAT_EVERY
     _next_beat: float = field(default=0.0, init=False, repr=False)
 
@@ -210,10 +213,10 @@ class Planner:
         self.time_limit = float(time_limit)
         self.max_nodes = max_nodes
 
-    def _plan(self, instance, budget: Budget) -> Outcome:  # pragma: no cover - interface
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def solve(self, instance, budget: Optional[Budget] = None) -> PlanResult:
+    def solve(self, instance: Instance, budget: Optional[Budget] = None) -> PlanResult:
         """Plan for ``instance`` within the budget; the plan is validated before success is reported.
 
         ``budget`` is a fresh :class:`Budget` to plan under instead of the one
