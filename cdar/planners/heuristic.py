@@ -108,14 +108,28 @@ Example
 
 from __future__ import annotations
 
-from cdar.model import ARM0, ARM1, BOTH
-from cdar.planners.actions import G, Problem, S
+from typing import Iterable, Mapping, Optional, Protocol, Sequence
 
-_SHARE = {BOTH: (0, 0, 1), ARM0: (1, 0, 0), ARM1: (0, 1, 0)}
+from cdar.model import ARM0, ARM1, BOTH, Instance
+from cdar.planners.actions import G, Problem, S, State
+
+#: Algorithm 1's ``(c0, c1, shared)`` counts: arm 0's, arm 1's and the shared cost.
+Counts = tuple[int, int, int]
+#: ``table[i][status]``: object i's :data:`Counts` share in each of the five statuses (:func:`contribution_table`).
+ContributionTable = tuple[tuple[Counts, ...], ...]
+
+
+class HeuristicOfCounts(Protocol):
+    """A heuristic of the counts, as :func:`h_of_counts`: ``extra`` actions either arm may take are added."""
+
+    def __call__(self, c0: int, c1: int, shared: int, extra: int = 0) -> int: ...
+
+
+_SHARE: dict[int, Counts] = {BOTH: (0, 0, 1), ARM0: (1, 0, 0), ARM1: (0, 1, 0)}
 
 
 # -- Algorithm 1 -------------------------------------------------------------------------
-def contribution(prob, i: int, status: int) -> tuple:
+def contribution(prob: Problem, i: int, status: int) -> Counts:
     """Object ``i``'s ``(c0, c1, shared)`` share of Algorithm 1's costs in ``status``.
 
     >>> from cdar.planners.actions import Problem, B1
@@ -128,7 +142,7 @@ def contribution(prob, i: int, status: int) -> tuple:
     return _SHARE.get(prob.status_mask(i, status) & prob.goal_mask[i], (1, 1, 0))
 
 
-def contribution_table(prob) -> tuple:
+def contribution_table(prob: Problem) -> ContributionTable:
     """``table[i][status]`` = :func:`contribution` of object i in each of the five statuses.
 
     The search keeps the counts of a state and updates them by the moved
@@ -149,7 +163,7 @@ def h_of_counts(c0: int, c1: int, shared: int, extra: int = 0) -> int:
     return max(c0, c1, (c0 + c1 + shared + extra + 1) // 2)
 
 
-def cost_counts(prob, state: tuple) -> tuple:
+def cost_counts(prob: Problem, state: State) -> Counts:
     """``(c0, c1, shared)`` of Algorithm 1 for ``state``: the sum of its objects' :func:`contribution`."""
     c0 = c1 = shared = 0
     for i, st in enumerate(state):
@@ -160,18 +174,18 @@ def cost_counts(prob, state: tuple) -> tuple:
     return c0, c1, shared
 
 
-def mc_heuristic(prob, state: tuple) -> int:
+def mc_heuristic(prob: Problem, state: State) -> int:
     """``ceil(h(state))`` of Algorithm 1: ``h_of_counts(*cost_counts(prob, state))``."""
     return h_of_counts(*cost_counts(prob, state))
 
 
 # -- the buffer-forcing rule ---------------------------------------------------------------
-def crossing_objects(prob) -> tuple:
+def crossing_objects(prob: Problem) -> tuple[bool, ...]:
     """``out[i]``: whether no arm reaches both object i's start and goal (it must cross between the arms)."""
     return tuple(not (prob.start_mask[i] & prob.goal_mask[i]) for i in range(prob.n))
 
 
-def swappable(prob, a: int, b: int) -> bool:
+def swappable(prob: Problem, a: int, b: int) -> bool:
     """Whether a coordinated swap can exchange objects ``a`` and ``b``: one arm reaches start and goal of each.
 
     >>> from cdar.planners.actions import Problem
@@ -187,7 +201,9 @@ def swappable(prob, a: int, b: int) -> bool:
     return bool((fa & ARM0 and fb & ARM1) or (fa & ARM1 and fb & ARM0))
 
 
-def forces_buffer(prob, objects, crossing_free: bool, crossing=None) -> bool:
+def forces_buffer(
+    prob: Problem, objects: Sequence[int], crossing_free: bool, crossing: Optional[Sequence[bool]] = None
+) -> bool:
     """The rule: whether a strongly connected set of objects at their starts costs an extra action.
 
     Three or more objects do, and a 2-cycle does unless a coordinated swap
@@ -214,7 +230,9 @@ def forces_buffer(prob, objects, crossing_free: bool, crossing=None) -> bool:
     return True
 
 
-def buffer_components(prob, nodes, crossing_free: bool, crossing=None) -> list:
+def buffer_components(
+    prob: Problem, nodes: Iterable[int], crossing_free: bool, crossing: Optional[Sequence[bool]] = None
+) -> list[tuple[int, ...]]:
     """The strongly connected components among ``nodes`` (objects at their starts) that :func:`forces_buffer`.
 
     Each as a sorted tuple.
@@ -234,12 +252,17 @@ def buffer_components(prob, nodes, crossing_free: bool, crossing=None) -> list:
     ]
 
 
-def strongly_connected(nodes, adj) -> list:
+def strongly_connected(nodes: Iterable[int], adj: Mapping[int, Sequence[int]]) -> list[list[int]]:
     """Strongly connected components (iterative Tarjan) of the graph ``adj`` on ``nodes``.
 
     >>> sorted(map(sorted, strongly_connected([0, 1, 2, 3], {0: [1], 1: [0, 2], 2: [3], 3: [2]})))
     [[0, 1], [2, 3]]
     """
+    index: dict[int, int]
+    low: dict[int, int]
+    on_stack: set[int]
+    stack: list[int]
+    out: list[list[int]]
     index, low, on_stack, stack, out = {}, {}, set(), [], []
     counter = 0
     for root in nodes:
@@ -267,7 +290,7 @@ def strongly_connected(nodes, adj) -> list:
             if recurse:
                 continue
             if low[v] == index[v]:
-                comp = []
+                comp: list[int] = []
                 while True:
                     w = stack.pop()
                     on_stack.discard(w)
@@ -281,8 +304,8 @@ def strongly_connected(nodes, adj) -> list:
     return out
 
 
-def _bits(mask: int) -> list:
-    out = []
+def _bits(mask: int) -> list[int]:
+    out: list[int] = []
     while mask:
         low = mask & -mask
         out.append(low.bit_length() - 1)
@@ -290,7 +313,7 @@ def _bits(mask: int) -> list:
     return out
 
 
-def _state_key(state: tuple) -> int:
+def _state_key(state: State) -> int:
     key = 0
     for i, st in enumerate(state):
         if st == S:
@@ -316,9 +339,9 @@ class BufferBound:
     1
     """
 
-    def __init__(self, prob):
+    def __init__(self, prob: Problem):
         self.prob = prob
-        self.cache: dict = {}
+        self.cache: dict[int, int] = {}  # a cyclic component's objects at S -> its count
         self.crossing = crossing_objects(prob)
         everyone = list(range(prob.n))
         comps = strongly_connected(everyone, {i: list(prob.blockers[i]) for i in everyone})
@@ -326,7 +349,7 @@ class BufferBound:
         # objects of a scene are in no cycle: only the whole graph's cyclic components matter.
         self.components = [sum(1 << i for i in c) for c in comps if len(c) >= 2]
 
-    def __call__(self, state: tuple) -> int:
+    def __call__(self, state: State) -> int:
         key = _state_key(state)
         extra = 0
         cache = self.cache
@@ -375,7 +398,7 @@ class CyclePackingBound:
     MAX_SHORT = 4  # longest simple cycles listed exhaustively
     MAX_POOL = 4000  # cap on listed cycles per component, so construction stays fast on dense graphs
 
-    def __init__(self, prob, every_plan: bool = False):
+    def __init__(self, prob: Problem, every_plan: bool = False):
         self.prob = prob
         self.every_plan = every_plan
         self.crossing_free = prob.shared and not every_plan
@@ -385,15 +408,15 @@ class CyclePackingBound:
         ok = set(allowed)
         self.adj = [tuple(j for j in prob.blockers[i] if j in ok) if i in ok else () for i in range(prob.n)]
         comps = strongly_connected(allowed, {i: list(self.adj[i]) for i in allowed})
-        self.components = []
+        self.components: list[tuple[int, tuple[int, ...]]] = []  # (objects as a bit mask, its cycle pool)
         for c in comps:
             if len(c) >= 2:
                 mask = sum(1 << i for i in c)
                 self.components.append((mask, self._pool(sorted(c), mask)))
-        self.cache: dict = {}  # a component's objects at S -> its count
-        self.sets: dict = {}  # a component's objects at S -> its counted sets (bit masks)
+        self.cache: dict[int, int] = {}  # a component's objects at S -> its count
+        self.sets: dict[int, tuple[int, ...]] = {}  # a component's objects at S -> its counted sets (bit masks)
 
-    def __call__(self, state: tuple) -> int:
+    def __call__(self, state: State) -> int:
         key = _state_key(state)
         extra = 0
         cache = self.cache
@@ -405,7 +428,7 @@ class CyclePackingBound:
             extra += hit
         return extra
 
-    def family(self, state: tuple) -> tuple:
+    def family(self, state: State) -> tuple[int, dict[int, int]]:
         """``(bound(state), owner)``: ``owner`` maps each object of a counted set to that set's index.
 
         The counted sets (packed cycles and costly leftover components) are
@@ -423,7 +446,7 @@ class CyclePackingBound:
         (3, [(1, 1), (2, 0), (3, 0), (4, 1), (5, 2), (6, 2)])
         """
         key = _state_key(state)
-        owner: dict = {}
+        owner: dict[int, int] = {}
         extra = 0
         for mask, pool in self.components:
             sub = key & mask
@@ -443,10 +466,10 @@ class CyclePackingBound:
                     c ^= low
         return extra, owner
 
-    def packing(self, state: tuple) -> list:
+    def packing(self, state: State) -> list[tuple[int, ...]]:
         """The packed cycles of ``state`` (each a sorted tuple of objects), then the costly leftover components."""
         key = _state_key(state)
-        out = []
+        out: list[tuple[int, ...]] = []
         for mask, pool in self.components:
             sub = key & mask
             used, cycles = self._pack(sub, pool)
@@ -454,12 +477,13 @@ class CyclePackingBound:
             out += self._leftover(sub & ~used)
         return out
 
-    def _count(self, sub: int, pool: tuple) -> int:
+    def _count(self, sub: int, pool: tuple[int, ...]) -> int:
         used, cycles = self._pack(sub, pool)
         return len(cycles) + len(self._leftover(sub & ~used))
 
     @staticmethod
-    def _pack(sub: int, pool: tuple) -> tuple:
+    def _pack(sub: int, pool: tuple[int, ...]) -> tuple[int, list[int]]:
+        cycles: list[int]
         used, cycles = 0, []
         for c in pool:
             if c & sub == c and not c & used:
@@ -467,7 +491,7 @@ class CyclePackingBound:
                 cycles.append(c)
         return used, cycles
 
-    def _leftover(self, rest: int) -> list:
+    def _leftover(self, rest: int) -> list[tuple[int, ...]]:
         if rest & (rest - 1) == 0:
             return []  # fewer than two objects
         nodes = _bits(rest)
@@ -478,10 +502,10 @@ class CyclePackingBound:
             if (len(c) >= 3 if self.every_plan else forces_buffer(self.prob, c, self.crossing_free, self.crossing))
         ]
 
-    def _pool(self, comp: list, mask: int) -> tuple:
+    def _pool(self, comp: list[int], mask: int) -> tuple[int, ...]:
         """Costly cycles (as bit masks) of one component, shortest first."""
         adj, prob = self.adj, self.prob
-        found = set()
+        found: set[int] = set()
         for v in comp:
             for u in adj[v]:
                 if not self.every_plan and u > v and mask >> u & 1 and v in adj[u] and not swappable(prob, v, u):
@@ -502,11 +526,11 @@ class CyclePackingBound:
             for u in adj[v]:
                 if not mask >> u & 1 or u == v:
                     continue
-                prev = {u: None}
+                prev: dict[int, Optional[int]] = {u: None}
                 frontier = [u]
-                hit = None
+                hit: Optional[int] = None
                 while frontier and hit is None:
-                    nxt = []
+                    nxt: list[int] = []
                     for x in frontier:
                         for y in adj[x]:
                             if y == v and x != u:
@@ -520,15 +544,15 @@ class CyclePackingBound:
                     frontier = nxt
                 if hit is not None:
                     cyc = 1 << v
-                    x = hit
-                    while x is not None:
-                        cyc |= 1 << x
-                        x = prev[x]
+                    back: Optional[int] = hit  # the path's vertices, from the last back to u
+                    while back is not None:
+                        cyc |= 1 << back
+                        back = prev[back]
                     found.add(cyc)
         return tuple(sorted(found, key=lambda c: (bin(c).count("1"), c)))
 
 
-def mc_lower_bound(instance) -> int:
+def mc_lower_bound(instance: Instance) -> int:
     """A lower bound on the MC makespan of every plan of ``instance`` that :func:`cdar.validate.validate_plan` accepts.
 
     ``ceil((m + P) / 2)`` (at least 1 when ``m > 0``), with ``m`` the objects
