@@ -37,12 +37,23 @@ True
 from __future__ import annotations
 
 import math
-from typing import Callable, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 from cdar.model import ARM0, ARM1
-from cdar.planners.actions import B0, B1, BS, G, Move, Problem, S
+from cdar.planners.actions import B0, B1, BS, G, Move, Problem, S, State, Step
+from cdar.planners.heuristic import ContributionTable, Counts
 
-Counts = tuple  # (c0, c1, shared)
+#: A child of a state: ``(step, next state, the next state's counts)``.
+Child = tuple[Step, State, Counts]
+# An operator entry: (move, object, next-state key, delta code, dst, (move,) as a one-move step).
+_Entry = tuple[Move, int, int, int, int, Step]
+_Row = tuple[_Entry, ...]
+# A coordinated step: (moves, delta code, key, object a, dst a, object b, dst b).
+_CoordStep = tuple[Step, int, int, int, int, int, int]
+# (b, the steps if b's goal is blocked after the step, the steps if it is free).
+_CoordVariants = tuple[int, tuple[_CoordStep, ...], tuple[_CoordStep, ...]]
+# {1 << b: _CoordVariants} over the blockers b of an object; None if there is none.
+_CoordRow = Optional[dict[int, _CoordVariants]]
 
 _ARM_BIT = (ARM0, ARM1)
 _BUFFER = (B0, B1)
@@ -56,17 +67,17 @@ def _code(d0: int, d1: int, ds: int) -> int:
 
 _AT_S = bytes.maketrans(bytes(range(5)), b"10000")  # status -> whether it is S, as a binary digit
 _NOT_G = bytes.maketrans(bytes(range(5)), b"10111")
-_MISS = object()
+_MISS: Any = object()  # a sentinel; Any, so that dict.get(key, _MISS) keeps the dict's value type
 
 
-def _bits(state: tuple, digits: bytes) -> int:
+def _bits(state: State, digits: bytes) -> int:
     """The set of objects whose status maps to 1 under ``digits``, as a bit mask (bit i: object i)."""
     return int(bytes(state).translate(digits)[::-1], 2)
 
 
-def _classes(opts: list) -> dict:
+def _classes(opts: list[_Entry]) -> dict[int, list[int]]:
     """``{delta code: [indices into opts]}``, indices ascending."""
-    out: dict = {}
+    out: dict[int, list[int]] = {}
     for j, e in enumerate(opts):
         idx = out.get(e[3])
         if idx is None:
@@ -86,7 +97,7 @@ class OperatorTable:
     ``object * 5 + dst``.
     """
 
-    def __init__(self, prob: Problem, table: tuple):
+    def __init__(self, prob: Problem, table: ContributionTable):
         if any(v not in (0, 1) for row in table for triple in row for v in triple):
             raise ValueError("table entries must be 0 or 1: two-move deltas must fit the delta codes")
         self.prob, self.table = prob, table
@@ -98,7 +109,7 @@ class OperatorTable:
         }
 
         # An entry is (move, object, next-state key, delta code, dst, (move,) as a one-move step).
-        def entry(i, arms_, src, dst):
+        def entry(i: int, arms_: tuple[int, ...], src: int, dst: int) -> _Entry:
             a, b = table[i][src], table[i][dst]
             move = Move(i, arms_, src, dst)
             return (move, i, i * 5 + dst, _code(b[0] - a[0], b[1] - a[1], b[2] - a[2]), dst, (move,))
@@ -107,11 +118,11 @@ class OperatorTable:
         # goal is free (no blocker at S) and, at S, whether it blocks the goal of an object not at
         # G. Rows are indexed by st * 4 + 2 * free + vacate and hold the entries to emit, in the
         # order of actions.arm_options (per arm) and actions.handoffs.
-        def arm_row(i, k, st, free, vacate):
+        def arm_row(i: int, k: int, st: int, free: int, vacate: int) -> _Row:
             bit = _ARM_BIT[k]
             if st == G or not prob.status_mask(i, st) & bit:
                 return ()
-            out = []
+            out: list[_Entry] = []
             if prob.goal_mask[i] & bit and free:
                 out.append(entry(i, (k,), st, G))
             if st == S:
@@ -121,7 +132,7 @@ class OperatorTable:
                     out.append(entry(i, (k,), S, BS))
             return tuple(out)
 
-        def hand_row(i, st, free):
+        def hand_row(i: int, st: int, free: int) -> _Row:
             smask = prob.status_mask(i, st)
             if st == G or not self.two or smask & prob.goal_mask[i]:
                 return ()
@@ -133,22 +144,22 @@ class OperatorTable:
         flags = [(st, free, vacate) for st in range(5) for free in (0, 1) for vacate in (0, 1)]
         base = self.key_base = 5 * n  # pair keys (1 + a) * key_base + b never collide with single keys
 
-        def pair_key(ka, kb):
+        def pair_key(ka: int, kb: int) -> int:
             if ka // 5 == kb // 5:  # both moves on one object: the later one decides the state
                 return kb
             return (1 + ka) * base + kb if ka < kb else (1 + kb) * base + ka
 
-        def coord_row(i, st):
+        def coord_row(i: int, st: int) -> _CoordRow:
             # {1 << b: (b, steps if b's goal is blocked after the step, steps if it is free)} over
             # the blockers b of i, each step as (moves, code, key, o_a, dst_a, o_b, dst_b) in
             # actions.coordinated's order; None if there is none.
             if st == G or not self.two:
                 return None
-            out = {}
+            out: dict[int, _CoordVariants] = {}
             for b in prob.blockers[i]:
-                variants = []
+                variants: list[tuple[_CoordStep, ...]] = []
                 for b_free in (False, True):
-                    steps = []
+                    steps: list[_CoordStep] = []
                     for k, other in ((0, 1), (1, 0)):
                         bit, other_bit = _ARM_BIT[k], _ARM_BIT[other]
                         if not (
@@ -166,13 +177,15 @@ class OperatorTable:
                         )
                     variants.append(tuple(steps))
                 if any(variants):
-                    out[1 << b] = (b, *variants)
+                    out[1 << b] = (b, variants[0], variants[1])
             return out or None
 
         # rows[i][st * 4 + 2 * free + vacate] = (arm 0's entries, arm 1's entries, handoffs,
         # coordinated steps) when both arms are in use, else (the arm's entries,)
         coord = [[coord_row(i, st) for st in range(5)] for i in range(n)]
-        self.rows = tuple(
+        # Any: a row is (_Row, _Row, _Row, _CoordRow) when both arms are in use (self.two), else
+        # (_Row,), which the type cannot tie to self.two.
+        self.rows: tuple[tuple[tuple[Any, ...], ...], ...] = tuple(
             tuple(
                 (arm_row(i, 0, *f), arm_row(i, 1, *f), hand_row(i, f[0], f[1]), coord[i][f[0]])
                 if self.two
@@ -186,33 +199,33 @@ class OperatorTable:
 
     def select(
         self,
-        state: tuple,
+        state: State,
         counts: Counts,
         keep: Union[Callable[[int, int, int], bool], float],
         f_of: Callable[[int, int, int], float],
         every: Optional[Callable[[], None]] = None,
-    ) -> tuple:
+    ) -> tuple[list[Child], float]:
         """``(kept, later)``: see :func:`selected_successors`.
 
         ``every`` is called once per option of arm 0 while pairs are built (a
         budget check: at n = 300 one state keeps tens of thousands of pairs).
         """
         later = math.inf
-        kept: list = []
+        kept: list[Child] = []
         if not state:
             return kept, later
         c0, c1, cs = counts
         decode = self.decode
-        verdict: dict = {}  # delta code -> child counts if kept, else None
+        verdict: dict[int, Optional[Counts]] = {}  # delta code -> child counts if kept, else None
 
         bound = None if callable(keep) else keep
 
-        def judge(code):
+        def judge(code: int) -> Optional[Counts]:
             nonlocal later
             d0, d1, ds = decode[code]
             c = (c0 + d0, c1 + d1, cs + ds)
             if bound is None:
-                if keep(*c):
+                if keep(*c):  # type: ignore[operator]  # bound is None: keep is the callable
                     verdict[code] = c
                     return c
                 f = f_of(*c)
@@ -231,10 +244,13 @@ class OperatorTable:
         at_s, not_g = _bits(state, _AT_S), _bits(state, _NOT_G)
         blocker_bits, blocking_bits = self.blocker_bits, self.blocking_bits
         two, rows = self.two, self.rows
-        opts0: list = []
-        opts1: list = []
-        hands: list = []
-        coord = []
+        opts0: list[_Entry] = []
+        opts1: list[_Entry] = []
+        hands: list[_Entry] = []
+        coord: list[tuple[int, int, _CoordVariants]] = []
+        r0: _Row
+        r1: _Row
+        rh: _Row
         if two:
             for i, st in enumerate(state):
                 if st == G:
@@ -271,9 +287,9 @@ class OperatorTable:
         get = verdict.get
         classes0 = _classes(opts0)
         classes1 = _classes(opts1) if two else {}
-        seen = set()
+        seen: set[int] = set()
         for opts, classes in ((opts0, classes0), (opts1, classes1)):
-            lists = []
+            lists: list[list[int]] = []
             for code, idx in classes.items():
                 c = get(code, _MISS)
                 if c is _MISS:
@@ -287,13 +303,14 @@ class OperatorTable:
                 if e[2] not in seen:
                     seen.add(e[2])
                     o = e[1]
-                    kept.append((e[5], state[:o] + (e[4],) + state[o + 1 :], verdict[e[3]]))
+                    # verdict: a kept class's entry is its counts, never None
+                    kept.append((e[5], state[:o] + (e[4],) + state[o + 1 :], verdict[e[3]]))  # type: ignore[arg-type]
         if not two:
             return kept, later
 
         base = self.key_base
 
-        def double(ea, eb, c):
+        def double(ea: _Entry, eb: _Entry, c: Counts) -> None:
             ka, kb = ea[2], eb[2]
             key = (1 + ka) * base + kb if ka < kb else (1 + kb) * base + ka
             if key in seen:
@@ -330,7 +347,7 @@ class OperatorTable:
 
         # Pairs of arm 0's and arm 1's options on different objects, m0-major. Decide per pair of
         # delta classes; build states only in the kept class pairs.
-        allowed = {}  # arm 0 code -> sorted indices into opts1 of its kept class pairs
+        allowed: dict[int, list[int]] = {}  # arm 0 code -> sorted indices into opts1 of its kept class pairs
         for code0, idx0 in classes0.items():
             lists = []
             for code1, idx1 in classes1.items():
@@ -353,31 +370,33 @@ class OperatorTable:
         if not allowed:
             return kept, later
         for e0 in opts0:
-            idx = allowed.get(e0[3])
-            if idx is None:
+            partners = allowed.get(e0[3])
+            if partners is None:
                 continue
             if every is not None:
                 every()
             o0, code0 = e0[1], e0[3]
-            for j in idx:
+            for j in partners:
                 e1 = opts1[j]
                 if e1[1] != o0:
-                    double(e0, e1, verdict[code0 + e1[3]])
+                    # verdict: a kept class pair's entry is its counts, never None
+                    double(e0, e1, verdict[code0 + e1[3]])  # type: ignore[arg-type]
         return kept, later
 
 
-_cache: list = [None]  # the last (prob, table, OperatorTable), held so the identity check is sound
+# The last (prob, table, OperatorTable), held so the identity check is sound.
+_cache: list[Optional[tuple[Problem, ContributionTable, OperatorTable]]] = [None]
 
 
 def selected_successors(
     prob: Problem,
-    state: tuple,
-    table: tuple,
+    state: State,
+    table: ContributionTable,
     counts: Counts,
     keep: Union[Callable[[int, int, int], bool], float],
     f_of: Callable[[int, int, int], float],
     ops: Optional[OperatorTable] = None,
-) -> tuple:
+) -> tuple[list[Child], float]:
     """The children of ``state`` whose counts pass ``keep``, and the least ``f_of`` of the others.
 
     Returns ``(kept, later)``. ``kept`` is the list of ``(step, next_state,
@@ -407,13 +426,13 @@ def selected_successors(
 
 def filtered_successors(
     prob: Problem,
-    state: tuple,
-    table: tuple,
+    state: State,
+    table: ContributionTable,
     counts: Counts,
     bound: float,
     f_of: Callable[[int, int, int], float],
     every: Optional[Callable[[], None]] = None,
-) -> tuple:
+) -> tuple[list[Child], float, int]:
     """The reference of :func:`selected_successors`: build every child of ``successors()``, then filter.
 
     Returns ``(kept, later, generated)``: the ``(step, next_state,
@@ -434,6 +453,7 @@ def filtered_successors(
     """
     from cdar.planners.actions import successors
 
+    kept: list[Child]
     kept, later, generated = [], math.inf, 0
     for step, nxt in successors(prob, state):
         generated += 1
