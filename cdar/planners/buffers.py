@@ -42,12 +42,13 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple, Optional
+from typing import Iterable, Mapping, NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from cdar.model import Instance
 from cdar.plan import Action
-from cdar.planners.actions import G, S
+from cdar.planners.actions import G, S, Step
 
 #: Most grid candidates tried for one buffer after the random samples fail.
 GRID_POINTS = 6000
@@ -60,20 +61,26 @@ class TimedMove(NamedTuple):
     """
 
     object: int
-    arms: tuple
+    arms: tuple[int, ...]
     src: int
     dst: int
     start: int
     end: int
-    exchange: Optional[tuple] = None
+    exchange: Optional[tuple[float, float]] = None
 
 
-def steps_to_timed(steps) -> list:
+#: A placed buffer: ``(object, pose, t_in, t_out)``, resting at ``pose`` over ``[t_in, t_out]``.
+BufferRest = tuple[int, np.ndarray, float, float]
+
+
+def steps_to_timed(steps: Iterable[Step]) -> list[TimedMove]:
     """Unit-length timed moves of a step schedule: step ``t`` spans ``[t, t + 1]``."""
     return [TimedMove(m.object, m.arms, m.src, m.dst, t, t + 1) for t, step in enumerate(steps) for m in step]
 
 
-def occupancy_times(moves, start: np.ndarray, goal: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+def occupancy_times(
+    moves: Iterable[TimedMove], start: np.ndarray, goal: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray]:
     """When each object leaves its start and when it first reaches its goal under ``moves`` (inf: never).
 
     An object that never moves and whose start is its goal is at its goal
@@ -88,7 +95,7 @@ def occupancy_times(moves, start: np.ndarray, goal: np.ndarray, tol: float) -> t
     n = len(start)
     lift_start = np.full(n, np.inf)
     set_goal = np.full(n, np.inf)
-    touched = set()
+    touched: set[int] = set()
     for m in moves:
         touched.add(m.object)
         if m.src == S:
@@ -111,23 +118,23 @@ class Allocation:
     ``positions`` is the arrangement the actions reach.
     """
 
-    actions: list
+    actions: list[Action]
     complete: bool
     cut: int
     positions: np.ndarray
     failed: Optional[TimedMove] = None
-    buffers: list = field(default_factory=list)  # (object, pose, t_in, t_out)
+    buffers: list[BufferRest] = field(default_factory=list)
 
 
 def allocate_buffers(
-    instance,
-    moves: list,
+    instance: Instance,
+    moves: Sequence[TimedMove],
     rng: np.random.Generator,
     samples: int = 400,
     batch: int = 100,
     start_positions: Optional[np.ndarray] = None,
     goal_positions: Optional[np.ndarray] = None,
-    preset: Optional[dict] = None,
+    preset: Optional[Mapping[tuple[int, float], tuple[float, float]]] = None,
 ) -> Allocation:
     """Place every buffer of ``moves`` (timed primitive moves) and return the concrete actions.
 
@@ -142,16 +149,16 @@ def allocate_buffers(
     n, r = len(start), instance.radius
     clearance = 2.0 * r + instance.min_gap
     moves = sorted(moves, key=lambda m: (m.start, m.end, m.object))
-    by_object: dict[int, list] = {i: [] for i in range(n)}
+    by_object: dict[int, list[TimedMove]] = {i: [] for i in range(n)}
     for m in moves:
         by_object[m.object].append(m)
 
     lift_start, set_goal = occupancy_times(moves, start, goal, instance.tol)
 
-    placed: list = []  # (object, pose, t_in, t_out)
+    placed: list[BufferRest] = []
     pos = start.copy()
-    actions: list = []
-    for idx, m in enumerate(moves):
+    actions: list[Action] = []
+    for m in moves:
         frm = pos[m.object].copy()
         if m.dst == G:
             to = goal[m.object]
@@ -200,31 +207,34 @@ def allocate_buffers(
     )
 
 
-def _next_move(object_moves: list, m: TimedMove) -> Optional[TimedMove]:
+def _next_move(object_moves: list[TimedMove], m: TimedMove) -> Optional[TimedMove]:
     later = [x for x in object_moves if x.start >= m.end and x is not m]
     return later[0] if later else None
 
 
 def _sample_buffer(
-    instance,
-    m,
-    frm,
-    goal_i,
-    t_in,
-    t_out,
-    take_arm,
-    start,
-    goal,
-    lift_start,
-    set_goal,
-    placed,
-    clearance,
-    rng,
-    samples,
-    batch,
-    chosen=None,
-):
-    """A free pose for ``m``'s buffer over ``[t_in, t_out]`` (``chosen`` if it is one), or None after ``samples`` tries."""
+    instance: Instance,
+    m: TimedMove,
+    frm: np.ndarray,
+    goal_i: np.ndarray,
+    t_in: float,
+    t_out: float,
+    take_arm: Optional[int],
+    start: np.ndarray,
+    goal: np.ndarray,
+    lift_start: np.ndarray,
+    set_goal: np.ndarray,
+    placed: list[BufferRest],
+    clearance: float,
+    rng: np.random.Generator,
+    samples: int,
+    batch: int,
+    chosen: Optional[tuple[float, float]] = None,
+) -> Optional[np.ndarray]:
+    """A free pose for ``m``'s buffer over ``[t_in, t_out]`` (``chosen`` if it is one).
+
+    None after ``samples`` tries and the grid sweep.
+    """
     i = m.object
     others = np.arange(len(start)) != i
     obstacles = [start[others & (lift_start >= t_in)], goal[others & (set_goal <= t_out)]]
@@ -233,26 +243,28 @@ def _sample_buffer(
     put_arm = m.arms[-1]  # the arm that sets it down: the receiver of a handoff
     lo, hi = instance.radius, instance.width - instance.radius
     for arm in {put_arm, take_arm} - {None}:
-        a, b = instance.reach[arm]
+        a, b = instance.reach[arm]  # type: ignore[index]  # None is taken out of the set
         lo, hi = max(lo, a), min(hi, b)
     if lo > hi:
         return None
     ylo, yhi = instance.radius, instance.height - instance.radius
 
-    def valid(cand):
+    def valid(cand: np.ndarray) -> np.ndarray:
         if len(obs) and len(cand):
             d = np.hypot(cand[:, None, 0] - obs[None, :, 0], cand[:, None, 1] - obs[None, :, 1]).min(axis=1)
             cand = cand[d >= clearance]
         return cand
 
-    def best(cand):
+    def best(cand: np.ndarray) -> np.ndarray:
         detour = np.hypot(*(cand - frm).T) + np.hypot(*(cand - goal_i).T)
-        return cand[int(np.argmin(detour))]
+        pose: np.ndarray = cand[int(np.argmin(detour))]  # a row of cand
+        return pose
 
     if chosen is not None:
         c = np.asarray(chosen, dtype=float)[None, :]
         if lo <= c[0, 0] <= hi and ylo <= c[0, 1] <= yhi and len(valid(c)):
-            return c[0]
+            pose: np.ndarray = c[0]
+            return pose
     tries = 0
     while tries < samples:
         k = min(batch, samples - tries)
@@ -274,7 +286,14 @@ def _sample_buffer(
     return None
 
 
-def _prefix(instance, moves, actions, failed, start, placed) -> Allocation:
+def _prefix(
+    instance: Instance,
+    moves: Sequence[TimedMove],
+    actions: list[Action],
+    failed: TimedMove,
+    start: np.ndarray,
+    placed: list[BufferRest],
+) -> Allocation:
     """The valid prefix before ``failed``: actions ending by the latest instant no move spans."""
     cut = failed.start
     while any(x.start < cut < x.end for x in moves):

@@ -55,8 +55,9 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from cdar.planners.actions import B0, B1, BS, G, S
-from cdar.planners.buffers import occupancy_times
+from cdar.model import Instance
+from cdar.planners.actions import B0, B1, BS, G, Move, S, State, Step
+from cdar.planners.buffers import TimedMove, occupancy_times
 
 #: Grid pitch as a fraction of the radius; the pitch grows when the table would need more points.
 ROOM_PITCH = 0.25
@@ -65,6 +66,10 @@ ROOM_POINTS = 6000
 #: Failed choices remembered per level of the placement searches (each later choice is compared
 #: with all of them).
 MAX_FAILED = 64
+
+#: A search key of a room search: a state's statuses, then one free-pose mask per buffered object
+#: in object order (:class:`BufferRoom`); a :data:`~cdar.planners.actions.State` when none is buffered.
+RoomKey = tuple[int, ...]
 
 
 def mask_of(flags: np.ndarray) -> int:
@@ -96,7 +101,7 @@ class RoomGrid:
     discs' centres that lazy allocation keeps.
     """
 
-    def __init__(self, instance):
+    def __init__(self, instance: Instance):
         r = instance.radius
         self.instance = instance
         self.clearance = 2.0 * r + instance.min_gap
@@ -111,10 +116,10 @@ class RoomGrid:
         self.points = np.column_stack([gx.ravel(), gy.ravel()])
         self.size = len(self.points)
 
-    def near(self, centres: np.ndarray) -> list:
+    def near(self, centres: np.ndarray) -> list[int]:
         """For each centre, the mask of grid points closer than ``clearance`` to it."""
         centres = np.asarray(centres, dtype=float).reshape(-1, 2)
-        out = []
+        out: list[int] = []
         for c in centres:
             d = np.hypot(self.points[:, 0] - c[0], self.points[:, 1] - c[1])
             out.append(mask_of(d < self.clearance))
@@ -138,16 +143,16 @@ class BufferRoom:
     a stay that began while more starts were occupied has fewer poses.
     """
 
-    def __init__(self, instance, grid: Optional[RoomGrid] = None):
+    def __init__(self, instance: Instance, grid: Optional[RoomGrid] = None):
         self.grid = grid or RoomGrid(instance)
         self.n = instance.n
         self.start_cover = tuple(self.grid.near(instance.start))
         self.goal_cover = tuple(self.grid.near(instance.goal))
         region = {B0: self.grid.in_reach((0,)), B1: self.grid.in_reach((1,)), BS: self.grid.in_reach((0, 1))}
         self.region = (0, 0, region[B0], region[B1], region[BS])  # indexed by status
-        self._near: dict = {}
-        self._packable: dict = {}
-        self._occupied: dict = {}
+        self._near: dict[int, int] = {}
+        self._packable: dict[tuple[int, ...], bool] = {}
+        self._occupied: dict[State, int] = {}
 
     def near_point(self, k: int) -> int:
         """The mask of grid points closer than the clearance to grid point ``k`` (cached)."""
@@ -156,7 +161,7 @@ class BufferRoom:
             hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
         return hit
 
-    def resting_ok(self, key: tuple, before: Optional[tuple] = None) -> bool:
+    def resting_ok(self, key: RoomKey, before: Optional[RoomKey] = None) -> bool:
         """Whether the buffers resting in ``key`` admit poses apart (pairs, then jointly).
 
         The end-of-step test that :meth:`step` leaves out. ``before`` is the key the step
@@ -170,7 +175,7 @@ class BufferRoom:
         changed = {i: m for i, m in now.items() if old.get(i) != m}
         return not changed or self._apart(changed, now)
 
-    def _apart(self, changed: dict, group: dict) -> bool:
+    def _apart(self, changed: dict[int, int], group: dict[int, int]) -> bool:
         """Whether the sets of ``group`` that changed (``changed``) still admit poses apart from the others.
 
         Pairs first, then the whole group jointly when it has three or more
@@ -235,12 +240,12 @@ class BufferRoom:
         budget = [max_nodes]
         near = self.near_point
 
-        def dfs(rest) -> bool:
+        def dfs(rest: list[int]) -> bool:
             if len(rest) <= 1:
                 return True
             rest = sorted(rest, key=int.bit_count)
             first, others = rest[0], rest[1:]
-            failed: list = []  # what earlier choices left the others, none of which worked
+            failed: list[list[int]] = []  # what earlier choices left the others, none of which worked
             m = first
             while m:
                 low = m & -m
@@ -265,7 +270,7 @@ class BufferRoom:
             self._packable[key] = ok
         return ok
 
-    def occupied(self, statuses: tuple) -> int:
+    def occupied(self, statuses: State) -> int:
         """Grid points too close to a start still occupied or a goal already filled in ``statuses`` (cached)."""
         hit = self._occupied.get(statuses)
         if hit is not None:
@@ -281,16 +286,16 @@ class BufferRoom:
             self._occupied[statuses] = occ
         return occ
 
-    def masks(self, key: tuple) -> dict:
+    def masks(self, key: RoomKey) -> dict[int, int]:
         """``{object: free-pose mask}`` of the buffered objects of a search key."""
         n = self.n
         buffered = [i for i in range(n) if key[i] >= B0]
         return dict(zip(buffered, key[n:]))
 
-    def root(self, statuses: tuple) -> Optional[tuple]:
+    def root(self, statuses: State) -> Optional[RoomKey]:
         """The key of a state whose buffered objects (if any) have just been set down, or None without room."""
-        masks = []
-        for i, st in enumerate(statuses):
+        masks: list[int] = []
+        for st in statuses:
             if st >= B0:
                 m = self.region[st] & ~self.occupied(statuses)  # cached
                 if not m:
@@ -298,7 +303,7 @@ class BufferRoom:
                 masks.append(m)
         return tuple(statuses) + tuple(masks)
 
-    def step(self, key: tuple, step, nxt: tuple, old: Optional[dict] = None) -> Optional[tuple]:
+    def step(self, key: RoomKey, step: Step, nxt: State, old: Optional[dict[int, int]] = None) -> Optional[RoomKey]:
         """The key after ``step`` leads from ``key``'s statuses to ``nxt``; None if a stay loses its last pose.
 
         Objects leaving a buffer drop their masks; every object staying in a
@@ -316,17 +321,17 @@ class BufferRoom:
         if old is None:
             old = self.masks(key) if len(key) > n else {}
         filled = 0
-        entering = []
-        moved = set()
+        entering: list[Move] = []
+        moved: set[int] = set()
         for m in step:
             moved.add(m.object)
             if m.dst == G:
                 filled |= self.goal_cover[m.object]
             elif m.dst >= B0:
                 entering.append(m)
-        out = {}
-        changed = []
-        leaving = {}
+        out: dict[int, int] = {}
+        changed: list[int] = []
+        leaving: dict[int, int] = {}
         for i, mask in old.items():
             if i in moved:
                 leaving[-1 - i] = mask  # keys apart from the objects still resting
@@ -369,11 +374,11 @@ class Stay:
     t_in: float
     t_out: float
     free: int
-    frm: tuple
-    to: tuple
+    frm: Optional[tuple[float, ...]]
+    to: tuple[float, ...]
 
 
-def schedule_stays(instance, room: BufferRoom, moves) -> list:
+def schedule_stays(instance: Instance, room: BufferRoom, moves: Sequence[TimedMove]) -> list[Stay]:
     """The buffer stays of timed primitive ``moves`` (:class:`~cdar.planners.buffers.TimedMove`) with free masks.
 
     A stay's mask is its region minus every start whose object is lifted at
@@ -383,7 +388,7 @@ def schedule_stays(instance, room: BufferRoom, moves) -> list:
     moves = sorted(moves, key=lambda m: (m.start, m.end, m.object))
     n = instance.n
     lift, fill = occupancy_times(moves, instance.start, instance.goal, instance.tol)
-    stays = []
+    stays: list[Stay] = []
     for idx, m in enumerate(moves):
         if m.dst < B0:
             continue
@@ -403,7 +408,7 @@ def schedule_stays(instance, room: BufferRoom, moves) -> list:
     return stays
 
 
-class Placement(dict):
+class Placement(dict[tuple[int, float], tuple[float, float]]):
     """``{(object, t_in): pose}`` for every stay placed; ``failed`` is the stay that found no pose (or None)."""
 
     failed: Optional[Stay] = None
@@ -434,7 +439,7 @@ def place_stays(
     grid = room.grid
     pts = grid.points
     stays_o = sorted(stays, key=lambda s: (s.t_in, s.object))
-    ranked = []
+    ranked: list[list[int]] = []
     for s in stays_o:
         idx = indices_of(s.free, grid.size)
         if len(idx):
@@ -448,15 +453,15 @@ def place_stays(
         [j for j in range(k + 1, count) if stays_o[j].t_in <= stays_o[k].t_out and stays_o[k].t_in <= stays_o[j].t_out]
         for k in range(count)
     ]
-    chosen: list = [None] * count
+    chosen: list[Optional[int]] = [None] * count
     misses = [0] * count
     nodes = [0]
 
-    def dfs(k: int, domains: list) -> bool:
+    def dfs(k: int, domains: list[int]) -> bool:
         if k == count:
             return True
         dom = domains[k]
-        failed: list = []  # the later stays' sets that earlier choices left, none of which worked
+        failed: list[list[int]] = []  # the later stays' sets that earlier choices left, none of which worked
         for p in ranked[k]:
             if not dom >> p & 1:
                 continue
