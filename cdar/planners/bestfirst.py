@@ -12,19 +12,28 @@ for the root; ``parent`` is a dict or a list indexed by node.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Optional, Protocol, TypeVar
 
 from cdar.planners.base import FAILURE, BudgetExceeded
+
+N = TypeVar("N")
+E_co = TypeVar("E_co", covariant=True)
+
+
+class ParentLinks(Protocol[N, E_co]):
+    """``parent[node]``: ``(previous node, edge)``, or None at the root (a dict, or a list indexed by node)."""
+
+    def __getitem__(self, node: N, /) -> Optional[tuple[N, E_co]]: ...
 
 #: Why a search stops that has expanded its whole model without reaching the goal.
 EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"
 
 
-def path_to(parent: Any, node: Any) -> list:
+def path_to(parent: ParentLinks[N, E_co], node: N) -> list[E_co]:
     """The edges from the root to ``node``, in order, by following ``parent`` links to the root."""
-    edges = []
-    while parent[node] is not None:
-        node, edge = parent[node]
+    edges: list[E_co] = []
+    while (link := parent[node]) is not None:
+        node, edge = link
         edges.append(edge)
     edges.reverse()
     return edges

@@ -15,19 +15,29 @@ from __future__ import annotations
 import heapq
 import math
 from itertools import count
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Any, Callable, Optional
 
 from cdar.errors import PlannerError
-from cdar.planners.actions import B0, Problem, S
-from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
+from cdar.planners.actions import B0, Problem, S, State, Step
+from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
-from cdar.planners.heuristic import contribution_table, h_of_counts
-from cdar.planners.operators import OperatorTable, filtered_successors
+from cdar.planners.heuristic import Counts, HeuristicOfCounts, contribution_table, h_of_counts
+from cdar.planners.operators import Child, OperatorTable, filtered_successors
+
+if TYPE_CHECKING:
+    from cdar.planners.room import BufferRoom, RoomKey
 
 # Queue-entry kinds: a state as generated, its entry after the cycle bound raised its h, the
 # entry of an expanded state standing for the children its partial expansion left out, and a
 # child of a room search whose key (its free-pose masks) is not computed yet.
 FRESH, REFINED, REINSERTED, UNBUILT = 0, 1, 2, 3
+
+# A queue entry: (f, -g, objects in buffers, tie, key, kind, h). The key slot holds a search key,
+# or for an UNBUILT entry what builds it: (parent key, step, next statuses, next counts). Any,
+# because which of the two it holds is told by the kind, which the type cannot tie to it.
+_QueueEntry = tuple[float, int, int, int, Any, int, int]
+# What builds an UNBUILT entry's key.
+_Unbuilt = tuple["RoomKey", Step, State, Counts]
 
 
 class SearchCapReached(BudgetExceeded):
@@ -39,22 +49,22 @@ class SearchCapReached(BudgetExceeded):
 
 def astar(
     prob: Problem,
-    budget,
-    start: Optional[tuple] = None,
-    goal: Optional[tuple] = None,
-    h_counts: Callable[..., int] = h_of_counts,
+    budget: Budget,
+    start: Optional[State] = None,
+    goal: Optional[State] = None,
+    h_counts: HeuristicOfCounts = h_of_counts,
     max_states: int = 2_000_000,
-    cycle_bound: Optional[Callable[[tuple], int]] = None,
+    cycle_bound: Optional[Callable[[State], int]] = None,
     partial: bool = True,
-    room=None,
-    forbid: frozenset = frozenset(),
+    room: Optional[BufferRoom] = None,
+    forbid: frozenset[tuple[int, int]] = frozenset(),
     weight: float = 1.0,
     below: Optional[int] = None,
     select: bool = True,
     max_pops: Optional[int] = None,
-    accept: Optional[Callable[[list], bool]] = None,
+    accept: Optional[Callable[[list[Step]], bool]] = None,
     max_rejected: int = 32,
-):
+) -> tuple[list[Step], dict[str, int]]:
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
     Returns ``(steps, stats)`` with ``steps`` the list of steps of a path to
@@ -149,19 +159,20 @@ def astar(
     # evaluated only when an entry reaches the front.
     nbuf0 = sum(1 for st in start if st >= B0)
     tie = count(0, -1)
-    open_heap = [(w * h0, 0, nbuf0, next(tie), root, FRESH, h0)]
-    best_g = {root: 0}
-    counts_of = {root: tuple(counts0)}
-    parent: dict = {root: None}
-    front: dict = {}  # statuses -> [(g, free-pose masks)] of the stored states with buffered objects
+    open_heap: list[_QueueEntry] = [(w * h0, 0, nbuf0, next(tie), root, FRESH, h0)]
+    best_g: dict[RoomKey, int] = {root: 0}
+    counts_of: dict[RoomKey, Counts] = {root: (counts0[0], counts0[1], counts0[2])}
+    parent: dict[RoomKey, Optional[tuple[RoomKey, Step]]] = {root: None}
+    # statuses -> [(g, free-pose masks)] of the stored states with buffered objects
+    front: dict[State, list[tuple[int, tuple[int, ...]]]] = {}
     expanded = generated = pops = taken = 0
-    family = getattr(cycle_bound, "family", None)
+    family: Optional[Callable[[State], tuple[int, dict[int, int]]]] = getattr(cycle_bound, "family", None)
 
-    def build(entry, g):
+    def build(entry: _Unbuilt, g: int) -> Optional[RoomKey]:
         # A child of a room search is keyed by its free-pose masks, which cost more to compute than
         # the rest of the child: they are computed when its entry reaches the front (most never do).
         pkey, step, nxt, cn = entry
-        key = room.step(pkey, step, nxt)
+        key = room.step(pkey, step, nxt)  # type: ignore[union-attr]  # UNBUILT entries: room searches only
         if key is None:
             return None  # a buffered object would have no pose left for its stay
         old = best_g.get(key)
@@ -181,10 +192,10 @@ def astar(
         return key
 
     rejected = 0
-    first_goal = None  # the length of the first path to the goal, rejected or not: a path of the model
-    first_path = None  # the first rejected path
+    first_goal: Optional[int] = None  # the length of the first path to the goal, rejected or not: a path of the model
+    first_path: Optional[list[Step]] = None  # the first rejected path
 
-    def found(steps):
+    def found(steps: list[Step]) -> dict[str, int]:
         # The first path reached is the model's optimum (weight 1) or within ``w`` of it.
         first = len(steps) if first_goal is None else first_goal
         bound = first if w == 1 else max(h0, math.ceil(first / w - 1e-9))
@@ -198,7 +209,7 @@ def astar(
             "accepted": steps is not first_path,
         }
 
-    def reject(steps):
+    def reject(steps: list[Step]) -> Optional[list[Step]]:
         # A dead end unless the rejections are used up: then the first one is the answer.
         nonlocal first_goal, first_path, rejected
         if first_path is None:
@@ -209,6 +220,11 @@ def astar(
     limit = math.inf if below is None else below  # paths must have g < limit
     level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
     progress = budget.progress  # read by the budget's heartbeat
+    state: State
+    extra: Optional[int]
+    owner: Optional[dict[int, int]]
+    kept: list[Child]
+    later: float
     try:
         while open_heap:
             f, neg_g, nbuf, _, key, kind, h_known = heapq.heappop(open_heap)
@@ -220,14 +236,14 @@ def astar(
             if kind == UNBUILT:
                 if accept is not None and key[2] == goal:
                     # Every path to the goal is its own candidate: the goal is not deduplicated.
-                    if room.step(key[0], key[1], key[2]) is None:
+                    if room.step(key[0], key[1], key[2]) is None:  # type: ignore[union-attr]  # a room search
                         continue
                     steps = path_to(parent, key[0])
                     steps.append(key[1])
                     if accept(steps):
                         return steps, found(steps)
                     if reject(steps) is not None:
-                        return first_path, found(first_path)
+                        return first_path, found(first_path)  # type: ignore[arg-type,return-value]  # reject set it
                     continue
                 key = build(key, g)
                 if key is None:
@@ -239,7 +255,8 @@ def astar(
             if max_pops is not None and pops > max_pops:
                 raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
             state = key[:n] if room is not None else key
-            if room is not None and len(key) > n + 1 and kind == FRESH and not room.resting_ok(key, parent[key][0]):
+            # parent[key] is None at the root only
+            if room is not None and len(key) > n + 1 and kind == FRESH and not room.resting_ok(key, parent[key][0]):  # type: ignore[index]
                 continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
             if cycle_bound and kind == FRESH and state != goal:
                 h_ref = max(h_counts(*counts_of[key], extra=cycle_bound(state)), h_known)
@@ -254,7 +271,7 @@ def astar(
                 if accept is None or accept(steps):
                     return steps, found(steps)
                 if reject(steps) is not None:
-                    return first_path, found(first_path)
+                    return first_path, found(first_path)  # type: ignore[arg-type,return-value]  # reject set it
                 continue
             budget.tick()
             expanded += 1
@@ -270,15 +287,16 @@ def astar(
             # whole), so the children kept are those whose f with that bound stays at the level.
             extra, owner = family(state) if family is not None and state != goal else (None, None)
 
-            def priority(h1, g1=g1):
+            def priority(h1: int, g1: int = g1) -> float:
                 return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
 
-            def f_of(c0, c1, cs):
+            def f_of(c0: int, c1: int, cs: int) -> float:
                 return priority(max(h_counts(c0, c1, cs), h_floor))
 
             bound = f if partial else math.inf
             if select:
-                kept, later = ops.select(state, c, bound, f_of, budget.check_time)
+                # ops: built when select
+                kept, later = ops.select(state, c, bound, f_of, budget.check_time)  # type: ignore[union-attr]
                 generated += len(kept)
             else:
                 kept, later, built = filtered_successors(prob, state, table, c, bound, f_of, budget.check_time)
@@ -291,7 +309,8 @@ def astar(
                 if owner is not None:
                     hit = {owner.get(m.object, -1) for m in step if m.src == S}
                     hit.discard(-1)
-                    h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)
+                    # extra: an int whenever owner is a dict
+                    h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)  # type: ignore[operator]
                     f1 = priority(h1)
                     if f1 > bound:
                         later = min(later, f1)
