@@ -25,6 +25,7 @@ class ParentLinks(Protocol[N, E_co]):
 
     def __getitem__(self, node: N, /) -> Optional[tuple[N, E_co]]: ...
 
+
 #: Why a search stops that has expanded its whole model without reaching the goal.
 EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"
 

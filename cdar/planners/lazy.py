@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Protocol
+from typing import Any, Optional, Protocol
 
 import numpy as np
 
@@ -40,7 +40,7 @@ from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.plan import Plan, join
 from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, Planner
-from cdar.planners.buffers import Allocation, allocate_buffers
+from cdar.planners.buffers import Allocation, TimedMove, allocate_buffers
 from cdar.planners.room import BufferRoom, place_stays, schedule_stays
 from cdar.planners.search import SearchCapReached
 
@@ -74,16 +74,17 @@ class Schedule:
     ``length``: the schedule's length in the same unit.
     """
 
-    moves: list
+    moves: list[TimedMove]
     length: float
     lower_bound: Optional[float] = None
-    stats: dict = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)  # the search's statistics, of mixed types
 
 
 class Scheduler(Protocol):
     """Orders primitive moves from ``instance.start`` to ``instance.goal``.
 
-    ``room`` is the buffer room of that (sub-)instance; ``forbid`` holds
+    ``room`` is the buffer room of that (sub-)instance (None: schedule without
+    buffer room, the geometry-free model); ``forbid`` holds
     ``(object, buffer class)`` pairs whose buffer moves the schedule must not
     use; ``below`` asks for a schedule shorter than that many steps; ``cap``
     bounds the queue entries the search takes up (:class:`~cdar.planners.search.SearchCapReached`).
@@ -93,15 +94,18 @@ class Scheduler(Protocol):
     its schedules use (the fall-back's perturbations keep to them).
     """
 
-    repairable: bool
-    arms: tuple
+    @property
+    def repairable(self) -> bool: ...
+
+    @property
+    def arms(self) -> tuple[int, ...]: ...
 
     def __call__(
         self,
         instance: Instance,
         budget: Budget,
-        room: BufferRoom,
-        forbid: frozenset = frozenset(),
+        room: Optional[BufferRoom],
+        forbid: frozenset[tuple[int, int]] = frozenset(),
         below: Optional[int] = None,
         cap: Optional[int] = None,
     ) -> Schedule: ...
@@ -131,11 +135,11 @@ class Attempt:
 def place(
     instance: Instance,
     room: BufferRoom,
-    moves: list,
+    moves: list[TimedMove],
     rng: np.random.Generator,
     samples: int = 400,
     budget: Optional[Budget] = None,
-) -> tuple[Allocation, Optional[tuple]]:
+) -> tuple[Allocation, Optional[tuple[int, int]]]:
     """Concrete actions of ``moves``: ``(allocation, failing stay as (object, class) or None)``.
 
     Joint grid placement first; when it fails, lazy allocation's sampler.
@@ -156,6 +160,7 @@ def place(
     failed = placement.failed
     if failed is not None:
         return alloc, (failed.object, failed.cls)
+    assert alloc.failed is not None  # an incomplete allocation names the move that failed
     return alloc, (alloc.failed.object, alloc.failed.dst)
 
 
@@ -215,7 +220,7 @@ def _repaired(
     alloc, failed = place(sub, room, first.moves, rng, samples, budget)
     if alloc.complete or not scheduler.repairable:
         return Attempt(alloc, first, 0, generated)
-    forbid: set = set()
+    forbid: set[tuple[int, int]] = set()
     repairs = 0
     cap = max(REPAIR_MIN_CAP, first.stats.get("pops", 0))
     # A repair that reaches its cap is retried with the same forbidden stays by a faster search,
@@ -278,6 +283,7 @@ def plan_lazily(
         return Outcome(Plan("steps", tuple(att.alloc.actions)), SUCCESS, "", {**stats, "generated": generated})
     prefix = att.alloc
     if not fallback:
+        assert prefix.failed is not None  # an incomplete allocation names the move that failed
         return Outcome(
             None,
             FAILURE,
@@ -292,7 +298,7 @@ def plan_lazily(
     stats["fallback_used"] = True
     counter = {"generated": generated}
 
-    def between(start, goal):
+    def between(start: np.ndarray, goal: np.ndarray) -> Allocation:
         a = plan_between(instance, fast, budget, rng, start, goal, samples, max_repairs=2)
         counter["generated"] += a.generated
         return a.alloc
@@ -395,7 +401,7 @@ class LazyPlanner(Planner):
     def scheduler(self, weight: float) -> Scheduler:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def rounds(self) -> list:
+    def rounds(self) -> list[tuple[float, Optional[int]]]:
         """``(weight, cap)`` of the searches this planner runs in turn, each asked for a shorter plan than the best.
 
         Exact (``weight = 1``): a bounded-suboptimal search for an incumbent
@@ -420,14 +426,15 @@ class LazyPlanner(Planner):
             return [(INCUMBENT_WEIGHT, None), (IMPROVE_WEIGHT, IMPROVE_CAP), (1.0, None)]
         return [(self.weight, None)]
 
-    def _plan(self, instance, budget):
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         rng = np.random.default_rng(self.seed)
+        # best.plan is never None: an outcome becomes the best only with a plan (the ignores below).
         best: Optional[Outcome] = None
-        lower = None
-        first_time = None
+        lower: Optional[float] = None
+        first_time: Optional[float] = None
         rounds = 0
         for w, cap in self.rounds():
-            below = None if best is None else int(best.plan.makespan)
+            below = None if best is None else int(best.plan.makespan)  # type: ignore[union-attr]
             budget.progress["incumbent"] = below
             if lower is not None:
                 budget.progress["lower_bound"] = max(lower, budget.progress.get("lower_bound") or 0)
@@ -447,7 +454,7 @@ class LazyPlanner(Planner):
             except NoPlanExists:
                 if best is None:
                     raise
-                lower = best.plan.makespan  # nothing shorter exists in the model: the incumbent is optimal
+                lower = best.plan.makespan  # type: ignore[union-attr]  # nothing shorter exists in the model: the incumbent is optimal
                 break
             except BudgetExceeded as exc:
                 if best is None or exc.status != TIMEOUT:
@@ -456,10 +463,10 @@ class LazyPlanner(Planner):
                 break
             rounds += 1
             lower = _larger(lower, out.stats.get("model_lower_bound"))
-            if out.plan is not None and (best is None or out.plan.makespan < best.plan.makespan):
+            if out.plan is not None and (best is None or out.plan.makespan < best.plan.makespan):  # type: ignore[union-attr]
                 best = out
                 first_time = first_time if first_time is not None else budget.elapsed
-            if best is not None and lower is not None and best.plan.makespan <= lower:
+            if best is not None and lower is not None and best.plan.makespan <= lower:  # type: ignore[union-attr]
                 break
         if best is None:
             out.stats["time_to_first"] = None

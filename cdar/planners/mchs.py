@@ -35,12 +35,13 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Callable, Optional
+from typing import Optional
 
-from cdar.planners.actions import Problem
-from cdar.planners.base import register
+from cdar.model import Instance
+from cdar.planners.actions import Problem, Step
+from cdar.planners.base import Budget, register
 from cdar.planners.buffers import steps_to_timed
-from cdar.planners.heuristic import CyclePackingBound, h_of_counts
+from cdar.planners.heuristic import CyclePackingBound, HeuristicOfCounts, h_of_counts
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule
 from cdar.planners.room import BufferRoom, place_stays, schedule_stays
 from cdar.planners.search import astar
@@ -62,24 +63,25 @@ class StepScheduler:
     (3, 3)
     """
 
-    arms: tuple = (0, 1)
-    h_counts: Callable[..., int] = h_of_counts
+    arms: tuple[int, ...] = (0, 1)
+    h_counts: HeuristicOfCounts = h_of_counts
     weight: float = 1.0
     max_states: int = 2_000_000
     repairable: bool = True
 
     def __call__(
         self,
-        instance,
-        budget,
+        instance: Instance,
+        budget: Budget,
         room: Optional[BufferRoom] = None,
-        forbid: frozenset = frozenset(),
+        forbid: frozenset[tuple[int, int]] = frozenset(),
         below: Optional[int] = None,
         cap: Optional[int] = None,
     ) -> Schedule:
         prob = Problem.from_instance(instance, arms=self.arms)
 
-        def placeable(steps) -> bool:
+        def placeable(steps: list[Step]) -> bool:
+            assert room is not None  # passed to the search only with a room
             stays = schedule_stays(instance, room, steps_to_timed(steps))
             return not stays or place_stays(room, stays, check=budget.check_time).failed is None
 

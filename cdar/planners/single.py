@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from cdar.errors import PlannerError
 from cdar.model import Instance
-from cdar.planners.base import register
+from cdar.planners.base import Budget, Outcome, register
 from cdar.planners.lazy import LazyPlanner
 from cdar.planners.mchs import StepScheduler
 
@@ -63,7 +63,7 @@ class SinglePlanner(LazyPlanner):
     def scheduler(self, weight: float) -> StepScheduler:
         return single_scheduler(weight, self.max_states)
 
-    def _plan(self, instance, budget):
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         if not covers_table(instance, 0):
             raise PlannerError(
                 f"planner 'single' needs an instance where one arm reaches the whole table "

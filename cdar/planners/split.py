@@ -32,18 +32,22 @@ Example
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import numpy as np
 
+from cdar.model import Instance
 from cdar.plan import Action, Plan
-from cdar.planners.base import SUCCESS, Outcome, register
+from cdar.planners.base import SUCCESS, Budget, Outcome, register
 from cdar.planners.lazy import LazyPlanner
+from cdar.planners.mchs import StepScheduler
 from cdar.planners.single import full_reach_copy, single_scheduler
 
 
-def assign_arms(instance, actions: list) -> list:
+def assign_arms(instance: Instance, actions: Sequence[Action]) -> list[tuple[int, ...]]:
     """The arm tuple of each single-arm action: ``(k,)`` or a handoff ``(giver, receiver)``."""
     load = [0, 0]
-    out = []
+    out: list[tuple[int, ...]] = []
     for a in actions:
         able = [k for k in (0, 1) if instance.reaches(k, a.from_) and instance.reaches(k, a.to)]
         if able:
@@ -58,13 +62,13 @@ def assign_arms(instance, actions: list) -> list:
     return out
 
 
-def compact(instance, actions: list, arms: list) -> list:
+def compact(instance: Instance, actions: Sequence[Action], arms: Sequence[tuple[int, ...]]) -> list[Action]:
     """Step times for the sequence ``actions`` done by ``arms`` (see the module docstring)."""
     r2 = 2.0 * instance.radius - instance.eps
     free = [0, 0]  # first step each arm is free
     obj_free: dict[int, int] = {}  # first step each object may be lifted again
-    lifted_at: list = []  # (from pose, lift time) of the actions placed so far
-    out = []
+    lifted_at: list[tuple[tuple[float, float], int]] = []  # (from pose, lift time) of the actions placed so far
+    out: list[Action] = []
     for a, who in zip(actions, arms):
         start = max([free[k] for k in who] + [obj_free.get(a.object, 0)])
         end = start + 1
@@ -89,10 +93,10 @@ class SplitPlanner(LazyPlanner):
 
     name = "split"
 
-    def scheduler(self, weight: float):
+    def scheduler(self, weight: float) -> StepScheduler:
         return single_scheduler(weight, self.max_states)
 
-    def _plan(self, instance, budget):
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         single = super()._plan(full_reach_copy(instance), budget)
         if single.status != SUCCESS or single.plan is None:
             return single
