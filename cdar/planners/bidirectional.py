@@ -69,13 +69,14 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
 from cdar.errors import PlannerError
+from cdar.model import Instance
 from cdar.plan import Action, Plan, join, reverse_actions
-from cdar.planners.base import FAILURE, BudgetExceeded, NoPlanExists
+from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
 from cdar.planners.buffers import Allocation
 
 #: Plans from one concrete arrangement to another: the pipeline's scheduler plus allocation.
@@ -86,14 +87,14 @@ START, GOAL = "start", "goal"
 
 # -- perturbation ------------------------------------------------------------------------
 def perturbation(
-    instance,
+    instance: Instance,
     positions: np.ndarray,
     targets: np.ndarray,
     rng: np.random.Generator,
     samples: int = 400,
     prefer: Sequence[int] = (),
     arms: Sequence[int] = (0, 1),
-    budget=None,
+    budget: Optional[Budget] = None,
 ) -> Optional[Action]:
     """One pick-n-place that moves a goal blocker of ``positions`` to a random free pose, or None.
 
@@ -132,7 +133,8 @@ def perturbation(
     blockers = np.flatnonzero(blocks.any(axis=0))
     candidates = blockers if len(blockers) else np.flatnonzero(away)
     first = [int(o) for o in prefer if 0 <= o < n and away[o]]
-    fallback = None
+    fallback: Optional[Action] = None
+    best: Optional[Action]
     best, best_gain = None, 0
     for o in first + [int(o) for o in rng.permutation(candidates) if int(o) not in first]:
         if budget is not None:
@@ -153,7 +155,16 @@ def perturbation(
     return best or fallback
 
 
-def _free_pose(instance, pos, tgt, away, o, arm, rng, samples):
+def _free_pose(
+    instance: Instance,
+    pos: np.ndarray,
+    tgt: np.ndarray,
+    away: np.ndarray,
+    o: int,
+    arm: int,
+    rng: np.random.Generator,
+    samples: int,
+) -> Optional[tuple[np.ndarray, int]]:
     """The best of ``samples`` free poses for object ``o`` carried by ``arm``: ``(pose, targets it blocks)``."""
     r = instance.radius
     lo, hi = max(r, instance.reach[arm][0]), min(instance.width - r, instance.reach[arm][1])
@@ -192,9 +203,9 @@ class Node:
 
     positions: np.ndarray
     parent: Optional[int]
-    actions: list = field(default_factory=list)
+    actions: list[Action] = field(default_factory=list)
     failures: int = 0
-    tried: set = field(default_factory=set)
+    tried: set[int] = field(default_factory=set)
     hint: int = -1
 
 
@@ -203,28 +214,29 @@ class _Tree:
         self.nodes = [Node(np.array(root, dtype=float), None)]
         self.tol = tol
 
-    def add(self, positions, parent: int, actions: list) -> int:
+    def add(self, positions: np.ndarray, parent: int, actions: Sequence[Action]) -> int:
         self.nodes.append(Node(np.array(positions, dtype=float), parent, list(actions)))
         return len(self.nodes) - 1
 
-    def differing(self, positions) -> np.ndarray:
+    def differing(self, positions: np.ndarray) -> np.ndarray:
         """For every node, how many objects of ``positions`` are elsewhere."""
         stack = np.stack([nd.positions for nd in self.nodes])
-        return (np.hypot(*(stack - positions).transpose(2, 0, 1)) > self.tol).sum(axis=1)
+        counts: np.ndarray = (np.hypot(*(stack - positions).transpose(2, 0, 1)) > self.tol).sum(axis=1)
+        return counts
 
-    def find(self, positions) -> Optional[int]:
+    def find(self, positions: np.ndarray) -> Optional[int]:
         hits = np.flatnonzero(self.differing(positions) == 0)
         return int(hits[0]) if len(hits) else None
 
-    def nearest(self, positions) -> int:
+    def nearest(self, positions: np.ndarray) -> int:
         return int(np.argmin(self.differing(positions)))
 
-    def path(self, i: int) -> list:
+    def path(self, i: int) -> list[list[Action]]:
         """The edges' action lists from the root to node ``i``, root side first."""
-        edges = []
-        while self.nodes[i].parent is not None:
+        edges: list[list[Action]] = []
+        while (up := self.nodes[i].parent) is not None:
             edges.append(self.nodes[i].actions)
-            i = self.nodes[i].parent
+            i = up
         return edges[::-1]
 
 
@@ -232,22 +244,22 @@ class _Tree:
 class _Link:
     start_node: int
     goal_node: int
-    actions: list  # from the start node's arrangement to the goal node's
+    actions: list[Action]  # from the start node's arrangement to the goal node's
     side: str  # the tree whose plan made the connection
 
 
 class _Search:
     def __init__(
         self,
-        instance,
+        instance: Instance,
         prefix: Allocation,
         between: Between,
-        budget,
-        rng,
+        budget: Budget,
+        rng: np.random.Generator,
         explore: float,
         stuck_after: int,
         samples: int,
-        arms: tuple,
+        arms: tuple[int, ...],
     ):
         self.instance, self.between, self.budget, self.rng, self.arms = instance, between, budget, rng, arms
         self.explore, self.stuck_after, self.samples = explore, stuck_after, samples
@@ -265,13 +277,15 @@ class _Search:
     def other(side: str) -> str:
         return GOAL if side == START else START
 
-    def link(self, side: str, i: int, j: int, actions: list) -> _Link:
+    def link(self, side: str, i: int, j: int, actions: Sequence[Action]) -> _Link:
         """A connection by a plan from node ``i`` of ``side`` to node ``j`` of the other tree."""
         if side == START:
             return _Link(i, j, list(actions), side)
         return _Link(j, i, reverse_actions(actions), side)
 
-    def new_node(self, side: str, parent: int, positions, actions: list):
+    def new_node(
+        self, side: str, parent: int, positions: np.ndarray, actions: Sequence[Action]
+    ) -> tuple[Optional[_Link], int]:
         """Add a node to ``side``: ``(link, index)``, the link not None if the other tree holds it already."""
         k = self.trees[side].add(positions, parent, actions)
         m = self.trees[self.other(side)].find(positions)
@@ -279,7 +293,7 @@ class _Search:
             return self.link(side, k, m, []), k
         return None, k
 
-    def extend(self, side: str, i: int, j: int):
+    def extend(self, side: str, i: int, j: int) -> tuple[Optional[_Link], Optional[int]]:
         """Plan from node ``i`` of ``side`` toward node ``j`` of the other tree: ``(link, new node)``."""
         tree, node = self.trees[side], self.trees[side].nodes[i]
         self.budget.tick()
@@ -287,6 +301,7 @@ class _Search:
         # The scheduler is deterministic: planning this pair again would repeat its schedule and
         # only redraw the buffer samples, so each pair is tried once.
         node.tried.add(j)
+        alloc: Optional[Allocation]
         try:
             alloc = self.between(node.positions, self.trees[self.other(side)].nodes[j].positions)
         except (BudgetExceeded, NoPlanExists) as exc:
@@ -308,7 +323,7 @@ class _Search:
         size = len(self.trees[side].nodes)
         return size - 1 if self.rng.random() < 0.5 else int(self.rng.integers(size))
 
-    def unstick(self, side: str, i: int):
+    def unstick(self, side: str, i: int) -> tuple[Optional[_Link], Optional[int]]:
         """A child of stuck node ``i`` by a perturbation: ``(link, child)``, ``child`` None if none is found."""
         node = self.trees[side].nodes[i]
         action = perturbation(
@@ -331,6 +346,7 @@ class _Search:
     def grow(self, side: str) -> Optional[_Link]:
         """One growth of ``side``, then one connection attempt of the other tree toward its new node."""
         tree, other = self.trees[side], self.trees[self.other(side)]
+        i: Optional[int]  # None when a perturbation finds no child
         i = self.pick(side)
         node = tree.nodes[i]
         untried = [j for j in range(len(other.nodes)) if j not in node.tried]
@@ -351,7 +367,7 @@ class _Search:
         link, _ = self.extend(self.other(side), k, new)
         return link
 
-    def plan(self, prefix: Allocation, link: _Link) -> list:
+    def plan(self, prefix: Allocation, link: _Link) -> list[Action]:
         start_edges = self.trees[START].path(link.start_node)
         goal_edges = self.trees[GOAL].path(link.goal_node)
         back = [reverse_actions(edge) for edge in reversed(goal_edges)]
@@ -359,17 +375,17 @@ class _Search:
 
 
 def connect(
-    instance,
+    instance: Instance,
     prefix: Allocation,
     between: Between,
-    budget,
+    budget: Budget,
     rng: np.random.Generator,
     max_rounds: int = 200,
     explore: float = 0.3,
     stuck_after: int = 2,
     samples: int = 400,
-    arms: tuple = (0, 1),
-) -> tuple:
+    arms: tuple[int, ...] = (0, 1),
+) -> tuple[list[Action], dict[str, Union[int, str]]]:
     """A step plan from ``instance.start`` to ``instance.goal`` that begins with ``prefix``'s actions.
 
     ``prefix`` is a partial :class:`~cdar.planners.buffers.Allocation` (its
@@ -393,7 +409,7 @@ def connect(
     if max_rounds < 1:
         raise PlannerError(f"max_rounds={max_rounds} must be >= 1")
     search = _Search(instance, prefix, between, budget, rng, explore, stuck_after, samples, tuple(arms))
-    link = None
+    link: Optional[_Link] = None
     rounds = 0
     if search.trees[GOAL].find(prefix.positions) is not None:
         link = _Link(0, 0, [], START)  # the prefix already ends at the goal
@@ -414,7 +430,7 @@ def connect(
     report = validate_plan(instance, Plan("steps", tuple(actions)))
     if not report.ok:
         raise BudgetExceeded(FAILURE, f"the bi-directional search joined an invalid plan: {report.violations[0]}")
-    stats = {
+    stats: dict[str, Union[int, str]] = {
         "rounds": rounds,
         "start_nodes": len(search.trees[START].nodes),
         "goal_nodes": len(search.trees[GOAL].nodes),
