@@ -26,7 +26,8 @@ from typing import Optional
 
 from cdar.errors import FormatError, PlannerError
 from cdar.formats import load_plan
-from cdar.planners.base import Outcome, Planner, register
+from cdar.model import Instance
+from cdar.planners.base import Budget, Outcome, Planner, register
 
 
 class PlanFileError(PlannerError):
@@ -45,7 +46,7 @@ class FilePlanner(Planner):
             raise PlanFileError("planner=file needs a plan file: add plan.path=FILE")
         self.path = str(path)
 
-    def _plan(self, instance, budget) -> Outcome:
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         from cdar.validate import validate_plan
 
         try:

@@ -118,7 +118,8 @@ SAMPLE_BATCHES = 10
 def _pairwise_dist(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``D[i, j] = |p_i - q_j|`` for ``(m, 2)`` and ``(k, 2)`` arrays."""
     d = p[:, None, :] - q[None, :, :]
-    return np.hypot(d[..., 0], d[..., 1])
+    dist: np.ndarray = np.hypot(d[..., 0], d[..., 1])
+    return dist
 
 
 class _Turn:
@@ -132,9 +133,10 @@ class _Turn:
         # conflict[i, j]: goal i overlaps disc j, which stays on the table during this step.
         conflict = (_pairwise_dist(instance.goal, pos) < r2) & staying[None, :]
         np.fill_diagonal(conflict, False)
-        by_setdown = np.zeros(instance.n, dtype=bool)
+        by_setdown: np.ndarray = np.zeros(instance.n, dtype=bool)
         if setdowns:
-            by_setdown = (_pairwise_dist(instance.goal, np.array(setdowns)) < r2).any(axis=1)
+            # any over axis 1 of a 2-D array is an array (numpy's stubs also allow a scalar)
+            by_setdown = (_pairwise_dist(instance.goal, np.array(setdowns)) < r2).any(axis=1)  # type: ignore[assignment]
         self.lifted = lifted
         self.setdowns = setdowns
         self.conflict = conflict
@@ -239,7 +241,15 @@ class GreedyPlanner(Planner):
         return Outcome(Plan("steps", tuple(actions), {"seed": self.seed}), SUCCESS, "", stats)
 
     def _step(
-        self, instance, t, pos, done, buffered, ee, rng, budget: Budget
+        self,
+        instance: Instance,
+        t: int,
+        pos: np.ndarray,
+        done: np.ndarray,
+        buffered: np.ndarray,
+        ee: list[np.ndarray],
+        rng: np.random.Generator,
+        budget: Budget,
     ) -> list[tuple[int, tuple[int, ...], Point]]:
         """The moves of step ``t``: ``(object, arms, to)`` triples, arms choosing in turn."""
         lifted = np.zeros(instance.n, dtype=bool)
@@ -259,7 +269,19 @@ class GreedyPlanner(Planner):
             moves += chosen
         return moves
 
-    def _choose(self, instance, arm, other_free, view: _Turn, pos, done, buffered, ee, rng, budget: Budget):
+    def _choose(
+        self,
+        instance: Instance,
+        arm: int,
+        other_free: bool,
+        view: _Turn,
+        pos: np.ndarray,
+        done: np.ndarray,
+        buffered: np.ndarray,
+        ee: np.ndarray,
+        rng: np.random.Generator,
+        budget: Budget,
+    ) -> list[tuple[int, tuple[int, ...], Point]]:
         """One arm's choice by rules 1-5 (module docstring): a list of ``(object, arms, to)``.
 
         Between two batches of buffer samples it checks ``budget``'s time.
