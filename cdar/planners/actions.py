@@ -52,15 +52,12 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Iterator, NamedTuple, Optional
+from typing import Iterator, NamedTuple, Optional
 
 import numpy as np
 
 from cdar.dependency import dependency_matrix
-from cdar.model import ARM0, ARM1, BOTH
-
-if TYPE_CHECKING:
-    from cdar.model import Instance
+from cdar.model import ARM0, ARM1, BOTH, Instance
 
 S, G, B0, B1, BS = 0, 1, 2, 3, 4
 STATUS_NAMES = ("S", "G", "B0", "B1", "BS")
