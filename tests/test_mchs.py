@@ -149,3 +149,21 @@ def test_a_rejected_path_is_a_dead_end_and_the_bound_stays_the_first_paths_lengt
     # Every path refused: after max_rejected of them the first is returned, marked not accepted.
     steps, stats = astar(prob, Budget(30), accept=lambda s: False, max_rejected=3, **kw)
     assert steps == plain and stats["rejected"] == 3 and not stats["accepted"]
+
+
+def test_a_search_may_start_with_several_objects_in_buffers():
+    # The root's resting buffers are tested against each other; the root has no parent to compare with.
+    from cdar.planners.actions import B0, B1
+    from cdar.planners.heuristic import CyclePackingBound
+    from cdar.planners.room import BufferRoom
+
+    inst = random_instance(n=6, density=0.2, overlap=0.5, seed=0)
+    prob = Problem.from_instance(inst)
+    start = list(prob.start_state())
+    for i in range(inst.n):
+        if len([s for s in start if s >= B0]) < 2 and prob.status_mask(i, B0) & 1:
+            start[i] = B0
+    start = tuple(start)
+    assert sum(s >= B0 for s in start) >= 2 and B1 not in start
+    steps, stats = astar(prob, Budget(30), start=start, cycle_bound=CyclePackingBound(prob), room=BufferRoom(inst))
+    assert stats["lower_bound"] <= len(steps)

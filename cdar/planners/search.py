@@ -255,9 +255,10 @@ def astar(
             if max_pops is not None and pops > max_pops:
                 raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
             state = key[:n] if room is not None else key
-            # parent[key] is None at the root only
-            if room is not None and len(key) > n + 1 and kind == FRESH and not room.resting_ok(key, parent[key][0]):  # type: ignore[index]
-                continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
+            if room is not None and len(key) > n + 1 and kind == FRESH:
+                link = parent[key]  # None at the root, whose buffers are all tested
+                if not room.resting_ok(key, None if link is None else link[0]):
+                    continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
             if cycle_bound and kind == FRESH and state != goal:
                 h_ref = max(h_counts(*counts_of[key], extra=cycle_bound(state)), h_known)
                 if g + h_ref >= limit:
