@@ -1,5 +1,6 @@
 """Top-view geometry of the two arms: how far apart two arms' shapes are, where an arm is along
-a polyline at a given speed, and a quick bound on how far apart two point sets are.
+a polyline at a given speed, a quick bound on how far apart two point sets are, and the outline
+of an arm's shape for pictures.
 
 An arm seen from above is the capsule from its base to its end-effector plus a disc
 at the end-effector (:func:`arm_clearance`); the kinematic executor
@@ -93,3 +94,18 @@ def separation(p: np.ndarray, q: np.ndarray) -> float:
     pp, qq = p @ axes.T, q @ axes.T
     gap = np.maximum(qq.min(axis=0) - pp.max(axis=0), pp.min(axis=0) - qq.max(axis=0))
     return float(gap.max())
+
+
+def capsule_outline(base, tip, radius: float, n: int = 12) -> np.ndarray:
+    """The outline of the capsule of ``radius`` around the segment ``base``-``tip`` (``(2n + 2, 2)``).
+
+    >>> capsule_outline((0, 0), (1, 0), 0.1, n=2).round(3).tolist()[:2]
+    [[1.0, -0.1], [1.1, 0.0]]
+    """
+    b, t = np.asarray(base, dtype=float), np.asarray(tip, dtype=float)
+    d = t - b
+    angle = np.arctan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
+    half = np.linspace(-np.pi / 2, np.pi / 2, n + 1)
+    front = t + radius * np.stack([np.cos(angle + half), np.sin(angle + half)], axis=1)
+    back = b + radius * np.stack([np.cos(angle + np.pi + half), np.sin(angle + np.pi + half)], axis=1)
+    return np.concatenate([front, back])

@@ -805,7 +805,7 @@ class _Simulation:
 
     def trace(self) -> KinematicTrace:
         segs = tuple(
-            tuple((s.t0, s.t1 if s.t1 is not None else s.t0, s.p0, s.p1, s.kind, s.cat) for s in a.segs)
+            tuple((s.t0, s.t1 if s.t1 is not None else s.t0, s.p0, s.p1, s.kind, s.cat, s.action) for s in a.segs)
             for a in self.arms
         )
         T = max((s[1] for arm in segs for s in arm), default=0.0)

@@ -19,7 +19,8 @@ from cdar.model import Instance, Point
 class KinematicTrace:
     """Everything the kinematic execution did: each arm's trajectory and each object's moves.
 
-    ``segments[k]`` are arm ``k``'s contiguous stretches ``(t0, t1, p0, p1, kind, cat)``;
+    ``segments[k]`` are arm ``k``'s contiguous stretches ``(t0, t1, p0, p1, kind, cat, action)`` (``cat``:
+    busy, yield or idle; ``action``: the plan's action index the stretch serves, None for the return);
     ``objects[i]`` are object ``i``'s events ``(t, "lift"|"give"|"place", arm or point)``.
     """
 

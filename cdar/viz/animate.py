@@ -22,27 +22,11 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon, Rectangle
 
+from cdar.executors.geometry import capsule_outline
 from cdar.executors.trace import KinematicTrace
 from cdar.formats import PathLike, atomic_path
-from cdar.viz.figures import ARM_COLORS, DISC_STYLES, START_COLOR, draw_arrangement
+from cdar.viz.figures import ARM_COLORS, DISC_STYLES, HELD_COLOR, START_COLOR, YIELD_COLOR, draw_arrangement
 
-YIELD_COLOR = "#f2c70f"
-_HELD_COLOR = "#9467bd"  # a disc in an arm's gripper
-
-
-def capsule_outline(base, tip, radius: float, n: int = 12) -> np.ndarray:
-    """The outline of the capsule of ``radius`` around the segment ``base``-``tip`` (``(2n + 2, 2)``).
-
-    >>> capsule_outline((0, 0), (1, 0), 0.1, n=2).round(3).tolist()[:2]
-    [[1.0, -0.1], [1.1, 0.0]]
-    """
-    b, t = np.asarray(base, dtype=float), np.asarray(tip, dtype=float)
-    d = t - b
-    angle = np.arctan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
-    half = np.linspace(-np.pi / 2, np.pi / 2, n + 1)
-    front = t + radius * np.stack([np.cos(angle + half), np.sin(angle + half)], axis=1)
-    back = b + radius * np.stack([np.cos(angle + np.pi + half), np.sin(angle + np.pi + half)], axis=1)
-    return np.concatenate([front, back])
 
 
 def frame_times(trace: KinematicTrace, frames: int) -> np.ndarray:
@@ -106,7 +90,7 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
             for j, t in enumerate(times):
                 for i, p in enumerate(trace.object_positions(float(t))):
                     discs[i].center = (float(p[0]), float(p[1]))
-                    discs[i].set_facecolor(START_COLOR if _resting(trace, i, float(t)) else _HELD_COLOR)
+                    discs[i].set_facecolor(START_COLOR if _resting(trace, i, float(t)) else HELD_COLOR)
                 n_yield = 0
                 for k in (0, 1):
                     yielding = trace.yielding_at(k, float(t))

@@ -61,6 +61,9 @@ CYCLE_COLOR = "#d62728"
 KIND_COLORS = {"goal": "#59a14f", "buffer": "#b07aa1", "handoff": "#edc948"}
 KIND_LABELS = {"goal": "direct to goal", "buffer": "to a buffer", "handoff": "handoff"}
 INVALID_COLOR = "#d62728"
+#: An arm that is giving way to the other, and a disc in an arm's gripper (animations and replays).
+YIELD_COLOR = "#f2c70f"
+HELD_COLOR = "#9467bd"
 BAR_HEIGHT = 0.62
 
 #: Disc styles of :func:`draw_arrangement`: starts solid, goals translucent and outlined.
