@@ -153,7 +153,8 @@ class RunConf:
     executor: Any = MISSING
     fc: FCConf = field(default_factory=FCConf)
     plan: PlanSourceConf = field(default_factory=PlanSourceConf)  # planner=file reads plan.path
-    viz: bool = False  # save instance.png and plan.png beside the plan
+    # true: instance.png and plan.png beside the plan; html: replay.html (cdar.view); all: both
+    viz: Any = False
     tag: str = ""  # free text copied into the result row
     verbose: bool = False  # the cdar loggers' INFO lines (the planners' heartbeat) on stderr too, not only in run.log
 

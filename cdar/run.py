@@ -10,7 +10,8 @@ The Hydra edge of cdar. The job composes ``cdar/conf/config.yaml`` (typed by
   plan has passed the validator),
 * ``result.parquet`` (one row, :data:`cdar.results.RESULT_SCHEMA`; with an
   executor, the execution columns of the validated plan's execution),
-* ``instance.png`` and ``plan.png`` with ``viz=true``,
+* ``instance.png`` and ``plan.png`` with ``viz=true``, ``replay.html`` (the interactive replay of
+  :mod:`cdar.view`) with ``viz=html``, all three with ``viz=all``,
 
 and prints a one-line summary. A planner that fails or runs out of budget is a
 recorded result (exit code 0, ``status`` in the row); a planner that raises
@@ -30,6 +31,7 @@ Examples::
     python -m cdar.run instance.n=30 instance.density=0.4 planner=greedy
     python -m cdar.run instance=trlb instance.density=0.4 instance.n=20
     python -m cdar.run instance=file instance.path=fig2_left viz=true
+    python -m cdar.run instance.n=40 executor=kinematic viz=html
     python -m cdar.run planner=greedy executor=kinematic executor.video=run.gif
     python -m cdar.run planner=file plan.path=runs/<date>/<time>/plan.json instance=file instance.path=...
 """
@@ -92,6 +94,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     from cdar import formats, results
     from cdar.timing import fc_schedule
 
+    pictures, replay = viz_outputs(cfg.viz)
     instance = build(cfg.instance, "instance")
     problems = instance_problems(instance)
     if problems:
@@ -150,7 +153,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     files = {"instance.json": formats.json_bytes(formats.instance_to_dict(instance))}
     if result.plan is not None:
         files["plan.json"] = formats.json_bytes(formats.plan_to_dict(result.plan))
-    if cfg.viz:
+    if pictures:
         try:
             from cdar import viz
         except ModuleNotFoundError as exc:
@@ -159,10 +162,28 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         files["instance.png"] = viz.figure_png(viz.instance_figure(instance))
         if result.plan is not None:
             files["plan.png"] = viz.figure_png(viz.draw_plan_timeline(instance, result.plan))
+    if replay and result.plan is not None:
+        from cdar.view import job_replay_html  # raises MissingExtraError without the viz extra
+
+        files["replay.html"] = job_replay_html(instance, result.plan, row, str(out_dir)).encode()
     files["result.parquet"] = results.rows_parquet([row])
     for name, data in files.items():
         formats.atomic_write_bytes(out_dir / name, data)
     return row
+
+
+def viz_outputs(value: Any) -> tuple[bool, bool]:
+    """What ``viz=`` asks for: (the PNG pictures, the HTML replay).
+
+    >>> viz_outputs(False), viz_outputs(True), viz_outputs("html"), viz_outputs("all")
+    ((False, False), (True, False), (False, True), (True, True))
+    """
+    choices = {False: (False, False), True: (True, False), "html": (False, True), "all": (True, True)}
+    key = value.lower() if isinstance(value, str) else value
+    key = {"false": False, "true": True, "png": True}.get(key, key) if isinstance(key, str) else key
+    if not isinstance(key, (bool, str)) or key not in choices:
+        raise CdarError(f"viz={value} must be false, true (instance.png and plan.png), html (replay.html) or all")
+    return choices[key]
 
 
 def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[str, Any]:

@@ -678,7 +678,7 @@ PAGE_STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 12px; color: #222; }
 h1 { font-size: 17px; margin: 0 0 4px 0; }
 p.note { font-size: 12px; color: #555; margin: 2px 0 8px 0; max-width: 1200px; }
-main { display: flex; gap: 16px; align-items: flex-start; }
+main { display: flex; flex-wrap: wrap; gap: 16px; align-items: flex-start; }
 aside { font-size: 12px; }
 table.metrics { border-collapse: collapse; margin-bottom: 10px; }
 table.metrics td, table.metrics th { border-bottom: 1px solid #ddd; padding: 2px 8px; text-align: left; }
