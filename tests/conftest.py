@@ -73,6 +73,22 @@ def module_cli() -> Callable[..., subprocess.CompletedProcess[str]]:
     return run_module
 
 
+@pytest.fixture(scope="session")
+def view_folders(tmp_path_factory) -> dict[str, Path]:
+    """Job folders for the viewer (:mod:`view_folders`): ``mchs`` (kinematic executor) and ``greedy`` of one
+    instance, ``other`` (another instance), ``sweep`` (both as a sweep's jobs, plus a timed-out one)."""
+    from view_folders import make_run, make_sweep
+
+    root = tmp_path_factory.mktemp("view")
+    runs = {
+        "mchs": make_run(compose_config, root / "mchs", "executor=kinematic"),
+        "greedy": make_run(compose_config, root / "greedy", "planner=greedy"),
+        "other": make_run(compose_config, root / "other", "instance.seed=5"),
+    }
+    runs["sweep"] = make_sweep(root / "sweep", {"mchs": runs["mchs"], "greedy": runs["greedy"]})
+    return runs
+
+
 def default_sigint() -> None:
     """``preexec_fn`` of a child that a test sends Ctrl-C: SIGINT back at its default.
 

@@ -1,0 +1,174 @@
+"""The viewer without a browser: the motion it replays, the pages it writes, and its bad input."""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from cdar.executors.kinematic import KinematicExecutor
+from cdar.formats import load_instance, load_plan
+from cdar.view import main
+from cdar.viz.motion import motion_from_timeline, motion_from_trace
+from cdar.viz.replay import frame_times, replay_figure
+
+PAGES = ("replay.html", "compare.html", "index.html")
+
+
+def _figure(page: str) -> dict:
+    found = re.search(r'<script type="application/json" id="replay-figure">(.*?)</script>', page, flags=re.S)
+    return json.loads(found.group(1).replace("<\\/", "</"))
+
+
+def _motions(folder):
+    inst, plan = load_instance(folder / "instance.json"), load_plan(folder / "plan.json")
+    _, trace = KinematicExecutor().run(inst, plan)
+    return inst, plan, [motion_from_timeline(inst, plan), motion_from_trace(plan, trace)]
+
+
+def test_every_action_lifts_its_object_at_from_and_sets_it_down_at_to_in_both_sources(view_folders):
+    inst, plan, motions = _motions(view_folders["mchs"])
+    for m in motions:
+        assert [(a.object, a.arms, a.from_, a.to) for a in m.plan.actions] == [
+            (a.object, a.arms, a.from_, a.to) for a in plan.actions
+        ]
+        for a in m.plan.actions:
+            assert np.allclose(m.object_positions(a.start - 1e-9)[a.object], a.from_)
+            assert m.holder(a.object, (a.start + a.end) / 2) in a.arms
+            assert np.allclose(m.object_positions(a.end)[a.object], a.to)
+        for k in (0, 1):
+            assert np.allclose(m.arm_position(k, 0.0), m.bases[k])
+            assert np.allclose(m.arm_position(k, m.end_time), m.bases[k])
+        assert np.allclose(m.object_positions(m.end_time), inst.goal)
+    fc, kin = motions
+    assert not any(fc.yields) and any(kin.yields)  # the kinematic execution of this plan has the arms yield
+
+
+def test_frames_include_every_set_down_and_the_action_slider_steps_on_them(view_folders):
+    _, _, motions = _motions(view_folders["mchs"])
+    fig = replay_figure([motions[1]])
+    names = [f["name"] for f in fig["frames"]]
+    assert names == sorted(names, key=float) and len(set(names)) == len(names)
+    for a in motions[1].plan.actions:
+        assert f"{a.end:.3f}" in names
+    time_slider, action_slider = fig["layout"]["sliders"]
+    assert [s["args"][0][0] for s in time_slider["steps"]] == names
+    assert len(action_slider["steps"]) == len(motions[1].plan.actions) + 1  # and the start
+    assert len(frame_times(motions)) >= len(names)
+
+
+def test_a_run_folder_gets_one_self_contained_replay(view_folders, capsys):
+    run = view_folders["mchs"]
+    assert main([str(run)]) == 0
+    assert capsys.readouterr().out.startswith(f"wrote {run / 'replay.html'}")
+    page = (run / "replay.html").read_text()
+    assert len(page.encode()) < 5e6
+    # Nothing to fetch: no script or style from elsewhere, the bundle inside.
+    assert not re.search(r"<(script|link)[^>]*(src|href)=", page)
+    assert 'id="plotly-gz"' in page
+    fig = _figure(page)
+    names = [t["name"] for t in fig["data"]]
+    assert {"discs", "arm 0", "arm 1", "buffers", "goals", "starts", "now"} <= set(names)
+    assert "kinematic execution" in page and "MC lower bound" in page and "gap (makespan / bound)" in page
+
+
+def test_the_fc_option_replays_the_fc_timeline_of_a_kinematic_job(view_folders, tmp_path):
+    out = tmp_path / "fc.html"
+    assert main([str(view_folders["mchs"]), "--fc", "--out", str(out)]) == 0
+    page = html.unescape(out.read_text())
+    assert "on the plan's FC timeline" in page and "kinematic execution (" not in page
+
+
+def test_two_run_folders_of_one_instance_side_by_side(view_folders, tmp_path):
+    out = tmp_path / "pair.html"
+    assert main([str(view_folders["mchs"]), str(view_folders["greedy"]), "--out", str(out)]) == 0
+    page = html.unescape(out.read_text())
+    fig = _figure(out.read_text())
+    names = {t["name"] for t in fig["data"]}
+    assert {"discs A", "discs B", "arm 0 A", "arm 1 B", "clock A", "clock B"} <= names
+    assert "A: mchs vs B: greedy" in page and ("The plans share their first" in page or "At once:" in page)
+    assert len(page.encode()) < 5e6
+
+
+def test_a_sweep_folder_gets_an_index_and_a_replay_per_successful_job(view_folders, capsys):
+    sweep = view_folders["sweep"]
+    assert main([str(sweep)]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {sweep / 'index.html'} (2 replays)"
+    index = (sweep / "index.html").read_text()
+    assert index.count('">replay</a>') == 2 and "time limit" in index
+    for key in ("mchs", "greedy"):
+        page = (sweep / "jobs" / key / "replay.html").read_text()
+        assert '<script src="../../plotly.min.js"></script>' in page
+    assert (sweep / "plotly.min.js").stat().st_size > 1e6
+
+
+def test_the_index_alone_shows_the_command_that_makes_a_replay(view_folders, tmp_path):
+    sweep = tmp_path / "sweep"
+    shutil.copytree(view_folders["sweep"], sweep)
+    for page in sweep.glob("jobs/*/replay.html"):
+        page.unlink()
+    assert main([str(sweep), "--index-only"]) == 0
+    index = (sweep / "index.html").read_text()
+    assert f"python -m cdar.view {sweep}/jobs/mchs" in index and not list(sweep.glob("jobs/*/replay.html"))
+
+
+def _refused(capsys, args, needle, folders):
+    assert main([str(a) for a in args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0], err
+    for folder in folders:
+        assert not any((folder / name).exists() for name in PAGES)
+
+
+def test_bad_input_is_one_line_and_writes_nothing(view_folders, tmp_path, capsys):
+    no_plan = tmp_path / "no_plan"
+    shutil.copytree(view_folders["greedy"], no_plan)
+    (no_plan / "plan.json").unlink()
+    for name in PAGES:
+        (no_plan / name).unlink(missing_ok=True)
+    _refused(capsys, [no_plan], "no plan.json to replay (the job's status: success)", [no_plan])
+
+    foreign = tmp_path / "foreign"
+    shutil.copytree(view_folders["greedy"], foreign)
+    (foreign / "plan.json").write_bytes((view_folders["other"] / "plan.json").read_bytes())
+    for name in PAGES:
+        (foreign / name).unlink(missing_ok=True)
+    _refused(capsys, [foreign], f"{foreign / 'plan.json'}: not a plan of {foreign / 'instance.json'}: rule", [foreign])
+
+    pair = [tmp_path / "a", tmp_path / "b"]
+    shutil.copytree(view_folders["greedy"], pair[0])
+    shutil.copytree(view_folders["other"], pair[1])
+    for folder in pair:
+        for name in PAGES:
+            (folder / name).unlink(missing_ok=True)
+    _refused(capsys, pair, f"{pair[0]} and {pair[1]} are plans of different instances (their starts differ)", pair)
+
+    _refused(capsys, [tmp_path / "missing"], "missing: no such folder", [])
+    _refused(capsys, [tmp_path], "no instance.json (not a run folder)", [tmp_path])
+    _refused(capsys, [no_plan, foreign, tmp_path], "not 3 folders", [])
+
+
+def test_the_command_line_refuses_without_a_traceback(view_folders, tmp_path, module_cli):
+    proc = module_cli("cdar.view", str(view_folders["greedy"]), str(view_folders["other"]), "--out", str(tmp_path / "x"))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().endswith("are plans of different instances (their starts differ)")
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_cdar_run_viz_html_writes_the_replay_beside_the_plan(cli, tmp_path):
+    proc, out = cli(tmp_path, "instance.n=6", "executor=kinematic", "viz=html")
+    assert proc.returncode == 0, proc.stderr
+    assert {"instance.json", "plan.json", "result.parquet", "replay.html"} <= {p.name for p in out.iterdir()}
+    assert not (out / "instance.png").exists()
+    assert "kinematic execution" in (out / "replay.html").read_text()
+
+
+def test_a_bad_viz_value_is_bad_input(cli, tmp_path):
+    proc, out = cli(tmp_path, "viz=gif")
+    assert proc.returncode == 2 and proc.stderr.strip().startswith("error: viz=gif must be false, true")
+    assert not (out / "instance.json").exists()
