@@ -99,10 +99,11 @@ def drawn_label_position(driver: webdriver.Chrome, trace: str, label: str) -> li
         const text = Array.from(layer.querySelectorAll('.textpoint text')).find(e => e.textContent === label);
         const xa = gd._fullLayout[(trace.xaxis || 'x').replace('x', 'xaxis')];
         const ya = gd._fullLayout[(trace.yaxis || 'y').replace('y', 'yaxis')];
-        const x = parseFloat(text.getAttribute('x')), y = parseFloat(text.getAttribute('y'));
-        // A label's y is its baseline: its middle is half its height higher.
-        const box = text.getBBox();
-        return [xa.p2l(x), ya.p2l(box.y + box.height / 2)];
+        // The middle of the drawn text, in pixels from the corner of its axes' plotting area.
+        const box = text.getBoundingClientRect(), page = gd.getBoundingClientRect();
+        const px = box.left + box.width / 2 - page.left - xa._offset;
+        const py = box.top + box.height / 2 - page.top - ya._offset;
+        return [xa.p2l(px), ya.p2l(py)];
         """,
         trace,
         label,
@@ -111,8 +112,8 @@ def drawn_label_position(driver: webdriver.Chrome, trace: str, label: str) -> li
 
 def png_colours(png: bytes) -> tuple[int, float]:
     """A screenshot's number of distinct colours and the share of its pixels that are not white."""
+    import numpy as np
     from PIL import Image
 
-    img = Image.open(BytesIO(png)).convert("RGB")
-    pixels = list(img.getdata())
-    return len(set(pixels)), sum(p != (255, 255, 255) for p in pixels) / len(pixels)
+    pixels = np.asarray(Image.open(BytesIO(png)).convert("RGB")).reshape(-1, 3)
+    return len(np.unique(pixels, axis=0)), float(np.mean((pixels != 255).any(axis=1)))

@@ -13,6 +13,11 @@
     script.text = await new Response(stream).text();
     document.head.appendChild(script);
   }
+  // plotly rejects the promise of an animation that a newer one interrupts (pause, or a slider moved while
+  // playing) with no reason, and its buttons and sliders do not catch it: that is no error.
+  window.addEventListener("unhandledrejection", (event) => {
+    if (event.reason === undefined) event.preventDefault();
+  });
   const read = (id) => JSON.parse(document.getElementById(id).textContent);
   const now = { mode: "immediate", frame: { duration: 0, redraw: true }, transition: { duration: 0 } };
   try {
