@@ -72,7 +72,7 @@ def test_a_run_folder_gets_one_self_contained_replay(view_folders, capsys):
     assert 'id="plotly-gz"' in page
     fig = _figure(page)
     names = [t["name"] for t in fig["data"]]
-    assert {"discs", "arm 0", "arm 1", "buffers", "goals", "starts", "now"} <= set(names)
+    assert {"discs", "arm 0", "arm 1", "goals", "starts", "now"} <= set(names)
     assert "kinematic execution" in page and "MC lower bound" in page and "gap (makespan / bound)" in page
 
 

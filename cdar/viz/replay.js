@@ -19,7 +19,7 @@
     if (event.reason === undefined) event.preventDefault();
   });
   const read = (id) => JSON.parse(document.getElementById(id).textContent);
-  const now = { mode: "immediate", frame: { duration: 0, redraw: true }, transition: { duration: 0 } };
+  const now = { mode: "immediate", frame: { duration: 0, redraw: false }, transition: { duration: 0 } };
   try {
     await loadPlotly();
     const fig = read("replay-figure");

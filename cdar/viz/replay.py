@@ -2,7 +2,7 @@
 
 :func:`replay_figure` turns one or two :class:`~cdar.viz.motion.Motion` into a plotly figure (a
 plain JSON-ready dict): per plan a top view of the table (reach strips, start rings, goal discs,
-the numbered discs, both arms as capsules, occupied buffers ringed, a yielding arm in yellow),
+the numbered discs, both arms as capsules, a disc in a buffer outlined, a yielding arm in yellow),
 and below them one timeline with a row per arm and plan (a bar per action, coloured as in
 :func:`cdar.viz.figures.draw_plan_timeline`, the yields underlined, a cursor at the current time).
 Animation frames carry the changing traces at every instant where something happens (each
@@ -24,7 +24,7 @@ Example
 >>> from cdar.viz.motion import motion_from_timeline
 >>> inst = load_instance_file("fig2_left")
 >>> fig = replay_figure([motion_from_timeline(inst, MchsPlanner(time_limit=10).solve(inst).plan)])
->>> [t["name"] for t in fig["data"]][4:6], len(fig["frames"]) > 10
+>>> [t["name"] for t in fig["data"]][2:4], len(fig["frames"]) > 10
 (['discs', 'arm 0'], True)
 """
 
@@ -64,7 +64,7 @@ PAIR_TABLE_PX = 520
 #: Screen pixels of one timeline row.
 ROW_PX = 34
 #: Frames on the even grid between the event frames (the slider's resolution when nothing happens).
-GRID_FRAMES = 400
+GRID_FRAMES = 200
 #: Milliseconds per frame when playing.
 PLAY_MS = 40
 #: Decimals kept in the page: 0.1 mm for positions, 1 ms for times.
@@ -73,6 +73,9 @@ POS_DECIMALS, TIME_DECIMALS = 4, 3
 #: Disc colours by state, in the order of the disc codes of :func:`_disc_codes`.
 DISC_COLORS = (START_COLOR, HELD_COLOR, KIND_COLORS["buffer"], "#c8640a")
 DISC_STATES = ("on the table", "held by an arm", "in a buffer", "at its goal")
+DISC_OUTLINES = ("#333333", "#333333", "#5c2d6e", "#333333")
+#: Screen pixels of the outline of a disc in a buffer (others: 0.8).
+BUFFER_OUTLINE = 3.5
 TABLE_FILL = "#f7f4ee"
 #: Points of each half-circle of an arm's capsule outline.
 CAPSULE_POINTS = 6
@@ -194,14 +197,6 @@ def _panel_traces(panel: _Panel, ppm: float, t: float) -> tuple[list[dict], list
     dynamic = [
         dict(
             type="scatter",
-            name=panel.name("buffers"),
-            mode="markers",
-            marker={"size": d + 7, "color": "rgba(0,0,0,0)", "line": {"color": KIND_COLORS["buffer"], "width": 3}},
-            hoverinfo="skip",
-            **ax,
-        ),
-        dict(
-            type="scatter",
             name=panel.name("discs"),
             mode="markers+text",
             text=labels,
@@ -211,7 +206,11 @@ def _panel_traces(panel: _Panel, ppm: float, t: float) -> tuple[list[dict], list
                 "cmin": 0,
                 "cmax": len(DISC_COLORS) - 1,
                 "colorscale": [[j / (len(DISC_COLORS) - 1), c] for j, c in enumerate(DISC_COLORS)],
-                "line": {"color": "#333333", "width": 0.8},
+                "line": {
+                    "cmin": 0,
+                    "cmax": len(DISC_COLORS) - 1,
+                    "colorscale": [[j / (len(DISC_COLORS) - 1), c] for j, c in enumerate(DISC_OUTLINES)],
+                },
             },
             hovertemplate="object %{text}<extra></extra>",
             **ax,
@@ -263,11 +262,9 @@ def _panel_state(panel: _Panel, ppm: float, t: float) -> list[dict]:
     m = panel.motion
     pos = m.object_positions(t)
     codes = _disc_codes(m, t, pos)
-    buffered = pos[[c == 2 for c in codes]] if m.instance.n else np.zeros((0, 2))
-    out = [
-        {"x": _r(buffered[:, 0]), "y": _r(buffered[:, 1])},
-        {"x": _r(pos[:, 0]), "y": _r(pos[:, 1]), "marker": {"color": codes}},
-    ]
+    # A disc in a buffer gets a thick outline: occupied buffers stand out while they are occupied.
+    widths = [BUFFER_OUTLINE if c == 2 else 0.8 for c in codes]
+    out = [{"x": _r(pos[:, 0]), "y": _r(pos[:, 1]), "marker": {"color": codes, "line": {"color": codes, "width": widths}}}]
     flags = []
     for k in (0, 1):
         outline = capsule_outline(m.bases[k], m.arm_position(k, t), m.arm_radius, n=CAPSULE_POINTS)
@@ -339,12 +336,13 @@ def _timeline_traces(panels: Sequence[_Panel], frame_of: Mapping[float, str]) ->
         type="scatter",
         mode="lines",
         name="now",
+        x=[0.0, 0.0],
+        y=[-0.6, top + 0.6],
         line={"color": "#222222", "width": 1.5},
         showlegend=False,
         hoverinfo="skip",
         **ax,
     )
-    cursor["y"] = [-0.6, top + 0.6]
     return traces, cursor
 
 
@@ -429,16 +427,21 @@ def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B"))
         dynamic_idx += list(range(len(data), len(data) + len(dynamic)))
         data += dynamic
     bars, cursor = _timeline_traces(panels, frame_of)
+    # Without a redraw plotly re-plots only the traces a frame names, and drops from the timeline's axes the
+    # bars it is not given: each frame names them too, with nothing to change (the table's static traces
+    # survive unnamed, and re-plotting their labels would cost a third more time per frame).
+    keep = list(range(len(data), len(data) + len(bars)))
     data += bars
-    cursor.update(x=[0.0, 0.0])
     dynamic_idx.append(len(data))
     data.append(cursor)
-
-    frames = []
-    for t in times:
-        updates = [u for p in panels for u in _panel_state(p, ppm, t)]
-        updates.append({"x": [t, t]})
-        frames.append({"name": frame_of[t], "data": updates, "traces": dynamic_idx})
+    frames = [
+        {
+            "name": frame_of[t],
+            "data": [u for p in panels for u in _panel_state(p, ppm, t)] + [{"x": [t, t]}] + [{}] * len(keep),
+            "traces": dynamic_idx + keep,
+        }
+        for t in times
+    ]
 
     layout["sliders"] = [
         _time_slider(times, frame_of, (slider_h - 45) / plot_h),
@@ -449,8 +452,12 @@ def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B"))
 
 
 def _step(name: str, label: str) -> dict:
-    """A slider step that shows frame ``name`` at once."""
-    opts = {"mode": "immediate", "frame": {"duration": 0, "redraw": True}, "transition": {"duration": 0}}
+    """A slider step that shows frame ``name`` at once.
+
+    Without a redraw: plotly then re-plots only the frame's traces (a full redraw of the figure, its
+    sliders' hundreds of steps included, takes several hundred milliseconds for 40 objects).
+    """
+    opts = {"mode": "immediate", "frame": {"duration": 0, "redraw": False}, "transition": {"duration": 0}}
     return {"method": "animate", "label": label, "args": [[name], opts]}
 
 
@@ -500,7 +507,7 @@ def _action_slider(panels: Sequence[_Panel], frame_of: Mapping[float, str], y: f
 
 
 def _play_buttons(y: float) -> dict:
-    play = {"frame": {"duration": PLAY_MS, "redraw": True}, "fromcurrent": True, "transition": {"duration": 0}}
+    play = {"frame": {"duration": PLAY_MS, "redraw": False}, "fromcurrent": True, "transition": {"duration": 0}}
     pause = {"mode": "immediate", "frame": {"duration": 0, "redraw": False}, "transition": {"duration": 0}}
     return {
         "type": "buttons",
@@ -713,7 +720,7 @@ def replay_page(
 <body>
 <h1>{html.escape(title)}</h1>
 {note_html}
-<p class="note legend">discs: {legend}; a purple ring marks an occupied buffer; a yellow arm is yielding.</p>
+<p class="note legend">discs: {legend}; a disc in a buffer is outlined thick; a yellow arm is yielding.</p>
 <main>
 <div id="replay"></div>
 <aside>{_metrics_table(rows, heads)}<div id="dependency"></div></aside>
