@@ -171,9 +171,9 @@ def test_the_sweep_index_sorts_filters_and_links_to_each_replay(view_folders, dr
     heading.click()
     descending = [int(r.find_elements(By.TAG_NAME, "td")[14].text) for r in rows()]
     assert ascending == sorted(ascending) and descending == sorted(ascending, reverse=True)
+    _screenshot(driver, "sweep.png", tmp_path)
     Select(driver.find_element(By.CSS_SELECTOR, 'select[data-col="0"]')).select_by_value("greedy")
     assert len(rows()) == 1
-    _screenshot(driver, "sweep.png", tmp_path)
     rows()[0].find_element(By.LINK_TEXT, "replay").click()
     WebDriverWait(driver, 60).until(lambda d: d.execute_script("return document.body.dataset.ready") == "true")
     assert driver.current_url.endswith("jobs/greedy/replay.html")

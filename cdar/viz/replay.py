@@ -252,9 +252,23 @@ def _panel_traces(panel: _Panel, ppm: float, t: float) -> tuple[list[dict], list
         ),
     ]
     for trace, update in zip(dynamic, _panel_state(panel, ppm, t)):
-        for key, value in update.items():
-            trace[key] = {**trace[key], **value} if isinstance(value, dict) else value
+        _merge(trace, update)
     return static, dynamic
+
+
+def _merge(target: dict, update: Mapping[str, Any]) -> None:
+    """Merge ``update`` into ``target`` key by key, nested dicts too (as plotly merges a frame into a trace).
+
+    >>> trace = {"marker": {"size": 9, "line": {"width": 1}}}
+    >>> _merge(trace, {"marker": {"line": {"color": "red"}}})
+    >>> trace
+    {'marker': {'size': 9, 'line': {'width': 1, 'color': 'red'}}}
+    """
+    for key, value in update.items():
+        if isinstance(value, Mapping) and isinstance(target.get(key), dict):
+            _merge(target[key], value)
+        else:
+            target[key] = value
 
 
 def _panel_state(panel: _Panel, ppm: float, t: float) -> list[dict]:
