@@ -95,7 +95,10 @@ def main() -> None:
         view([str(mchs)])
         write_one = time.perf_counter() - t0
         view([str(mchs), str(greedy)])
-        pages = {"replay (MCHS, kinematic execution)": mchs / "replay.html", "side by side (MCHS | Greedy)": mchs / "compare.html"}
+        pages = {
+            "replay (MCHS, kinematic execution)": mchs / "replay.html",
+            "side by side (MCHS | Greedy)": mchs / "compare.html",
+        }
         results = {}
         with chromium() as driver:
             version = driver.capabilities.get("browserVersion", "?")

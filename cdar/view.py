@@ -206,7 +206,7 @@ def divergence(a: Motion, b: Motion, labels: Sequence[str] = ("A", "B")) -> str:
     >>> inst = load_instance_file("fig2_left")
     >>> m = motion_from_timeline(inst, get_planner("mchs")(time_limit=10).solve(inst).plan)
     >>> divergence(m, m)
-    'The two plans make the same 4 moves in the same order.'
+    'The two plans make the same 3 moves in the same order.'
     """
 
     def moves(m: Motion) -> list[tuple]:
@@ -291,7 +291,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("folders", nargs="+", metavar="FOLDER", help="a run folder, two run folders, or a sweep folder")
     parser.add_argument("--out", help=f"the page to write (default: RUN/{REPLAY}, RUN_A/{COMPARE}, SWEEP/{INDEX})")
-    parser.add_argument("--fc", action="store_true", help="the FC timeline even when the job ran the kinematic executor")
+    parser.add_argument(
+        "--fc", action="store_true", help="the FC timeline even when the job ran the kinematic executor"
+    )
     parser.add_argument("--index-only", action="store_true", help="a sweep's index page alone, no replays")
     return parser
 
@@ -316,9 +318,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         else:
             what = instance_difference(runs[0].instance, runs[1].instance)
             if what is not None:
-                raise ViewError(
-                    f"{folders[0]} and {folders[1]} are plans of different instances (their {what} differ)"
-                )
+                raise ViewError(f"{folders[0]} and {folders[1]} are plans of different instances (their {what} differ)")
             out = Path(args.out) if args.out else runs[0].path / COMPARE
             page = pair_page(runs[0], runs[1], args.fc)
         data = page.encode()

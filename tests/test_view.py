@@ -153,7 +153,9 @@ def test_bad_input_is_one_line_and_writes_nothing(view_folders, tmp_path, capsys
 
 
 def test_the_command_line_refuses_without_a_traceback(view_folders, tmp_path, module_cli):
-    proc = module_cli("cdar.view", str(view_folders["greedy"]), str(view_folders["other"]), "--out", str(tmp_path / "x"))
+    proc = module_cli(
+        "cdar.view", str(view_folders["greedy"]), str(view_folders["other"]), "--out", str(tmp_path / "x")
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip().endswith("are plans of different instances (their starts differ)")
     assert not (tmp_path / "x").exists()

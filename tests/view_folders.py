@@ -36,10 +36,11 @@ def make_sweep(folder: Path, runs: dict[str, Path]) -> Path:
         rows.append({**pq.read_table(run / "result.parquet").to_pylist()[0], "job_key": key})
     failed = {**rows[0], "job_key": "failed", "status": "timeout", "message": "time limit", "planner": "fchs"}
     (folder / "jobs" / "failed").mkdir()
-    (folder / "jobs" / "failed" / "instance.json").write_bytes((next(iter(runs.values())) / "instance.json").read_bytes())
+    (folder / "jobs" / "failed" / "instance.json").write_bytes(
+        (next(iter(runs.values())) / "instance.json").read_bytes()
+    )
     rows.append(failed)
     for r in rows:
         r.update(experiment="views", code_hash="test")
     pq.write_table(pa.Table.from_pylist(rows), folder / "results.parquet")
     return folder
-

@@ -28,7 +28,6 @@ from cdar.formats import PathLike, atomic_path
 from cdar.viz.figures import ARM_COLORS, DISC_STYLES, HELD_COLOR, START_COLOR, YIELD_COLOR, draw_arrangement
 
 
-
 def frame_times(trace: KinematicTrace, frames: int) -> np.ndarray:
     """``frames`` instants from 0 to the end of the execution (both ends included).
 

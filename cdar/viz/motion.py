@@ -127,7 +127,9 @@ def motion_from_timeline(instance: Instance, plan: Plan, fc: FCParams = FCParams
             holds[a.object].append((a.start, a.end, a.arms[0]))
         rests[a.object].append((a.end, tuple(a.to)))
     segments = [[(s.t0, s.t1, s.p0, s.p1, s.kind, "busy", s.action) for s in tl.segments[k]] for k in (0, 1)]
-    return _motion(instance, timed, "FC timeline", tl.makespan, tl.fc.rest_points, FC_ARM_RADIUS, segments, holds, rests)
+    return _motion(
+        instance, timed, "FC timeline", tl.makespan, tl.fc.rest_points, FC_ARM_RADIUS, segments, holds, rests
+    )
 
 
 def motion_from_trace(plan: Plan, trace: KinematicTrace) -> Motion:
@@ -161,7 +163,9 @@ def motion_from_trace(plan: Plan, trace: KinematicTrace) -> Motion:
         seen[o] += 1
     timed = Plan("seconds", tuple(a.with_times(*times[i]) for i, a in enumerate(plan.actions)), dict(plan.meta))
     segments = [list(trace.segments[k]) for k in (0, 1)]
-    return _motion(inst, timed, "kinematic execution", trace.end_time, trace.bases, trace.arm_radius, segments, holds, rests)
+    return _motion(
+        inst, timed, "kinematic execution", trace.end_time, trace.bases, trace.arm_radius, segments, holds, rests
+    )
 
 
 def _motion(

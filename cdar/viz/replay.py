@@ -152,9 +152,7 @@ def _static_shapes(panel: _Panel) -> list[dict]:
     shapes[0]["line"] = {"color": "#555555", "width": 1.2}
     for k in (0, 1):
         a, b = inst.reach[k]
-        shapes.append(
-            dict(type="rect", x0=a, x1=b, y0=0, y1=inst.height, fillcolor=ARM_COLORS[k], opacity=0.06, **ref)
-        )
+        shapes.append(dict(type="rect", x0=a, x1=b, y0=0, y1=inst.height, fillcolor=ARM_COLORS[k], opacity=0.06, **ref))
         shapes[-1]["line"] = {"width": 0}
         bound = b if k == 0 else a  # the strip's inner edge: the other arm's side
         line = {"color": ARM_COLORS[k], "dash": "dash", "width": 1.4}
@@ -278,7 +276,9 @@ def _panel_state(panel: _Panel, ppm: float, t: float) -> list[dict]:
     codes = _disc_codes(m, t, pos)
     # A disc in a buffer gets a thick outline: occupied buffers stand out while they are occupied.
     widths = [BUFFER_OUTLINE if c == 2 else 0.8 for c in codes]
-    out = [{"x": _r(pos[:, 0]), "y": _r(pos[:, 1]), "marker": {"color": codes, "line": {"color": codes, "width": widths}}}]
+    out = [
+        {"x": _r(pos[:, 0]), "y": _r(pos[:, 1]), "marker": {"color": codes, "line": {"color": codes, "width": widths}}}
+    ]
     flags = []
     for k in (0, 1):
         outline = capsule_outline(m.bases[k], m.arm_position(k, t), m.arm_radius, n=CAPSULE_POINTS)
@@ -599,8 +599,10 @@ def dependency_figure(instance: Instance) -> dict[str, Any]:
             "height": height,
             "autosize": False,
             "margin": {"l": 10, "r": 10, "t": 40, "b": 10},
-            "title": {"text": f"dependency graph: {title}<br><sub>arc i → j: goal i overlaps start j</sub>",
-                      "font": {"size": 12}},
+            "title": {
+                "text": f"dependency graph: {title}<br><sub>arc i → j: goal i overlaps start j</sub>",
+                "font": {"size": 12},
+            },
             "xaxis": {"range": [-0.05 * W, 1.05 * W], "visible": False, "fixedrange": True},
             "yaxis": {"range": [-0.05 * H, 1.05 * H], "visible": False, "fixedrange": True},
             "annotations": arrows,
