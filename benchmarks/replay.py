@@ -5,8 +5,8 @@ kinematic executor) and with Greedy, writes the replay of the MCHS job and the s
 both (``cdar.view``), opens each in headless Chromium (Debian's, through selenium, as the browser
 tests do) and clicks slider steps: every step of the step-by-action slider and 40 steps of the time
 slider spread over the plan. A step's latency runs from the mouse press (a capture-phase listener)
-to the paint after plotly's ``plotly_animated`` event (a task queued from the next animation frame:
-the redrawn figure is on screen). Prints a Markdown table for benchmarks/README.md, with the machine and its load.
+to plotly's ``plotly_animated`` event (the figure is updated) and to the paint after it (a task
+queued from the next animation frame: the redrawn figure is on screen). Prints a Markdown table for benchmarks/README.md, with the machine and its load.
 
     python benchmarks/replay.py            # about a minute on 2 cores
 """
@@ -37,11 +37,13 @@ TIME_STEPS = int(os.environ.get("BENCH_TIME_STEPS", 40))
 
 LISTEN = """
 window.__latencies = [];
+window.__updated = [];
 document.addEventListener('mousedown', () => { window.__down = performance.now(); }, true);
 document.getElementById('replay').on('plotly_animated', () => {
   const t0 = window.__down;
   window.__down = undefined;
   if (t0 === undefined) return;
+  window.__updated.push(performance.now() - t0);
   // The next animation frame paints the redrawn figure; a task queued from it runs after that paint.
   requestAnimationFrame(() => setTimeout(() => window.__latencies.push(performance.now() - t0), 0));
 });
@@ -73,6 +75,7 @@ def _measure(driver, page: Path) -> dict:
         time.sleep(0.05)
     time.sleep(0.3)
     lat = np.array(driver.execute_script("return window.__latencies"))
+    updated = np.array(driver.execute_script("return window.__updated"))
     frames = driver.execute_script("return document.getElementById('replay')._transitionData._frames.length")
     return {
         "size": page.stat().st_size,
@@ -83,6 +86,7 @@ def _measure(driver, page: Path) -> dict:
         "median": float(np.median(lat)),
         "p90": float(np.percentile(lat, 90)),
         "max": float(lat.max()),
+        "updated": float(np.median(updated)),
     }
 
 
@@ -109,12 +113,15 @@ def main() -> None:
         f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, Chromium {version} "
         f"(headless), load average {load1:.1f} / {load5:.1f} (1 / 5 min); writing the replay took {write_one:.1f} s\n"
     )
-    print("| page | size (MB) | frames | open (s) | slider clicks answered | latency median / p90 / max (ms) |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| page | size (MB) | frames | open (s) | slider clicks answered | figure updated, median (ms) "
+        "| on screen, median / p90 / max (ms) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for name, r in results.items():
         print(
             f"| {name} | {r['size'] / 1e6:.2f} | {r['frames']} | {r['load']:.1f} | {r['answered']}/{r['clicks']} "
-            f"| {r['median']:.0f} / {r['p90']:.0f} / {r['max']:.0f} |"
+            f"| {r['updated']:.0f} | {r['median']:.0f} / {r['p90']:.0f} / {r['max']:.0f} |"
         )
 
 

@@ -58,6 +58,14 @@ def _screenshot(driver, name: str, tmp_path: Path) -> bytes:
     return png
 
 
+def _open_replay(driver, run: Path) -> Path:
+    """Open the run folder's replay (written first if an earlier test has not); return the folder."""
+    if not (run / "replay.html").exists():
+        assert main([str(run)]) == 0
+    open_page(driver, run / "replay.html")
+    return run
+
+
 def _step_to(driver, step: int) -> tuple[str, int, int]:
     """Click the action slider's step; return the plan label, action and object its label names."""
     click_slider_step(driver, ACTION_SLIDER, step)
@@ -95,10 +103,7 @@ def test_the_slider_puts_each_disc_at_its_actions_to_pose(view_folders, driver, 
 
 
 def test_clicking_an_action_on_the_timeline_jumps_to_its_set_down(view_folders, driver):
-    run = view_folders["mchs"]
-    if not (run / "replay.html").exists():
-        assert main([str(run)]) == 0
-    open_page(driver, run / "replay.html")
+    run = _open_replay(driver, view_folders["mchs"])
     bars = driver.find_elements(By.CSS_SELECTOR, "#replay .barlayer .point path")
     assert bars
     ActionChains(driver).move_to_element(bars[len(bars) // 2]).click().perform()
@@ -117,10 +122,7 @@ def test_clicking_an_action_on_the_timeline_jumps_to_its_set_down(view_folders, 
 
 
 def test_play_moves_the_clock_and_pause_stops_it(view_folders, driver):
-    run = view_folders["mchs"]
-    if not (run / "replay.html").exists():
-        assert main([str(run)]) == 0
-    open_page(driver, run / "replay.html")
+    run = _open_replay(driver, view_folders["mchs"])
     buttons = driver.find_elements(By.CSS_SELECTOR, "#replay .updatemenu-button")
     buttons[0].click()  # play
     WebDriverWait(driver, 10).until(lambda d: page_state(d)["sliders"][0]["active"] > 5)

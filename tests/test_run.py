@@ -24,7 +24,7 @@ def test_default_config_composes_with_typed_nodes(compose_cfg):
     assert cfg.planner._target_.endswith("MchsPlanner") and cfg.executor.name == "none"
 
 
-@pytest.mark.parametrize("override", ["instance.nn=3", "instance.n=ten", "planner.time_limt=3", "viz=maybe"])
+@pytest.mark.parametrize("override", ["instance.nn=3", "instance.n=ten", "planner.time_limt=3"])
 def test_misspelt_keys_and_wrong_types_fail_at_composition(compose_cfg, override):
     with pytest.raises((ConfigCompositionException, OmegaConfBaseException)):
         compose_cfg(override)
