@@ -6,9 +6,10 @@ both (``cdar.view``), opens each in headless Chromium (Debian's, through seleniu
 tests do) and clicks slider steps: every step of the step-by-action slider and 40 steps of the time
 slider spread over the plan. A step's latency runs from the mouse press (a capture-phase listener)
 to plotly's ``plotly_animated`` event (the figure is updated) and to the paint after it (a task
-queued from the next animation frame: the redrawn figure is on screen). Prints a Markdown table for benchmarks/README.md, with the machine and its load.
+queued from the next animation frame: the redrawn figure is on screen). Prints a Markdown table for
+benchmarks/README.md, with the machine and its load.
 
-    python benchmarks/replay.py            # about a minute on 2 cores
+    python benchmarks/replay.py            # 2 to 5 minutes on 2 cores (each click is a WebDriver round trip)
 """
 
 from __future__ import annotations

@@ -122,7 +122,7 @@ def test_clicking_an_action_on_the_timeline_jumps_to_its_set_down(view_folders, 
 
 
 def test_play_moves_the_clock_and_pause_stops_it(view_folders, driver):
-    run = _open_replay(driver, view_folders["mchs"])
+    _open_replay(driver, view_folders["mchs"])
     buttons = driver.find_elements(By.CSS_SELECTOR, "#replay .updatemenu-button")
     buttons[0].click()  # play
     WebDriverWait(driver, 10).until(lambda d: page_state(d)["sliders"][0]["active"] > 5)
