@@ -98,6 +98,7 @@ def test_the_slider_puts_each_disc_at_its_actions_to_pose(view_folders, driver, 
         end = motion.plan.actions[action].end
         assert abs(float(state["sliders"][0]["label"]) - end) < 0.01
         assert state["traces"]["clock"]["text"][0].startswith(f"t = {end:.2f} s")
+        assert np.allclose(state["traces"]["now"]["x"], [end, end], atol=0.01)  # the timeline's cursor
     assert console_errors(driver) == []
     _screenshot(driver, "replay.png", tmp_path)
 

@@ -11,6 +11,10 @@ arm's bends, lifts, hand-overs, set-downs) and on an even grid between them; a t
 interactive is plotly's own (frames, sliders, buttons); the page's script only loads the bundle,
 draws the figure and makes a click on a timeline bar jump to that action's set-down.
 
+A frame is shown without plotly's full redraw (which re-lays the whole figure, the sliders' hundreds
+of steps included: several hundred milliseconds for 40 objects): plotly then re-plots only the
+traces a frame names, so each frame names the table's changing traces and the timeline's bars.
+
 Disc sizes are in screen pixels (plotly markers), so the table's axes are drawn at a fixed scale
 (:data:`TABLE_PX` wide, no zoom) and every disc is exactly its radius on the table.
 
