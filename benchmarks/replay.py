@@ -102,7 +102,7 @@ def main() -> None:
         view([str(mchs), str(greedy)])
         pages = {
             "replay (MCHS, kinematic execution)": mchs / "replay.html",
-            "side by side (MCHS | Greedy)": mchs / "compare.html",
+            "side by side (MCHS vs Greedy)": mchs / "compare.html",
         }
         results = {}
         with chromium() as driver:
