@@ -86,7 +86,7 @@ def load_run(path: str | Path) -> RunFolder:
     if not folder.is_dir():
         raise ViewError(f"{path}: {'is not a folder' if folder.exists() else 'no such folder'}")
     if not (folder / "instance.json").is_file():
-        raise ViewError(f"{path}: no instance.json (not a run folder)")
+        raise ViewError(f"{path}: no instance.json (not a run folder) and no results.parquet (not a sweep folder)")
     row = read_row(folder)
     if not (folder / "plan.json").is_file():
         status = f" (the job's status: {row['status']})" if row.get("status") else ""

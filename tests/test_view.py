@@ -148,7 +148,7 @@ def test_bad_input_is_one_line_and_writes_nothing(view_folders, tmp_path, capsys
     _refused(capsys, pair, f"{pair[0]} and {pair[1]} are plans of different instances (their starts differ)", pair)
 
     _refused(capsys, [tmp_path / "missing"], "missing: no such folder", [])
-    _refused(capsys, [tmp_path], "no instance.json (not a run folder)", [tmp_path])
+    _refused(capsys, [tmp_path], "no instance.json (not a run folder) and no results.parquet (not a sweep", [tmp_path])
     _refused(capsys, [no_plan, foreign, tmp_path], "not 3 folders", [])
 
 
