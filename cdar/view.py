@@ -6,7 +6,8 @@
   graph and the row's metrics and certificate (:mod:`cdar.viz.replay`). One file, the plotly
   bundle inside it: it opens offline, and can be attached to a paper's supplementary material.
 * ``python -m cdar.view RUN_A RUN_B`` writes ``RUN_A/compare.html``: two plans of one instance side
-  by side on one clock, and where they first differ.
+  by side on one clock, and where they first differ (both as executed when both jobs ran the
+  kinematic executor, else both on their FC timelines).
 * ``python -m cdar.view SWEEP_DIR`` writes ``SWEEP_DIR/index.html``, the sweep's rows (sortable,
   filterable by planner, n, D, rho and status), and a replay for every successful job
   (``jobs/<key>/replay.html``, sharing one ``plotly.min.js`` at the sweep's top); ``--index-only``
@@ -230,9 +231,16 @@ def divergence(a: Motion, b: Motion, labels: Sequence[str] = ("A", "B")) -> str:
     return f"{shared} {what(labels[0], a, ma)} and {what(labels[1], b, mb)}."
 
 
+def pair_motions(a: RunFolder, b: RunFolder, fc_only: bool = False) -> list[tuple[Motion, str]]:
+    """The motions of two run folders, from one source so their clocks compare: both jobs' kinematic
+    executions when both ran one, else both FC timelines."""
+    both_executed = all(r.row.get("executor") == "kinematic" for r in (a, b))
+    return [run_motion(r.instance, r.plan, r.row, fc_only or not both_executed) for r in (a, b)]
+
+
 def pair_page(a: RunFolder, b: RunFolder, fc_only: bool = False) -> str:
     """The side-by-side page of two run folders (of one instance: the caller has checked)."""
-    (ma, na), (mb, nb) = (run_motion(r.instance, r.plan, r.row, fc_only) for r in (a, b))
+    (ma, na), (mb, nb) = pair_motions(a, b, fc_only)
     rows = [summary_row(a, f"A: {a.path}"), summary_row(b, f"B: {b.path}")]
     title = f"A: {rows[0].get('planner')} vs B: {rows[1].get('planner')} on n={rows[0]['n']}"
     notes = [divergence(ma, mb), f"A is {a.path}. {na}", f"B is {b.path}. {nb}"]

@@ -31,7 +31,7 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import Select, WebDriverWait
 
 from cdar.formats import load_instance, load_plan
-from cdar.view import fc_params, load_run, main, run_motion
+from cdar.view import fc_params, load_run, main, pair_motions, run_motion
 from cdar.viz.replay import TABLE_PX
 
 pytestmark = pytest.mark.browser
@@ -142,7 +142,8 @@ def test_the_side_by_side_page_shows_both_plans_on_one_clock(view_folders, drive
     open_page(driver, out)
     assert console_errors(driver) == []
     runs = [load_run(a), load_run(b)]
-    motions = {lab: run_motion(r.instance, r.plan, r.row)[0] for lab, r in zip("AB", runs)}
+    motions = {lab: m for lab, (m, _) in zip("AB", pair_motions(*runs))}
+    assert all(m.source == "FC timeline" for m in motions.values())  # B ran no executor: both on the FC model
     for step in (3, slider_count(driver, ACTION_SLIDER) // 2):
         label, action, obj = _step_to(driver, step)
         state = page_state(driver)
