@@ -115,7 +115,11 @@ def instance_difference(a: Instance, b: Instance) -> Optional[str]:
 
 
 def fc_params(row: Mapping[str, Any]) -> FCParams:
-    """The FC parameters of the job's config (its ``fc`` node), the defaults without one."""
+    """The FC parameters of the job's config (its ``fc`` node), the defaults without one.
+
+    >>> fc_params({"config": '{"fc": {"_target_": "cdar.timing.FCParams", "speed": 0.8}}'}).speed, fc_params({}).speed
+    (0.8, 0.5)
+    """
     node = _config(row).get("fc") or {}
     names = {f.name for f in dataclasses.fields(FCParams)}
     return FCParams(**{k: v for k, v in node.items() if k in names})
