@@ -6,6 +6,8 @@ import html
 import json
 import re
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -174,3 +176,16 @@ def test_a_bad_viz_value_is_bad_input(cli, tmp_path):
     proc, out = cli(tmp_path, "viz=gif")
     assert proc.returncode == 2 and proc.stderr.strip().startswith("error: viz=gif must be false, true")
     assert not (out / "instance.json").exists()
+
+
+def test_viz_html_without_plotly_is_a_one_line_error_that_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    code = (
+        "import sys; sys.modules['plotly'] = None  # as if plotly were not installed\n"
+        f"sys.argv = ['cdar-run', 'viz=html', 'instance.n=5', 'hydra.run.dir={out}']\n"
+        "from cdar.run import main\nmain()\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "error: plotly is not installed: it comes with pip install 'cdar[viz]'"
+    assert not list(out.glob("*.json")) and not (out / "replay.html").exists()
