@@ -350,8 +350,8 @@ def plan_orders(instance: Instance, acts: Sequence[Action]) -> PlanOrders:
     >>> from cdar.planners.mchs import MchsPlanner
     >>> inst = load_instance_file("fig2_left")
     >>> orders = plan_orders(inst, MchsPlanner(time_limit=10).solve(inst).plan.actions)
-    >>> orders.arm_seq  # action 2 is a handoff: in both arms' orders
-    ([0, 2], [1, 2])
+    >>> orders.arm_seq  # action 0 is a handoff: in both arms' orders
+    ([0, 1], [0, 2])
     """
     arm_seq: tuple[list[int], list[int]] = ([], [])
     for i, a in enumerate(acts):
