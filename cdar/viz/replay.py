@@ -171,31 +171,37 @@ def _panel_traces(panel: _Panel, ppm: float, t: float) -> tuple[list[dict], list
     ax = {"xaxis": panel.xaxis.replace("axis", ""), "yaxis": panel.yaxis.replace("axis", ""), "showlegend": False}
     labels = [str(i) for i in range(inst.n)]
     start, goal = np.asarray(inst.start), np.asarray(inst.goal)
+    # Start poses as rings, goals as translucent numbered discs: where each object begins and must end.
     static = [
         dict(
             type="scatter",
-            name=panel.name("starts"),
-            x=_r(start[:, 0]),
-            y=_r(start[:, 1]),
-            mode="markers",
-            marker={"size": d, "color": "rgba(0,0,0,0)", "line": {"color": START_COLOR, "width": 1.2}},
-            hovertemplate="start of %{text}<extra></extra>",
+            name=panel.name(what),
+            x=_r(poses[:, 0]),
+            y=_r(poses[:, 1]),
             text=labels,
+            hovertemplate=f"{what[:-1]} of %{{text}}<extra></extra>",
+            **style,
             **ax,
-        ),
-        dict(
-            type="scatter",
-            name=panel.name("goals"),
-            x=_r(goal[:, 0]),
-            y=_r(goal[:, 1]),
-            mode="markers+text",
-            text=labels,
-            textfont={"color": "#7a3e00", "size": max(7.0, min(11.0, 0.45 * d))},
-            marker={"size": d, "color": GOAL_COLOR + "44", "line": {"color": "#b35c00", "width": 1.2}},
-            hovertemplate="goal of %{text}<extra></extra>",
-            **ax,
-        ),
+        )
+        for what, poses, style in (
+            (
+                "starts",
+                start,
+                {"mode": "markers", "marker": {"size": d, "color": "rgba(0,0,0,0)", "line": {"color": START_COLOR}}},
+            ),
+            (
+                "goals",
+                goal,
+                {
+                    "mode": "markers+text",
+                    "textfont": {"color": "#7a3e00", "size": max(7.0, min(11.0, 0.45 * d))},
+                    "marker": {"size": d, "color": GOAL_COLOR + "44", "line": {"color": "#b35c00"}},
+                },
+            ),
+        )
     ]
+    for trace in static:
+        trace["marker"]["line"]["width"] = 1.2
     dynamic = [
         dict(
             type="scatter",
