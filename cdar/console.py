@@ -1,4 +1,4 @@
-"""The console scripts (``cdar-run``, ``cdar-sweep``): each imports its tool only when started.
+"""The console scripts (``cdar-run``, ``cdar-sweep``, ``cdar-view``): each imports its tool only when started.
 
 A tool whose extra is not installed then stops with the one-line ``error:``
 of every other bad input (exit 2), not with the traceback a console script
@@ -14,12 +14,13 @@ from cdar.errors import MissingExtraError, report_error
 
 
 def _launch(module: str, function: str) -> None:
-    """Import ``module`` and call its ``function()``; a missing extra is reported in one line."""
+    """Import ``module`` and call its ``function()``, exiting with what it returns (None: 0); a missing
+    extra is reported in one line."""
     try:
         entry = getattr(importlib.import_module(module), function)
     except MissingExtraError as exc:
         sys.exit(report_error(exc))
-    entry()
+    sys.exit(entry())
 
 
 def run() -> None:
@@ -30,3 +31,8 @@ def run() -> None:
 def sweep() -> None:
     """``cdar-sweep``: a grid of jobs (:mod:`cdar.sweeps.cli`)."""
     _launch("cdar.sweeps.cli", "console")
+
+
+def view() -> None:
+    """``cdar-view``: replay pages in the browser (:mod:`cdar.view`)."""
+    _launch("cdar.view", "main")

@@ -36,3 +36,27 @@ def test_the_scripts_start_their_tools():
         timeout=120,
     )
     assert out.returncode == 0 and "experiment" in out.stdout, out.stderr
+
+
+def test_cdar_view_without_pyarrow_is_one_line_and_exit_2(monkeypatch, capsys):
+    real_import = builtins.__import__
+
+    def without_pyarrow(name, *args, **kwargs):
+        if name == "pyarrow" or name.startswith("pyarrow."):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.delitem(sys.modules, "cdar.view", raising=False)
+    monkeypatch.setattr(builtins, "__import__", without_pyarrow)
+    with pytest.raises(SystemExit) as stop:
+        console.view()
+    assert stop.value.code == BAD_INPUT
+    assert capsys.readouterr().err == "error: pyarrow is not installed: it comes with pip install 'cdar[cli]'\n"
+
+
+def test_cdar_view_exits_with_its_status(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["cdar-view", str(tmp_path / "missing")])
+    with pytest.raises(SystemExit) as stop:
+        console.view()
+    assert stop.value.code == BAD_INPUT
+    assert capsys.readouterr().err.startswith("error: ")
