@@ -40,6 +40,12 @@ _QueueEntry = tuple[float, int, int, int, Any, int, int]
 _Unbuilt = tuple["RoomKey", Step, State, Counts]
 
 
+#: Queue entries a search may still take after its first rejected path (at least; as many as it took
+#: to reach that path otherwise) before it returns that path for repair: a plateau with a placeable path
+#: is usually searched within it, and a search whose paths all fail placement does not spend the budget.
+AFTER_REJECTION_MIN_POPS = 2000
+
+
 class SearchCapReached(BudgetExceeded):
     """A search stopped at its own cap (``max_pops``), not at the planner's budget."""
 
@@ -99,8 +105,10 @@ def astar(
     length through other states are tried next (the goal is never a
     duplicate). ``stats["rejected"]`` counts them, and ``lower_bound`` stays
     the length of the first path reached (the model's optimum, which the
-    room tests alone define). After ``max_rejected`` rejections, or when
-    nothing else is left, the first rejected path is returned
+    room tests alone define). After ``max_rejected`` rejections, once the
+    search has taken as many queue entries again as it had when it reached
+    the first rejected path (at least :data:`AFTER_REJECTION_MIN_POPS`), or
+    when nothing else is left, the first rejected path is returned
     (``stats["accepted"]`` False) for the pipeline to repair.
 
     ``cycle_bound(state)``, if given, is a lower bound on the extra (buffer)
@@ -214,8 +222,11 @@ def astar(
         nonlocal first_goal, first_path, rejected
         if first_path is None:
             first_goal, first_path = len(steps), steps
+            give_up[0] = pops + max(AFTER_REJECTION_MIN_POPS, pops)
         rejected += 1
         return first_path if rejected >= max_rejected else None
+
+    give_up = [math.inf]  # the pops after which the first rejected path is returned
 
     limit = math.inf if below is None else below  # paths must have g < limit
     level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
@@ -252,6 +263,8 @@ def astar(
             elif g > best_g[key]:
                 continue  # a stale entry: the state was reached more cheaply since
             pops += 1
+            if pops > give_up[0]:
+                return first_path, found(first_path)  # type: ignore[arg-type]  # set with give_up
             if max_pops is not None and pops > max_pops:
                 raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
             state = key[:n] if room is not None else key
