@@ -264,7 +264,7 @@ def astar(
                 continue  # a stale entry: the state was reached more cheaply since
             pops += 1
             if pops > give_up[0]:
-                return first_path, found(first_path)  # type: ignore[arg-type]  # set with give_up
+                return first_path, found(first_path)  # type: ignore[return-value,arg-type]  # set with give_up
             if max_pops is not None and pops > max_pops:
                 raise SearchCapReached(f"search cap of {max_pops} queue entries reached")
             state = key[:n] if room is not None else key
