@@ -38,11 +38,8 @@ def stays_of(prob, path):
     return stays
 
 
-def placeable(inst, prob, points, path) -> bool:
-    """Whether every buffer stay of ``path`` takes a grid point, all at once (exhaustive)."""
-    stays = stays_of(prob, path)
-    if not stays:
-        return True
+def stay_options(inst, prob, points, path, stays, gap) -> list:
+    """Per stay, the grid points in its arms' reach clear of the starts and goals occupied during it."""
     lift, fill = {}, {}
     for t, (step, _) in enumerate(path):
         for m in step:
@@ -52,7 +49,6 @@ def placeable(inst, prob, points, path) -> bool:
                 fill.setdefault(m.object, t + 1)
     for i in prob.home:
         fill[i] = -1
-    gap = 2 * inst.radius + inst.min_gap
     options = []
     for o, c, t_in, t_out in stays:
         arms = {B0: (0,), B0 + 1: (1,), BS: (0, 1)}[c]
@@ -68,16 +64,37 @@ def placeable(inst, prob, points, path) -> bool:
             if fill.get(j, math.inf) <= t_out:
                 ok &= np.hypot(*(points - inst.goal[j]).T) >= gap
         options.append(ok)
+    return options
+
+
+def placeable(inst, prob, points, path, known=None, far_from=None) -> bool:
+    """Whether every buffer stay of ``path`` takes a grid point, all at once (exhaustive).
+
+    ``known`` (a dict) remembers the answers by the stays' candidate points and which stays meet:
+    the schedules of one length differ mostly in steps that change neither. ``far_from`` (a dict)
+    keeps, per grid point, the points at least the clearance away from it.
+    """
+    far_from = {} if far_from is None else far_from
+    stays = stays_of(prob, path)
+    if not stays:
+        return True
+    gap = 2 * inst.radius + inst.min_gap
+    options = stay_options(inst, prob, points, path, stays, gap)
     meets = [
         [j for j in range(k + 1, len(stays)) if stays[j][2] <= stays[k][3] and stays[k][2] <= stays[j][3]]
         for k in range(len(stays))
     ]
+    key = (tuple(ok.tobytes() for ok in options), tuple(map(tuple, meets)))
+    if known is not None and key in known:
+        return known[key]
 
     def dfs(k, domains):  # forward checking: a choice removes the points too near it from later stays
         if k == len(stays):
             return True
         for p in np.flatnonzero(domains[k]):
-            far = np.hypot(*(points - points[p]).T) >= gap
+            far = far_from.get(p)
+            if far is None:
+                far = far_from[p] = np.hypot(*(points - points[p]).T) >= gap
             new = list(domains)
             for j in meets[k]:
                 new[j] = new[j] & far
@@ -85,7 +102,10 @@ def placeable(inst, prob, points, path) -> bool:
                 return True
         return False
 
-    return dfs(0, options)
+    answer = dfs(0, options)
+    if known is not None:
+        known[key] = answer
+    return answer
 
 
 def grid_optimum(inst, max_len: int = 9):
@@ -106,8 +126,10 @@ def grid_optimum(inst, max_len: int = 9):
             path.pop()
 
     start = prob.start_state()
+    known: dict = {}
+    far_from: dict = {}
     for L in range(mc_heuristic(prob, start), max_len + 1):
-        if any(len(p) == L and placeable(inst, prob, points, p) for p in paths(start, L, [])):
+        if any(len(p) == L and placeable(inst, prob, points, p, known, far_from) for p in paths(start, L, [])):
             return L
     return None
 
