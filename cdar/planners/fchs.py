@@ -106,6 +106,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from bisect import bisect_left, bisect_right
 from dataclasses import dataclass
 from itertools import count
 from typing import Callable, NamedTuple, Optional
@@ -127,11 +128,12 @@ from cdar.planners.actions import (
     coordinated,
     handoffs,
 )
-from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
+from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, NoPlanExists, Outcome, register
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import buffer_components
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
+from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
@@ -146,6 +148,10 @@ DEFAULT_STAY_WEIGHT = 0.01
 #: runs again with buffer stays weighted more (shorter stays are easier to place), and only the
 #: last attempt hands over to the bi-directional fall-back. See the module docstring, "Buffers".
 STAY_WEIGHTS = (DEFAULT_STAY_WEIGHT, 0.1, 1.0)
+
+#: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
+#: bytes each): enough for every distinct term of a search of minutes at n = 15.
+TERM_CACHE = 1_000_000
 
 #: Event kinds of a committed move, in the order that breaks ties between equal instants.
 LIFT, EX0, EX1, PLACE = 0, 1, 2, 3
@@ -302,6 +308,9 @@ class FcModel:
         self.crossing = tuple(not (self.prob.start_mask[i] & self.prob.goal_mask[i]) for i in range(n))
         self.any_crossing = any(self.crossing)
         self._paths: dict = {}
+        self._relevant: dict = {}
+        self._resolved: dict = {}
+        self._terms: dict = {}
         self._cycles: dict = {}
         self._init_entries(check)
 
@@ -565,6 +574,111 @@ class FcModel:
         self._paths[key] = tuple(paths)
         return self._paths[key]
 
+    def _relevant_goals(self, o: int, st: int, w: int) -> int:
+        """The bit mask of the goals whose filling can change an entry bound of ``o``'s paths (cached)."""
+        rel = 0
+        for path in self._object_paths(o, st, w):
+            for part in path:
+                s, near = part[3]
+                for d, j in near:
+                    if d >= s:
+                        break
+                    if j >= 0:
+                        rel |= 1 << j
+        self._relevant[(o, st, w)] = rel
+        return rel
+
+    def _resolved_paths(self, o: int, st: int, w: int, filled: int) -> tuple:
+        """:meth:`_object_paths` with each part's entry bound resolved for the goals ``filled`` (a bit mask).
+
+        A part's entry ``(s, near)`` bounds the travel to it from where a
+        future action may leave the arm: a buffer (``s``), or the goal of an
+        object not yet at it, or the handoff point (the sorted ``near``); so
+        its bound is the least of ``s`` and the first ``near`` entry that is
+        not a filled goal. Only the goals nearer than ``s`` matter (the
+        *relevant* mask of ``(o, st, w)``), so the resolution is cached by
+        ``filled`` restricted to them: a commit changes the bounds of the
+        objects whose relevant goals it fills, and no others.
+        """
+        rel = self._relevant.get((o, st, w))
+        if rel is None:
+            rel = self._relevant_goals(o, st, w)
+        rkey = (o, st, w, filled & rel)
+        hit = self._resolved.get(rkey)
+        if hit is not None:
+            return hit
+        out = []
+        for path in self._object_paths(o, st, w):
+            parts = []
+            for arm, work, tgt, (s, near), back, buffer in path:
+                for d, j in near:  # the nearest goal still to be filled (or the handoff point)
+                    if d >= s:
+                        break
+                    if j < 0 or not filled >> j & 1:
+                        s = d
+                        break
+                parts.append((arm, work, tgt, s, back, buffer))
+            out.append(tuple(parts))
+        hit = self._resolved[rkey] = tuple(out)
+        return hit
+
+    def _object_term(self, o: int, st: int, w: int, filled: int, rows: tuple) -> tuple:
+        """Object ``o``'s share of :meth:`lower_bound` with the arms' current travel rows ``rows``.
+
+        ``(ex0, ex1, W - ex0 - ex1, V - W, least, first0, first1, ret0, ret1)``
+        in the notation of :meth:`lower_bound`: the least part of each arm
+        over o's paths, the rest of its least total, the slack of its best
+        path through a buffer, the least larger share, and this object's
+        contribution to each arm's ``first`` (how much the travel from the
+        arm's pose exceeds its entry bound, 0 if some part starts no farther
+        than the bound, inf without a part of that arm) and ``ret``. It
+        depends on the arrangement only through o's status and pose, the
+        relevant filled goals (:meth:`_resolved_paths`) and the arms' poses,
+        which key its cache in :meth:`lower_bound`.
+        """
+        first = [math.inf, math.inf]
+        ret = [math.inf, math.inf]
+        best0 = best1 = best_total = best_via = least = math.inf
+        for path in self._resolved_paths(o, st, w, filled):
+            share0 = share1 = 0.0
+            used0 = used1 = via = False
+            for arm, work, tgt, s, back, buffer in path:
+                e = rows[arm][tgt]
+                if e <= s:
+                    v = work + e
+                    first[arm] = 0.0
+                else:
+                    v = work + s
+                    if e - s < first[arm]:
+                        first[arm] = e - s
+                if buffer:
+                    via = True
+                if arm:
+                    share1 += v
+                    used1 = True
+                else:
+                    share0 += v
+                    used0 = True
+                if back < ret[arm]:
+                    ret[arm] = back
+            if not used0:
+                best0 = 0.0
+            elif share0 < best0:
+                best0 = share0
+            if not used1:
+                best1 = 0.0
+            elif share1 < best1:
+                best1 = share1
+            both = share0 + share1
+            if both < best_total:
+                best_total = both
+            if via and both < best_via:
+                best_via = both
+            bigger = share0 if share0 > share1 else share1
+            if bigger < least:
+                least = bigger
+        return (best0, best1, best_total - best0 - best1, best_via - best_total, least, *first, *ret)
+
     def _cycles_needing_buffers(self, statuses: tuple) -> tuple:
         """Strongly connected components of the dependency graph among the objects at their starts that need a buffer.
 
@@ -640,54 +754,26 @@ class FcModel:
         free_parts = []
         slack = {}
         statuses = state.statuses
+        filled = 0
+        for o, st in enumerate(statuses):
+            if st == G:
+                filled |= 1 << o
+        p0, p1 = pos
+        where, relevant, terms = state.where, self._relevant, self._terms
+        if len(terms) > TERM_CACHE:
+            terms.clear()
         for o, st in enumerate(statuses):
             if st == G:
                 continue
-            best0 = best1 = best_total = best_via = least = math.inf
-            for path in self._object_paths(o, st, state.where[o]):
-                share0 = share1 = 0.0
-                used0 = used1 = via = False
-                for arm, work, tgt, (s, near), back, buffer in path:
-                    e = rows[arm][tgt]
-                    for d, j in near:  # the nearest goal still to be filled (or the handoff point)
-                        if d >= s or d >= e:
-                            break
-                        if j < 0 or statuses[j] != G:
-                            s = d
-                            break
-                    if e <= s:
-                        v = work + e
-                        first[arm] = 0.0
-                    else:
-                        v = work + s
-                        if e - s < first[arm]:
-                            first[arm] = e - s
-                    if buffer:
-                        via = True
-                    if arm:
-                        share1 += v
-                        used1 = True
-                    else:
-                        share0 += v
-                        used0 = True
-                    if back < ret[arm]:
-                        ret[arm] = back
-                if not used0:
-                    best0 = 0.0
-                elif share0 < best0:
-                    best0 = share0
-                if not used1:
-                    best1 = 0.0
-                elif share1 < best1:
-                    best1 = share1
-                both = share0 + share1
-                if both < best_total:
-                    best_total = both
-                if via and both < best_via:
-                    best_via = both
-                bigger = share0 if share0 > share1 else share1
-                if bigger < least:
-                    least = bigger
+            w = where[o]
+            rel = relevant.get((o, st, w))
+            if rel is None:
+                rel = self._relevant_goals(o, st, w)
+            key = (o, st, w, filled & rel, p0, p1)
+            term = terms.get(key)
+            if term is None:
+                term = terms[key] = self._object_term(o, st, w, filled, rows)
+            best0, best1, rest, gap, least, f0, f1, r0, r1 = term
             if best0 > 0.0 or best1 > 0.0:
                 ex[0] += best0
                 ex[1] += best1
@@ -695,9 +781,17 @@ class FcModel:
                 forced[1] = forced[1] or best1 > 0.0
             else:
                 free_parts.append(least)
-            total += best_total - best0 - best1
+            total += rest
             if st == S:
-                slack[o] = best_via - best_total
+                slack[o] = gap
+            if f0 < first[0]:
+                first[0] = f0
+            if f1 < first[1]:
+                first[1] = f1
+            if r0 < ret[0]:
+                ret[0] = r0
+            if r1 < ret[1]:
+                ret[1] = r1
         for comp in self._cycles_needing_buffers(state.statuses):
             extra = min(slack[o] for o in comp)
             if extra < math.inf:
@@ -723,19 +817,22 @@ class FcModel:
         return f
 
     def priority(self, state: FcState) -> float:
-        """The search's f: :meth:`lower_bound` plus ``stay_weight`` times a lower bound on the total buffer occupancy.
+        """The search's p: :meth:`lower_bound` plus :meth:`stay_term`."""
+        return self.lower_bound(state) + self.stay_term(state)
+
+    def stay_term(self, state: FcState) -> float:
+        """``stay_weight`` times a lower bound on the total buffer occupancy of every completion of ``state``.
 
         A stay still open ends no earlier than a pick after both its set-down
         and the earlier arm's free time.
         """
-        f = self.lower_bound(state)
-        if self.stay_weight:
-            stay, tmin, tg = state.stay, min(state.t), self.tg
-            for o, st in enumerate(state.statuses):
-                if st >= B0:
-                    stay += max(tmin, state.avail[o]) + tg
-            f += self.stay_weight * stay
-        return f
+        if not self.stay_weight:
+            return 0.0
+        stay, tmin, tg = state.stay, min(state.t), self.tg
+        for o, st in enumerate(state.statuses):
+            if st >= B0:
+                stay += max(tmin, state.avail[o]) + tg
+        return self.stay_weight * stay
 
 
 # -- the search ----------------------------------------------------------------------
@@ -760,80 +857,250 @@ def _dominates(a: tuple, b: tuple, tol: float) -> bool:
     return True
 
 
-def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
-    """Best-first search for a schedule of least FC makespan: ``(commits, stats)``.
+class _Front:
+    """The stored nodes of each (arrangement, arm poses) key, for dominance (see :func:`fchs_search`).
 
-    Nodes are ordered by f (:meth:`FcModel.lower_bound`), ties toward more
-    commits (deeper), then fewer objects in buffers. A node is dropped when a
-    node with the same arrangement, arm poses and wait restriction (or none)
-    has every time no later (*dominance*: FC times are max-plus functions of
-    the state's times, so the dominated node's completions are no faster);
-    a node that waited is only dropped by an unrestricted one or its exact
-    equal. One budget tick per expansion; more than ``max_states`` stored
-    nodes raise :class:`BudgetExceeded` (FAILURE); the time is also checked
-    before each successor is evaluated. With f admissible the
-    first goal popped has the least FC makespan of the repertoire (buffer
-    travel charged its lower bound).
+    The keys are hashed (a dict); ``lists`` holds, per key, the entries
+    ``(times, wait, node)`` sorted by arm 0's free time: only entries at
+    most ``t0 + tol`` can dominate a new node, and only those at least
+    ``t0 - tol`` can be dominated by it, so each scan reads one side of a
+    bisection, and the comparison is inlined (no call per entry).
     """
-    root = model.root()
-    h_start = model.lower_bound(root)
-    tol = DOMINANCE_TOL * max(1.0, h_start)
-    states = [root]
-    parent: list = [None]  # node -> (parent node, commit), None at the root
-    dead = [False]
-    f_root = model.priority(root)
-    tie = count()
-    heap = [(f_root, 0, 0, next(tie), 0)]
-    depth = [0]
-    front: dict = {}  # (statuses, where, pos) -> list of (times, wait, node)
-    front[(root.statuses, root.where, root.pos)] = [(_times_key(root), None, 0)]
-    expanded = generated = pruned = 0
-    while heap:
-        f, _, _, _, node = heapq.heappop(heap)
-        if dead[node]:
-            continue
-        state = states[node]
-        if model.is_goal(state):
-            return path_to(parent, node), {
-                "expanded": expanded,
-                "generated": generated,
-                "pruned": pruned,
-                "h_start": h_start,
-                "schedule_fc": model.makespan(state),
-                "schedule_stay": state.stay,
-            }
-        budget.tick()
-        expanded += 1
-        for nxt, commit in model.successors(state):
-            # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
-            # successors, so one expansion can outlast a short time limit.
-            budget.check_time()
-            generated += 1
-            key = (nxt.statuses, nxt.where, nxt.pos)
-            vec = _times_key(nxt)
-            entries = front.setdefault(key, [])
-            wait = nxt.wait
-            if any((w is None or w == wait) and _dominates(v, vec, tol) for v, w, _ in entries):
-                pruned += 1
+
+    def __init__(self, tol: float):
+        self.tol = tol
+        self.lists: dict = {}
+        self.starts: dict = {}  # key -> the sorted t0 of its entries (the bisection's keys)
+
+    def dominated(self, key: tuple, vec: tuple, wait: Optional[tuple]) -> bool:
+        """Whether a stored node dominates a new one (times no later; unrestricted, or the same restriction)."""
+        entries = self.lists.get(key)
+        if not entries:
+            return False
+        tol = self.tol
+        hi = bisect_right(self.starts[key], vec[0] + tol)
+        t1, stay, pb = vec[1] + tol, vec[2] + tol, vec[3]
+        for j in range(hi):
+            v, w, _ = entries[j]
+            if v[1] > t1 or v[2] > stay or (w is not None and w != wait):
                 continue
-            keep = []
-            for v, w, idx in entries:
+            for i, x in v[3].items():
+                if x > pb.get(i, 0.0) + tol:
+                    break
+            else:
+                return True
+        return False
+
+    def add(self, key: tuple, vec: tuple, wait: Optional[tuple], node: int, dead: list) -> None:
+        """Store a node that no stored node dominates; mark the stored nodes it dominates ``dead``."""
+        tol = self.tol
+        entries = self.lists.setdefault(key, [])
+        starts = self.starts.setdefault(key, [])
+        lo = bisect_left(starts, vec[0] - tol)
+        if lo < len(entries):
+            keep_tail = []
+            for j in range(lo, len(entries)):
+                entry = entries[j]
+                v, w, idx = entry
                 if (wait is None or w == wait) and _dominates(vec, v, tol):
                     dead[idx] = True
                 else:
-                    keep.append((v, w, idx))
-            idx = len(states)
-            keep.append((vec, nxt.wait, idx))
-            front[key] = keep
-            states.append(nxt)
-            parent.append((node, commit))
-            dead.append(False)
-            depth.append(depth[node] + 1)
-            nbuf = sum(1 for s in nxt.statuses if s >= B0)
-            heapq.heappush(heap, (model.priority(nxt), -depth[idx], nbuf, next(tie), idx))
-        if len(states) > max_states:
-            raise memory_bound_reached(max_states, expanded)
-    raise BudgetExceeded(FAILURE, EXHAUSTED)
+                    keep_tail.append(entry)
+            if len(keep_tail) < len(entries) - lo:
+                del entries[lo:]
+                del starts[lo:]
+                entries.extend(keep_tail)
+                starts.extend(e[0][0] for e in keep_tail)
+        pos = bisect_right(starts, vec[0])
+        entries.insert(pos, (vec, wait, node))
+        starts.insert(pos, vec[0])
+
+
+def _open_lower_bound(fheap: list, fval: list, closed: list, dead: list) -> float:
+    """The least f of the open nodes (``inf`` if none): every optimal completion passes through one of them.
+
+    ``fheap`` holds ``(f, node)`` entries pushed when a node's f was set; an
+    entry is stale when its node was expanded, dominated, or its f raised
+    since, and stale entries are dropped from the top.
+    """
+    while fheap:
+        f, node = fheap[0]
+        if closed[node] or dead[node] or f != fval[node]:
+            heapq.heappop(fheap)
+            continue
+        return f
+    return math.inf
+
+
+def fchs_search(
+    model: FcModel,
+    budget: Budget,
+    max_states: int = 2_000_000,
+    weight: float = 1.0,
+    below: Optional[float] = None,
+    cap: Optional[int] = None,
+) -> tuple:
+    """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
+
+    f is :meth:`FcModel.lower_bound` (admissible). Nodes are taken in order
+    of ``weight * p - (weight - 1) * g``, with ``p`` the priority
+    (:meth:`FcModel.priority`: f plus the buffer-stay term) and ``g`` the
+    later arm's free time (at most f); ties toward more commits (deeper),
+    then fewer objects in buffers. ``weight = 1`` takes nodes by p and
+    returns the first goal taken: with f admissible it has the least FC
+    makespan of the repertoire (buffer travel charged at nominal poses) when
+    the stay weight is 0, and the least makespan plus stay term otherwise.
+
+    ``weight > 1``: a goal taken becomes the incumbent (the best so far), and
+    the search returns it once its makespan ``C`` is at most ``weight`` times
+    the least f of the open nodes, the search's proven lower bound ``L`` on
+    the model's optimum: some open node lies on an optimal schedule (the root
+    does; expanding a node puts its successor on that schedule in the open
+    list, or a node dominating it, whose completions are no slower), and f is
+    admissible, so ``L <= optimum``. Until then it keeps searching (at most
+    one goal test per goal taken). With the stay weight 0 the first goal
+    taken already passes: its key is at least ``C``, and the key of every
+    open node is at most ``weight * f``. Successors whose f is no less than
+    the incumbent's makespan are not stored.
+
+    ``stats["lower_bound"]`` is ``L`` at the return (for ``weight = 1``,
+    ``min(C, L)``), so ``C / lower_bound`` is the schedule's proven factor.
+
+    ``below``: only schedules of makespan below it are sought (successors
+    with ``f >= below`` are not stored); when none exists the search raises
+    :class:`~cdar.planners.base.NoPlanExists` (the model's optimum is at
+    least ``below``). ``cap``: at most that many nodes taken from the queue,
+    else :class:`~cdar.planners.search.SearchCapReached`.
+
+    A node is dropped when a node with the same arrangement, arm poses and
+    wait restriction (or none) has every time no later (*dominance*: FC
+    times are max-plus functions of the state's times, so the dominated
+    node's completions are no faster); a node that waited is only dropped by
+    an unrestricted one or its exact equal (:class:`_Front`). One budget tick
+    per expansion; more than ``max_states`` stored nodes raise
+    :class:`BudgetExceeded` (FAILURE); the time is also checked before each
+    successor is evaluated. A :class:`BudgetExceeded` carries the counts and
+    ``lower_bound``, what the search had proved when it stopped.
+    """
+    w = float(weight)
+    if w < 1:
+        raise PlannerError(f"search weight {weight} must be >= 1")
+    root = model.root()
+    h_start = model.lower_bound(root)
+    tol = DOMINANCE_TOL * max(1.0, h_start)
+    limit = math.inf if below is None else below - tol  # successors must have f < limit
+    states = [root]
+    parent: list = [None]  # node -> (parent node, commit), None at the root
+    dead = [False]
+    closed = [False]
+    fval = [h_start]
+    depth = [0]
+    tie = count()
+
+    def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple:
+        p = f + model.stay_term(state)
+        if w != 1.0:
+            p = w * p - (w - 1.0) * max(state.t)
+        return (p, -d, nbuf, next(tie))
+
+    heap = [(*key_of(root, h_start, 0, 0), 0)]
+    fheap = [(h_start, 0)]
+    front = _Front(tol)
+    front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
+    expanded = generated = pruned = cut_off = taken = 0
+    incumbent: Optional[int] = None
+    best = math.inf  # the incumbent's makespan
+
+    def counts() -> dict:
+        return {
+            "expanded": expanded,
+            "generated": generated,
+            "pruned": pruned,
+            "cut_off": cut_off,
+            "pops": taken,
+            "h_start": h_start,
+        }
+
+    def proved() -> float:
+        bound = min(_open_lower_bound(fheap, fval, closed, dead), best, limit + tol)
+        return max(h_start, bound) if bound < math.inf else h_start
+
+    progress = budget.progress
+    try:
+        while heap:
+            entry = heapq.heappop(heap)
+            node = entry[-1]
+            if dead[node] or closed[node]:
+                continue
+            taken += 1
+            if cap is not None and taken > cap:
+                raise SearchCapReached(f"search cap of {cap} queue entries reached")
+            progress["f"] = entry[0]
+            state = states[node]
+            closed[node] = True
+            if model.is_goal(state):
+                c = model.makespan(state)
+                if c < best:
+                    best, incumbent = c, node
+                bound = proved()
+                if w == 1.0 or best <= w * bound + tol:
+                    assert incumbent is not None
+                    final = states[incumbent]
+                    return path_to(parent, incumbent), {
+                        **counts(),
+                        "lower_bound": min(bound, best),
+                        "schedule_fc": best,
+                        "schedule_stay": final.stay,
+                        "weight": w,
+                    }
+                continue
+            budget.tick()
+            expanded += 1
+            f_parent = fval[node]
+            cut = min(limit, best - tol)
+            for nxt, commit in model.successors(state):
+                # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
+                # successors, so one expansion can outlast a short time limit.
+                budget.check_time()
+                generated += 1
+                key = (nxt.statuses, nxt.where, nxt.pos)
+                vec = _times_key(nxt)
+                if front.dominated(key, vec, nxt.wait):
+                    pruned += 1
+                    continue
+                # Pathmax: every completion of the child is one of its parent's, so f_parent bounds it too.
+                f = max(model.lower_bound(nxt), f_parent)
+                if f >= cut:
+                    cut_off += 1
+                    continue
+                idx = len(states)
+                front.add(key, vec, nxt.wait, idx, dead)
+                states.append(nxt)
+                parent.append((node, commit))
+                dead.append(False)
+                closed.append(False)
+                fval.append(f)
+                d = depth[node] + 1
+                depth.append(d)
+                nbuf = sum(1 for s in nxt.statuses if s >= B0)
+                heapq.heappush(heap, (*key_of(nxt, f, d, nbuf), idx))
+                heapq.heappush(fheap, (f, idx))
+            if len(states) > max_states:
+                raise memory_bound_reached(max_states, expanded)
+    except BudgetExceeded as exc:
+        exc.stats.update(counts(), lower_bound=proved())
+        raise
+    if incumbent is not None:  # every node left was worse than the incumbent: it is optimal
+        return path_to(parent, incumbent), {
+            **counts(),
+            "lower_bound": best,
+            "schedule_fc": best,
+            "schedule_stay": states[incumbent].stay,
+            "weight": w,
+        }
+    if below is not None:
+        raise NoPlanExists(f"no schedule of the FC model below {below:g} s", counts())
+    raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
 
 def rank_timed_moves(commits) -> list:
