@@ -89,7 +89,7 @@ def against(other: str, n: int, seeds: list, nodes: int) -> None:
                     front.append(nxt)
         old_states = [old.FcState(*s) for s in states]
         old_expanded = [old.FcState(*s) for s in expanded]
-        assert all(abs(m_new.lower_bound(a) - m_old.lower_bound(b)) < 1e-9 for a, b in zip(states, old_states))
+        assert all(m_new.lower_bound(a) >= m_old.lower_bound(b) - 1e-9 for a, b in zip(states, old_states))
         def lb_new_cold() -> None:  # each repetition starts with the caches of a fresh search
             m_new._terms.clear()
             m_new._resolved.clear()

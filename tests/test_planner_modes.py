@@ -48,8 +48,8 @@ def test_weights_below_one_are_refused():
 
     with pytest.raises(PlannerError, match="weight"):
         get_planner("mchs")(weight=0.5)
-    with pytest.raises(PlannerError, match="searches exactly"):
-        get_planner("fchs")(anytime=True)
+    with pytest.raises(PlannerError, match="weight"):
+        get_planner("fchs")(weight=0.5)
 
 
 def test_the_anytime_plan_is_never_longer_than_the_weighted_one():

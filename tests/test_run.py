@@ -197,6 +197,7 @@ CERT_TYPES = {
     "generated": pa.int64(),
     "time_to_first": pa.float64(),
     "fc_lower_bound": pa.float64(),
+    "incumbent_source": pa.string(),
 }
 MODEL_COLUMNS = [
     "model_lower_bound",
@@ -247,6 +248,8 @@ def test_certificate_columns_are_consistent(cert_runs, name):
     assert lb is not None  # every row: the bound is computed from the instance
     if lb and makespan is not None:
         assert gap == pytest.approx(makespan / lb) and gap >= 1  # the bound holds for every valid plan
+    elif row["clock"] == "seconds" and row["fc_lower_bound"]:  # a timed plan: the FC gap against the FC bound
+        assert gap == pytest.approx(row["fc_makespan"] / row["fc_lower_bound"])
     else:
         assert gap is None
     assert row["bound_factor"] is None or row["bound_factor"] >= 1
@@ -281,8 +284,10 @@ def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
     _, timeout = _cert_row(cert_runs, "mchs-timeout")
     assert timeout["status"] == "timeout" and timeout["gap"] is None
     assert timeout["model_optimal"] is None and timeout["bound_factor"] is None
-    _, fchs = _cert_row(cert_runs, "fchs")  # a timed plan: no MC makespan, so no gap
-    assert fchs["clock"] == "seconds" and fchs["mc_makespan"] is None and fchs["gap"] is None
+    _, fchs = _cert_row(cert_runs, "fchs")  # a timed plan: no MC makespan; its gap is on FC time
+    assert fchs["clock"] == "seconds" and fchs["mc_makespan"] is None and fchs["model_lower_bound"] is None
+    assert fchs["fc_lower_bound"] > 0 and fchs["gap"] == pytest.approx(fchs["fc_makespan"] / fchs["fc_lower_bound"])
+    assert fchs["incumbent_source"] == "search" and fchs["bound_factor"] >= 1 and fchs["generated"] >= 1
 
 
 def test_fchs_uses_the_runs_fc_model(compose_cfg, tmp_path):

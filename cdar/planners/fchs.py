@@ -107,9 +107,9 @@ from __future__ import annotations
 import heapq
 import math
 from bisect import bisect_left, bisect_right
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import count
-from typing import Callable, NamedTuple, Optional
+from typing import Any, Callable, NamedTuple, Optional
 
 import numpy as np
 
@@ -131,8 +131,8 @@ from cdar.planners.actions import (
 from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, NoPlanExists, Outcome, register
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
-from cdar.planners.heuristic import buffer_components
-from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
+from cdar.planners.heuristic import CyclePackingBound
+from cdar.planners.lazy import FALLBACK_WEIGHT, INCUMBENT_WEIGHT, LazyPlanner, Schedule, plan_lazily
 from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
@@ -148,6 +148,10 @@ DEFAULT_STAY_WEIGHT = 0.01
 #: runs again with buffer stays weighted more (shorter stays are easier to place), and only the
 #: last attempt hands over to the bi-directional fall-back. See the module docstring, "Buffers".
 STAY_WEIGHTS = (DEFAULT_STAY_WEIGHT, 0.1, 1.0)
+
+#: Keep the incumbent when this share of the time limit is spent: a search that holds a schedule
+#: returns it then (with its proven factor) and leaves the rest to placing its buffers.
+INCUMBENT_RESERVE = 0.1
 
 #: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
 #: bytes each): enough for every distinct term of a search of minutes at n = 15.
@@ -312,6 +316,7 @@ class FcModel:
         self._resolved: dict = {}
         self._terms: dict = {}
         self._cycles: dict = {}
+        self._packing = CyclePackingBound(self.prob, crossing_free=False)
         self._init_entries(check)
 
     # -- poses -----------------------------------------------------------------------
@@ -680,22 +685,32 @@ class FcModel:
         return (best0, best1, best_total - best0 - best1, best_via - best_total, least, *first, *ret)
 
     def _cycles_needing_buffers(self, statuses: tuple) -> tuple:
-        """Strongly connected components of the dependency graph among the objects at their starts that need a buffer.
+        """Disjoint sets of objects at their starts, each of which sends one of its objects through a buffer.
 
-        :func:`~cdar.planners.heuristic.buffer_components`: a component of
-        three or more objects, or a 2-cycle that no coordinated swap can
-        break. Components with a crossing object count too
-        (``crossing_free=False``): their relay is a path through a buffer,
-        whose cost the ``V[o] - W[o]`` slack of :meth:`lower_bound` measures.
-        The argument holds for commits: the first object of such a component
-        to leave its start by a move to its goal needs all its blockers
-        lifted, or all but the one lifted with it, so some object of the
-        component goes to a buffer first.
+        The packing of :class:`~cdar.planners.heuristic.CyclePackingBound`
+        with crossing objects included (``crossing_free=False``): costly
+        dependency cycles (length >= 3, or a 2-cycle that no coordinated swap
+        breaks), vertex-disjoint, then the costly strongly connected
+        components of what the packing leaves
+        (:func:`~cdar.planners.heuristic.buffer_components`' rule). Each set S
+        costs a buffer path: the first object o of S to leave its start
+        either goes to a buffer (or relays through one), or goes to its goal,
+        which needs its blocker b in S lifted before, or with it in a
+        coordinated pair; b is still at its start (o is S's first), so it is
+        lifted with o, and its own goal waits for its predecessor in S,
+        still at its start (a cycle of length >= 3 or a component: not o;
+        a 2-cycle: no coordinated swap), so b goes to a buffer. A handoff
+        from a start goes to the goal (blockers lifted before) or into a
+        buffer. The sets are disjoint, so their buffer paths are paths of
+        distinct objects, and :meth:`lower_bound` may add the least slack of
+        every set. Crossing objects count: their relay is a path through a
+        buffer, whose cost the slack ``V[o] - W[o]`` measures. Cached per
+        set of objects at their starts.
         """
         key = tuple(i for i, st in enumerate(statuses) if st == S)
         hit = self._cycles.get(key)
         if hit is None:
-            hit = self._cycles[key] = tuple(buffer_components(self.prob, key, crossing_free=False))
+            hit = self._cycles[key] = tuple(self._packing.packing(statuses))
         return hit
 
     def lower_bound(self, state: FcState) -> float:  # noqa: C901 - inlined: FCHS calls it for every state
@@ -717,8 +732,9 @@ class FcModel:
 
         * ``A_0`` and ``A_1``;
         * ``(A_0 + A_1 + sum_o (W[o] - ex[o][0] - ex[o][1]) + C) / 2``, where
-          ``C`` adds, for each dependency cycle that needs a buffer
-          (:meth:`_cycles_needing_buffers`), ``min_{o in cycle} (V[o] - W[o])``;
+          ``C`` adds, for each of the disjoint sets that need a buffer
+          (:meth:`_cycles_needing_buffers`: a packing of dependency cycles,
+          then the components it leaves), ``min_{o in set} (V[o] - W[o])``;
         * ``min_j max(A_0 + U_j, A_1 + U_{m-j})`` over the m objects no arm is
           forced to touch, ``U_j`` the sum of the j least of ``min over paths
           of the larger arm share``.
@@ -738,7 +754,7 @@ class FcModel:
         one travel or by the return, so each ``lend`` is paid once. Summing
         the parts of the paths taken: ``busy_k >= sum_o ex[o][k] + first[k]``
         for an arm with forced parts, ``busy_0 + busy_1 >= sum_o W[o] + C +
-        first[0] + first[1]`` (the components are disjoint, and some object of
+        first[0] + first[1]`` (the sets are disjoint, and some object of
         each takes a buffer path), and an arm that touches j of the m unforced
         objects does at least the j least of their largest shares (each of
         them has an arm doing at least that share). At a goal state f is the
@@ -916,6 +932,10 @@ class _Front:
         starts.insert(pos, vec[0])
 
 
+class _Settle(Exception):
+    """Raised inside :func:`fchs_search` to return its incumbent before the time limit."""
+
+
 def _open_lower_bound(fheap: list, fval: list, closed: list, dead: list) -> float:
     """The least f of the open nodes (``inf`` if none): every optimal completion passes through one of them.
 
@@ -942,29 +962,37 @@ def fchs_search(
 ) -> tuple:
     """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
 
-    f is :meth:`FcModel.lower_bound` (admissible). Nodes are taken in order
-    of ``weight * p - (weight - 1) * g``, with ``p`` the priority
-    (:meth:`FcModel.priority`: f plus the buffer-stay term) and ``g`` the
-    later arm's free time (at most f); ties toward more commits (deeper),
-    then fewer objects in buffers. ``weight = 1`` takes nodes by p and
-    returns the first goal taken: with f admissible it has the least FC
-    makespan of the repertoire (buffer travel charged at nominal poses) when
-    the stay weight is 0, and the least makespan plus stay term otherwise.
+    f is :meth:`FcModel.lower_bound` (admissible; children get at least
+    their parent's f, *pathmax*: a child's completions are its parent's).
+    ``weight = 1``: nodes are taken in order of their priority ``p`` (f plus
+    :meth:`FcModel.stay_term`), ties toward more commits (deeper), then fewer
+    objects in buffers. ``weight > 1``: *focal search* (Pearl and Kim, "Studies
+    in Semi-Admissible Heuristics", 1982): of the open nodes whose f is at
+    most ``weight`` times the least open f, the one of least ``p + (weight -
+    1) * (2 h_start / n) * (objects not at their goals)`` is taken, which
+    dives toward a goal instead of widening the many nodes of nearly equal f
+    that continuous costs give.
 
-    ``weight > 1``: a goal taken becomes the incumbent (the best so far), and
-    the search returns it once its makespan ``C`` is at most ``weight`` times
-    the least f of the open nodes, the search's proven lower bound ``L`` on
-    the model's optimum: some open node lies on an optimal schedule (the root
-    does; expanding a node puts its successor on that schedule in the open
-    list, or a node dominating it, whose completions are no slower), and f is
-    admissible, so ``L <= optimum``. Until then it keeps searching (at most
-    one goal test per goal taken). With the stay weight 0 the first goal
-    taken already passes: its key is at least ``C``, and the key of every
-    open node is at most ``weight * f``. Successors whose f is no less than
-    the incumbent's makespan are not stored.
+    A goal taken becomes the incumbent (the best so far), and the search
+    returns it once its makespan ``C`` is at most ``weight`` times the least
+    f of the open nodes, the search's proven lower bound ``L`` on the model's
+    optimum (the repertoire, buffer travel to nominal poses): some open node
+    lies on an optimal schedule (the root does; expanding a node puts its
+    successor on that schedule in the open list, or a node dominating it,
+    whose completions are no slower), and f is admissible, so ``L <=
+    optimum``. Until then it keeps searching. With the stay weight 0 the
+    first goal taken already passes (exact: its key is at least ``C``, and
+    the key of every open node at most its f; focal: a node is taken only
+    when its f is at most ``weight`` times the least); the stay term only
+    orders the search, so ``weight = 1`` is exact in the FC makespan. Successors
+    whose f is no less than the incumbent's makespan are not stored.
 
-    ``stats["lower_bound"]`` is ``L`` at the return (for ``weight = 1``,
-    ``min(C, L)``), so ``C / lower_bound`` is the schedule's proven factor.
+    ``stats["lower_bound"]`` is ``min(C, L)`` at the return, so ``C /
+    lower_bound <= weight`` is the schedule's proven factor. When the search
+    holds an incumbent that it has not proved within ``weight`` and less
+    than :data:`INCUMBENT_RESERVE` of the time limit is left, it returns the
+    incumbent with ``stats["settled"]`` True; its factor ``C / lower_bound``
+    is then what was proved, possibly above ``weight``.
 
     ``below``: only schedules of makespan below it are sought (successors
     with ``f >= below`` are not stored); when none exists the search raises
@@ -999,12 +1027,20 @@ def fchs_search(
 
     def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple:
         p = f + model.stay_term(state)
-        if w != 1.0:
-            p = w * p - (w - 1.0) * max(state.t)
-        return (p, -d, nbuf, next(tie))
+        if w == 1.0:
+            return (p, -d, nbuf, next(tie))
+        left = sum(1 for st in state.statuses if st != G)
+        return (p + greed * left, -d, nbuf, next(tie))
 
-    heap = [(*key_of(root, h_start, 0, 0), 0)]
+    # Focal's order: p plus (weight - 1) times a mean arm-share of one object (2 h / n) per object not
+    # at its goal. It dives (a commit that places an object is worth its bound's rise up to that
+    # much), more greedily the more the weight allows; with the objects left alone as the key
+    # the dives found schedules 40% above the bound at n = 20, and with p alone none in 20 s.
+    greed = (w - 1.0) * 2.0 * h_start / max(1, model.n)
+    heap = [(*key_of(root, h_start, 0, 0), 0)]  # exact: by p; focal (weight > 1): by objects left, then p
     fheap = [(h_start, 0)]
+    queued: list = [heap[0][:-1]] if w != 1.0 else []  # focal: each node's queue key, to queue it again
+    waiting: list = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
     front = _Front(tol)
     front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
     expanded = generated = pruned = cut_off = taken = 0
@@ -1027,11 +1063,29 @@ def fchs_search(
 
     progress = budget.progress
     try:
-        while heap:
-            entry = heapq.heappop(heap)
-            node = entry[-1]
-            if dead[node] or closed[node]:
-                continue
+        while heap or waiting:
+            if w != 1.0:
+                # Focal: only open nodes with f <= weight * (least open f) may be taken; the least f
+                # never falls (pathmax), so a node set aside waits until the bar reaches it.
+                bar = w * _open_lower_bound(fheap, fval, closed, dead) + tol
+                while waiting and waiting[0][0] <= bar:
+                    node = heapq.heappop(waiting)[1]
+                    if not (dead[node] or closed[node]):
+                        heapq.heappush(heap, (*queued[node], node))
+                if not heap:
+                    break
+                entry = heapq.heappop(heap)
+                node = entry[-1]
+                if dead[node] or closed[node]:
+                    continue
+                if fval[node] > bar:
+                    heapq.heappush(waiting, (fval[node], node))
+                    continue
+            else:
+                entry = heapq.heappop(heap)
+                node = entry[-1]
+                if dead[node] or closed[node]:
+                    continue
             taken += 1
             if cap is not None and taken > cap:
                 raise SearchCapReached(f"search cap of {cap} queue entries reached")
@@ -1043,7 +1097,7 @@ def fchs_search(
                 if c < best:
                     best, incumbent = c, node
                 bound = proved()
-                if w == 1.0 or best <= w * bound + tol:
+                if best <= w * bound + tol:
                     assert incumbent is not None
                     final = states[incumbent]
                     return path_to(parent, incumbent), {
@@ -1054,6 +1108,8 @@ def fchs_search(
                         "weight": w,
                     }
                 continue
+            if incumbent is not None and budget.remaining < INCUMBENT_RESERVE * budget.time_limit:
+                raise _Settle()
             budget.tick()
             expanded += 1
             f_parent = fval[node]
@@ -1083,13 +1139,26 @@ def fchs_search(
                 d = depth[node] + 1
                 depth.append(d)
                 nbuf = sum(1 for s in nxt.statuses if s >= B0)
-                heapq.heappush(heap, (*key_of(nxt, f, d, nbuf), idx))
+                qkey = key_of(nxt, f, d, nbuf)
+                if w != 1.0:
+                    queued.append(qkey)
+                heapq.heappush(heap, (*qkey, idx))
                 heapq.heappush(fheap, (f, idx))
             if len(states) > max_states:
                 raise memory_bound_reached(max_states, expanded)
     except BudgetExceeded as exc:
         exc.stats.update(counts(), lower_bound=proved())
         raise
+    except _Settle:  # time is nearly up: the incumbent, with what the search proved
+        assert incumbent is not None
+        return path_to(parent, incumbent), {
+            **counts(),
+            "lower_bound": min(proved(), best),
+            "schedule_fc": best,
+            "schedule_stay": states[incumbent].stay,
+            "weight": w,
+            "settled": True,
+        }
     if incumbent is not None:  # every node left was worse than the incumbent: it is optimal
         return path_to(parent, incumbent), {
             **counts(),
@@ -1129,20 +1198,26 @@ def rank_timed_moves(commits) -> list:
 
 def fchs_schedule(
     instance: Instance,
-    budget,
+    budget: Budget,
     fc: FCParams = FCParams(),
     max_states: int = 2_000_000,
     stay_weight: float = DEFAULT_STAY_WEIGHT,
+    weight: float = 1.0,
+    below: Optional[float] = None,
+    cap: Optional[int] = None,
 ) -> tuple:
-    """An FC-optimal primitive schedule of ``instance`` on rank times: ``(timed_moves, stats)``.
+    """A primitive schedule of ``instance`` on rank times, FC-optimal (at most ``weight`` times): ``(timed_moves, stats)``.
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
-    start: a lower bound on the FC makespan of every plan of the repertoire),
-    ``schedule_fc`` (the schedule's FC makespan, buffer travel at its lower
-    bound), ``schedule_moves``, ``schedule_buffer_moves``.
+    start: a lower bound on the FC makespan of every plan of the repertoire,
+    buffer poses anywhere in their regions), ``lower_bound`` (the search's
+    proven bound on the model's optimum, :func:`fchs_search`),
+    ``schedule_fc`` (the schedule's FC makespan, buffer travel to nominal
+    poses), ``schedule_moves``, ``schedule_buffer_moves``. ``below`` and
+    ``cap``: :func:`fchs_search`.
     """
     model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget)
-    commits, stats = fchs_search(model, budget, max_states)
+    commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap)
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
     return moves, stats
@@ -1153,22 +1228,42 @@ class FchsScheduler:
     """:func:`fchs_schedule` as a :class:`~cdar.planners.lazy.Scheduler` of the lazy pipeline.
 
     It searches without buffer room or forbidden stays (``repairable`` is
-    False: the pipeline does not repair its schedules) and is its own
-    fall-back scheduler. Its length is the number of rank instants.
+    False: the pipeline does not repair its schedules). Its length is the
+    number of rank instants; its ``lower_bound`` is the search's proven
+    bound on the FC optimum of its model (seconds, not steps), and ``below``
+    asks for a schedule of FC makespan below that many seconds. Its
+    bounded-suboptimal variant (:meth:`fast`) is the search of weight at
+    least ``weight``.
     """
 
     fc: FCParams
     max_states: int = 2_000_000
     stay_weight: float = 0.0
+    weight: float = 1.0
     repairable: bool = False
     arms: tuple = (0, 1)
 
-    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None, cap=None) -> Schedule:
-        moves, stats = fchs_schedule(instance, budget, self.fc, self.max_states, stay_weight=self.stay_weight)
-        return Schedule(moves, max((m.end for m in moves), default=0), None, stats)
+    def __call__(
+        self,
+        instance: Instance,
+        budget: Budget,
+        room: object = None,
+        forbid: frozenset = frozenset(),
+        below: Optional[float] = None,
+        cap: Optional[int] = None,
+    ) -> Schedule:
+        moves, stats = fchs_schedule(
+            instance, budget, self.fc, self.max_states, self.stay_weight, self.weight, below=below, cap=cap
+        )
+        return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
     def fast(self, weight: float = FALLBACK_WEIGHT) -> "FchsScheduler":
-        return self
+        return replace(self, weight=max(self.weight, weight))
+
+
+#: Weight of the MCHS search whose plan, timed by ``fc_schedule``, seeds the anytime mode's incumbent,
+#: and the cap on its queue entries (it must leave the budget to FCHS).
+SEED_WEIGHT, SEED_CAP = 1.25, 20_000
 
 
 @register
@@ -1180,6 +1275,24 @@ class FchsPlanner(LazyPlanner):
     or when solving if they do not fit the instance (a handoff point out of
     reach). The plan is a ``clock="seconds"`` plan with ``meta.fc``;
     ``stats["fc_makespan"]`` is its FC makespan.
+
+    Modes, the rounds of :meth:`~cdar.planners.lazy.LazyPlanner.rounds` with
+    costs in FC seconds: exact (``weight = 1``: an incumbent search of weight
+    1.25, a capped one of 1.1, then the exact search below the best);
+    ``weight = W``: the search of weight W (after an incumbent search when W
+    < 1.25, :meth:`rounds`), whose schedule's FC makespan is at most W times
+    the search's proven lower bound, or at the time limit the best plan with
+    the factor proved (``bound_factor``, then possibly above W); ``anytime``:
+    decreasing weights down to exact, each below the best plan so far, which
+    is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
+
+    Certificate (:meth:`_certify`): ``fc_lower_bound`` (seconds) is the
+    largest bound a round proved on the optimum of FCHS's model (its
+    repertoire with buffer travel to nominal poses; see the module
+    docstring); ``bound_factor`` is the plan's FC makespan over it (None
+    after the fall-back, whose plan is not the model's); ``model_optimal``
+    whether the plan meets it; ``model_lower_bound`` (steps) is None;
+    ``incumbent_source`` ``search`` or ``mchs_seed``.
     """
 
     name = "fchs"
@@ -1190,20 +1303,20 @@ class FchsPlanner(LazyPlanner):
         self,
         fc: Optional[FCParams] = None,
         stay_weights: tuple = STAY_WEIGHTS,
+        mchs_seed: bool = True,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
         t_handoff: Optional[float] = None,
         rest_margin: float = DEFAULT_REST_MARGIN,
         handoff_point: Optional[tuple] = None,
-        **options,
+        **options: Any,
     ):
         super().__init__(**options)  # the options of every lazy-pipeline planner (LazyPlanner)
-        if self.weight != 1.0 or self.anytime:
-            raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
         self.stay_weights = tuple(float(w) for w in stay_weights)
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
+        self.mchs_seed = bool(mchs_seed)
         if fc is None:
             fc = FCParams(
                 speed=speed,
@@ -1215,21 +1328,128 @@ class FchsPlanner(LazyPlanner):
             )
         self.fc = fc
 
-    def _plan(self, instance, budget):
-        self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
-        rng = np.random.default_rng(self.seed)
-        weights = self.stay_weights
-        for attempt, weight in enumerate(weights, 1):
-            last = attempt == len(weights)
+    def rounds(self) -> list:
+        """The shared rounds, with an incumbent search of weight 1.25 before a weight below it.
 
-            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=weight)
+        Focal search at a weight ``W`` near 1 takes only nodes within ``W``
+        of the least f, and when the bound is more than ``W - 1`` below the
+        optimum no goal is in reach until the search has raised it that far;
+        the incumbent of the first round lets the search settle at the time
+        limit (:func:`fchs_search`) with a plan and its proven factor.
+
+        >>> FchsPlanner(weight=1.1).rounds(), FchsPlanner(weight=1.5).rounds()
+        ([(1.25, None), (1.1, None)], [(1.5, None)])
+        """
+        rounds = super().rounds()
+        if not self.anytime and 1.0 < self.weight < INCUMBENT_WEIGHT:
+            return [(INCUMBENT_WEIGHT, None), *rounds]
+        return rounds
+
+    def scheduler(self, weight: float) -> FchsScheduler:
+        return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight)
+
+    def _round(
+        self,
+        instance: Instance,
+        budget: Budget,
+        rng: np.random.Generator,
+        weight: float,
+        cap: Optional[int],
+        below: Optional[float],
+        fallback: bool,
+    ) -> Outcome:
+        """The search of ``weight`` with each stay weight in turn until its buffers are placed; the plan re-timed.
+
+        Only the last stay weight's attempt may fall back (and only if
+        ``fallback``). The outcome's ``fc_makespan`` is the re-timed plan's.
+        """
+        for attempt, stay_weight in enumerate(self.stay_weights, 1):
+            last = attempt == len(self.stay_weights)
+            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=stay_weight, weight=weight)
             outcome = plan_lazily(
-                instance, schedule, budget, rng, samples=self.buffer_samples, fallback=self.fallback and last
+                instance,
+                schedule,
+                budget,
+                rng,
+                samples=self.buffer_samples,
+                fallback=fallback and last,
+                below=below,  # type: ignore[arg-type]  # FC seconds: FchsScheduler takes a float
+                cap=cap,
             )
             if outcome.plan is not None or last:
                 break
-        outcome.stats.update(fchs_attempts=attempt, stay_weight=weight)
+        outcome.stats.update(fchs_attempts=attempt, stay_weight=stay_weight, weight=weight)
         if outcome.plan is None:
             return outcome
         timed, makespan = fc_schedule(instance, outcome.plan, self.fc)
         return Outcome(timed, SUCCESS, "", {**outcome.stats, "fc_makespan": makespan})
+
+    def _cost(self, outcome: Outcome) -> float:
+        """The plan's FC makespan (seconds)."""
+        return float(outcome.stats["fc_makespan"])
+
+    def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
+        """In the anytime mode with ``mchs_seed``: the MCHS plan (weight :data:`SEED_WEIGHT`), timed by ``fc_schedule``.
+
+        None when that search reaches its cap (:data:`SEED_CAP`) or finds no
+        plan: the rounds then start without an incumbent.
+        """
+        if not (self.anytime and self.mchs_seed):
+            return None
+        from cdar.planners.mchs import StepScheduler
+
+        try:
+            out = plan_lazily(
+                instance,
+                StepScheduler(weight=SEED_WEIGHT, max_states=self.max_states),
+                budget,
+                rng,
+                samples=self.buffer_samples,
+                fallback=self.fallback,
+                cap=SEED_CAP,
+            )
+        except (SearchCapReached, NoPlanExists):
+            return None
+        if out.plan is None:
+            return None
+        timed, makespan = fc_schedule(instance, out.plan, self.fc)
+        stats = {
+            "incumbent_source": "mchs_seed",
+            "fc_makespan": makespan,
+            "seed_fc_makespan": makespan,
+            "fallback_used": out.stats.get("fallback_used"),
+            "generated": out.stats.get("generated"),
+            "repairs": out.stats.get("repairs"),
+        }
+        return Outcome(timed, SUCCESS, "", stats)
+
+    def _certify(self, outcome: Outcome) -> Outcome:
+        """The FC certificate: ``fc_lower_bound``, ``bound_factor``, ``model_optimal`` (see the class docstring)."""
+        st = outcome.stats
+        st["fc_lower_bound"] = lb = _fc_bound(st)
+        if outcome.plan is None or lb is None:
+            st.setdefault("model_optimal", None)
+            st.setdefault("bound_factor", None)
+            return outcome
+        fc = float(st["fc_makespan"])
+        in_model = not st.get("fallback_used") and not st.get("room_infeasible")
+        st["model_optimal"] = optimal = bool(in_model and fc <= lb * (1.0 + 1e-9))
+        st["bound_factor"] = (1.0 if optimal or lb <= 0 else fc / lb) if in_model else None
+        return outcome
+
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
+        self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
+        try:
+            return super()._plan(instance, budget)
+        except (BudgetExceeded, NoPlanExists) as exc:
+            exc.stats["fc_lower_bound"] = _fc_bound(exc.stats)
+            raise
+
+
+def _fc_bound(stats: dict) -> Optional[float]:
+    """The FC lower bound of a round's statistics, moved out of ``model_lower_bound`` (a column of steps)."""
+    lb = stats.pop("model_lower_bound", None)
+    stats["model_lower_bound"] = None
+    if lb is None:
+        lb = stats.get("fc_lower_bound")
+    return None if lb is None else float(lb)

@@ -108,6 +108,8 @@ Example
 
 from __future__ import annotations
 
+from typing import Optional
+
 from cdar.model import ARM0, ARM1, BOTH
 from cdar.planners.actions import G, Problem, S
 
@@ -355,6 +357,9 @@ class CyclePackingBound:
     ``every_plan``: count only cycles of length >= 3, through crossing objects
     too: the packing of :func:`mc_lower_bound`, for every plan of the format
     (module docstring); it is not meant to be added to Algorithm 1.
+    ``crossing_free``: whether sets through a crossing object are left out
+    (default: when a shared strip exists and not ``every_plan``); FCHS's FC
+    bound counts them (``False``), as it charges a relay's buffer path itself.
 
     How: objects never return to their starts, so every cycle of a state is a
     cycle of the start's graph. At construction a pool of short costly cycles
@@ -375,10 +380,10 @@ class CyclePackingBound:
     MAX_SHORT = 4  # longest simple cycles listed exhaustively
     MAX_POOL = 4000  # cap on listed cycles per component, so construction stays fast on dense graphs
 
-    def __init__(self, prob, every_plan: bool = False):
+    def __init__(self, prob, every_plan: bool = False, crossing_free: Optional[bool] = None):
         self.prob = prob
         self.every_plan = every_plan
-        self.crossing_free = prob.shared and not every_plan
+        self.crossing_free = prob.shared and not every_plan if crossing_free is None else bool(crossing_free)
         self.crossing = crossing_objects(prob)
         # Cycles through a crossing object never count then: drop those objects from the graph.
         allowed = [i for i in range(prob.n) if not (self.crossing_free and self.crossing[i])]

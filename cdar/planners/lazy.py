@@ -364,7 +364,9 @@ class LazyPlanner(Planner):
     ``model_optimal`` (the plan's length equals that bound, and the plan is
     in the model: no fall-back), ``bound_factor`` (length / bound, the factor
     within which the plan is guaranteed optimal in the model; None after the
-    fall-back), ``time_to_first`` (seconds until the first plan).
+    fall-back), ``time_to_first`` (seconds until the first plan),
+    ``incumbent_source`` (``search``: the plan is a round's; a subclass that
+    seeds the rounds with another planner's plan, :meth:`_seed`, names it).
     """
 
     def __init__(
@@ -420,49 +422,82 @@ class LazyPlanner(Planner):
             return [(INCUMBENT_WEIGHT, None), (IMPROVE_WEIGHT, IMPROVE_CAP), (1.0, None)]
         return [(self.weight, None)]
 
+    def _round(
+        self,
+        instance: Instance,
+        budget: Budget,
+        rng: np.random.Generator,
+        weight: float,
+        cap: Optional[int],
+        below: Optional[float],
+        fallback: bool,
+    ) -> Outcome:
+        """One round of :meth:`rounds`: the pipeline with the scheduler of ``weight``, asked for a plan below ``below``."""
+        return plan_lazily(
+            instance,
+            self.scheduler(weight),
+            budget,
+            rng,
+            samples=self.buffer_samples,
+            fallback=fallback,
+            below=None if below is None else int(below),
+            cap=cap,
+        )
+
+    def _cost(self, outcome: Outcome) -> float:
+        """What the rounds minimise and the lower bound bounds: the plan's length in steps."""
+        assert outcome.plan is not None
+        return outcome.plan.makespan
+
+    def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
+        """A first incumbent before the rounds (with ``stats["incumbent_source"]``), or None: none here."""
+        return None
+
+    def _certify(self, outcome: Outcome) -> Outcome:
+        """The outcome with its certificate (:func:`certify`)."""
+        return certify(outcome)
+
     def _plan(self, instance, budget):
         rng = np.random.default_rng(self.seed)
-        best: Optional[Outcome] = None
+        best: Optional[Outcome] = self._seed(instance, budget, rng)
         lower = None
-        first_time = None
+        first_time = None if best is None else budget.elapsed
         rounds = 0
+        generated = 0 if best is None else best.stats.get("generated") or 0  # by every search of the rounds
         for w, cap in self.rounds():
-            below = None if best is None else int(best.plan.makespan)
+            below = None if best is None else self._cost(best)
             budget.progress["incumbent"] = below
             if lower is not None:
                 budget.progress["lower_bound"] = max(lower, budget.progress.get("lower_bound") or 0)
             try:
-                out = plan_lazily(
-                    instance,
-                    self.scheduler(w),
-                    budget,
-                    rng,
-                    samples=self.buffer_samples,
-                    fallback=self.fallback and best is None,
-                    below=below,
-                    cap=cap,
-                )
-            except SearchCapReached:
+                out = self._round(instance, budget, rng, w, cap, below, self.fallback and best is None)
+            except SearchCapReached as exc:
+                generated += exc.stats.get("generated") or 0
                 continue  # a capped round gave up: the next one tries
-            except NoPlanExists:
+            except NoPlanExists as exc:
+                generated += exc.stats.get("generated") or 0
                 if best is None:
                     raise
-                lower = best.plan.makespan  # nothing shorter exists in the model: the incumbent is optimal
+                lower = self._cost(best)  # nothing shorter exists in the model: the incumbent is optimal
                 break
             except BudgetExceeded as exc:
+                generated += exc.stats.get("generated") or 0
                 if best is None or exc.status != TIMEOUT:
+                    exc.stats["generated"] = generated
                     raise
                 lower = _larger(lower, exc.stats.get("model_lower_bound"))  # what the stopped search had proved
                 break
             rounds += 1
+            generated += out.stats.get("generated") or 0
             lower = _larger(lower, out.stats.get("model_lower_bound"))
-            if out.plan is not None and (best is None or out.plan.makespan < best.plan.makespan):
+            if out.plan is not None and (best is None or self._cost(out) < self._cost(best)):
                 best = out
+                best.stats["incumbent_source"] = "search"
                 first_time = first_time if first_time is not None else budget.elapsed
-            if best is not None and lower is not None and best.plan.makespan <= lower:
+            if best is not None and lower is not None and self._cost(best) <= lower:
                 break
         if best is None:
             out.stats["time_to_first"] = None
-            return certify(out)
-        best.stats.update(model_lower_bound=lower, time_to_first=first_time, search_rounds=rounds)
-        return certify(best)
+            return self._certify(out)
+        best.stats.update(model_lower_bound=lower, time_to_first=first_time, search_rounds=rounds, generated=generated)
+        return self._certify(best)
