@@ -15,7 +15,7 @@ import pytest
 from cdar.catalog import load_instance_file
 from cdar.generators import random_instance
 from cdar.plan import plan_metrics
-from cdar.planners.actions import B0, G
+from cdar.planners.actions import B0, G, S
 from cdar.planners.base import Budget
 from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
 from cdar.planners.mchs import MchsPlanner
@@ -175,3 +175,110 @@ def test_an_exhausted_budget_is_a_status_not_a_hang():
     result = FchsPlanner(time_limit=60, max_nodes=50).solve(inst)
     assert result.status in ("timeout", "failure") and result.plan is None
     assert result.message
+
+
+OPTIMA: dict = {}
+
+
+def optimum(idx):
+    """The exhaustive optimum of TINY[idx] (every commit sequence, buffers at their nominal poses), memoised."""
+    if idx not in OPTIMA:
+        inst = TINY[idx]
+        model = FcModel(inst, FC.resolve(inst))
+        OPTIMA[idx] = exhaustive(model, model.root(), buffers=True)
+    return OPTIMA[idx]
+
+
+@pytest.mark.parametrize("weight", [1.1, 1.5, 3.0])
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_weighted_schedules_are_within_the_weight_of_the_exhaustive_optimum(idx, weight):
+    inst = TINY[idx]
+    model = FcModel(inst, FC.resolve(inst), stay_weight=0.01)
+    _, stats = fchs_search(model, Budget(60.0, None), weight=weight)
+    best = optimum(idx)
+    assert stats["schedule_fc"] <= weight * best + 1e-9
+    assert stats["lower_bound"] <= best + 1e-9  # a proven bound never exceeds the optimum
+    assert stats["schedule_fc"] <= weight * stats["lower_bound"] + 1e-9  # the factor the row reports
+
+
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_the_exact_search_is_exact_in_makespan_whatever_the_stay_weight(idx):
+    inst = TINY[idx]
+    model = FcModel(inst, FC.resolve(inst), stay_weight=1.0)
+    _, stats = fchs_search(model, Budget(60.0, None))
+    assert stats["schedule_fc"] == pytest.approx(optimum(idx), rel=1e-9)
+    assert stats["lower_bound"] == pytest.approx(optimum(idx), rel=1e-9)
+
+
+@pytest.mark.parametrize("idx", range(0, len(TINY), 3))
+def test_a_search_below_the_optimum_proves_that_nothing_is_shorter(idx):
+    from cdar.planners.base import NoPlanExists
+
+    inst = TINY[idx]
+    model = FcModel(inst, FC.resolve(inst))
+    with pytest.raises(NoPlanExists):
+        fchs_search(model, Budget(60.0, None), below=optimum(idx))
+    _, stats = fchs_search(model, Budget(60.0, None), below=optimum(idx) * 1.001)
+    assert stats["schedule_fc"] == pytest.approx(optimum(idx), rel=1e-9)
+
+
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_anytime_fchs_with_a_growing_node_budget_ends_at_the_optimum(idx):
+    inst, best = TINY[idx], optimum(idx)
+    last = None
+    for max_nodes in (3, 30, 100_000):
+        result = FchsPlanner(time_limit=60, anytime=True, max_nodes=max_nodes).solve(inst)
+        lb = result.stats.get("fc_lower_bound")
+        assert lb is None or lb <= best + 1e-9  # never above the optimum, whatever the budget
+        if result.success:
+            assert validate_plan(inst, result.plan).ok
+            assert result.stats["incumbent_source"] in ("search", "mchs_seed")
+            if last is not None:  # more nodes never give a worse plan
+                assert result.stats["fc_makespan"] <= last + 1e-9
+            last = result.stats["fc_makespan"]
+    if not result.success:  # no buffer placement and no fall-back connection (the exact mode fails too)
+        assert "bi-directional" in result.message and FchsPlanner(time_limit=60).solve(inst).status == "failure"
+        return
+    assert lb == pytest.approx(best, rel=1e-9)  # the proof completed
+    if result.stats["incumbent_source"] == "search" and result.metrics["buffer_moves"] == 0:
+        assert result.stats["fc_makespan"] == pytest.approx(best, rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_weighted_and_exact_plans_validate_and_report_their_factor(seed):
+    inst = random_instance(n=6, density=0.3, overlap=0.5, seed=seed)
+    exact = FchsPlanner(time_limit=60).solve(inst)
+    weighted = FchsPlanner(time_limit=60, weight=1.5).solve(inst)
+    for result in (exact, weighted):
+        assert result.success and validate_plan(inst, result.plan).ok
+        st = result.stats
+        assert st["fc_lower_bound"] <= st["schedule_fc"] + 1e-9 and st["model_lower_bound"] is None
+        if not st["fallback_used"]:
+            assert st["bound_factor"] == pytest.approx(max(1.0, st["fc_makespan"] / st["fc_lower_bound"]))
+        else:
+            assert st["bound_factor"] is None
+    assert exact.stats["schedule_fc"] <= weighted.stats["fc_lower_bound"] * 1.5 + 1e-9
+
+
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_the_cycle_packing_bound_is_no_weaker_than_the_component_bound(idx, monkeypatch):
+    from cdar.planners.heuristic import buffer_components
+
+    model, states = random_states(TINY[idx], 12, seed=100 + idx)
+    packed = [model.lower_bound(s) for s in states]
+
+    def components(self, statuses):
+        live = [i for i, st in enumerate(statuses) if st == S]
+        return tuple(buffer_components(self.prob, live, crossing_free=False))
+
+    monkeypatch.setattr(FcModel, "_cycles_needing_buffers", components)
+    model._terms.clear()
+    for s, bound in zip(states, packed):
+        assert bound >= model.lower_bound(s) - 1e-9
+
+
+def test_a_weighted_search_on_a_larger_instance_settles_with_its_plan_and_factor():
+    inst = random_instance(n=12, density=0.3, overlap=0.5, seed=2)
+    result = FchsPlanner(time_limit=4, weight=1.02).solve(inst)
+    assert result.success and validate_plan(inst, result.plan).ok
+    assert result.stats["bound_factor"] is None or result.stats["bound_factor"] >= 1.0

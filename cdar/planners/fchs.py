@@ -128,7 +128,7 @@ from cdar.planners.actions import (
     coordinated,
     handoffs,
 )
-from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, NoPlanExists, Outcome, register
+from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, register
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
@@ -176,13 +176,13 @@ class FcState(NamedTuple):
     set-down only).
     """
 
-    statuses: tuple
-    where: tuple
-    t: tuple
-    pos: tuple
-    avail: tuple
-    lift: tuple
-    wait: Optional[tuple] = None
+    statuses: tuple[Any, ...]
+    where: tuple[Any, ...]
+    t: tuple[Any, ...]
+    pos: tuple[Any, ...]
+    avail: tuple[Any, ...]
+    lift: tuple[Any, ...]
+    wait: Optional[tuple[Any, ...]] = None
     stay: float = 0.0
 
 
@@ -194,11 +194,11 @@ class Commit(NamedTuple):
     ends, the place begins and ends.
     """
 
-    moves: tuple
-    events: tuple
+    moves: tuple[Any, ...]
+    events: tuple[Any, ...]
 
 
-def nominal_buffer(p, g, xlo: float, xhi: float, ylo: float, yhi: float) -> tuple:
+def nominal_buffer(p: Any, g: Any, xlo: float, xhi: float, ylo: float, yhi: float) -> tuple[float, float]:
     """The buffer pose FCHS charges: in the box ``[xlo, xhi] x [ylo, yhi]``, least detour from ``p`` to ``g``.
 
     If the segment ``p -> g`` crosses the box, the middle of the part inside it
@@ -232,7 +232,7 @@ def nominal_buffer(p, g, xlo: float, xhi: float, ylo: float, yhi: float) -> tupl
     return (round(edge, 12), round(y, 12))
 
 
-def _rect_gap(a, b) -> float:
+def _rect_gap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     """Euclidean distance between two axis-aligned rectangles ``(xlo, xhi, ylo, yhi)`` (0 if they meet)."""
     dx = max(a[0] - b[1], b[0] - a[1], 0.0)
     dy = max(a[2] - b[3], b[2] - a[3], 0.0)
@@ -284,7 +284,7 @@ class FcModel:
         (a0, b0), (a1, b1) = instance.reach
         ylo, yhi = r, H - r
 
-        def pt(p):
+        def pt(p: Any) -> tuple[float, float, float, float]:
             return (float(p[0]), float(p[0]), float(p[1]), float(p[1]))
 
         rects = [pt(p) for p in instance.start] + [pt(p) for p in instance.goal] + [pt(fc.handoff_point)]
@@ -303,19 +303,19 @@ class FcModel:
                     rects.append(pt(p))
         self.rects = rects
         speed = fc.speed
-        self.D = []
-        for p in rects:
+        self.D: list[list[float]] = []
+        for rect in rects:
             check()
-            self.D.append([_rect_gap(p, q) / speed for q in rects])
+            self.D.append([_rect_gap(rect, q) / speed for q in rects])
         self.blockers = self.prob.blockers
         self.blocking = self.prob.blocking
         self.crossing = tuple(not (self.prob.start_mask[i] & self.prob.goal_mask[i]) for i in range(n))
         self.any_crossing = any(self.crossing)
-        self._paths: dict = {}
-        self._relevant: dict = {}
-        self._resolved: dict = {}
-        self._terms: dict = {}
-        self._cycles: dict = {}
+        self._paths: dict[tuple[int, int, int], tuple[Any, ...]] = {}
+        self._relevant: dict[Any, Any] = {}
+        self._resolved: dict[tuple[int, int, int, int], tuple[Any, ...]] = {}
+        self._terms: dict[Any, Any] = {}
+        self._cycles: dict[Any, Any] = {}
         self._packing = CyclePackingBound(self.prob, crossing_free=False)
         self._init_entries(check)
 
@@ -359,15 +359,15 @@ class FcModel:
 
     def makespan(self, state: FcState) -> float:
         """When both arms are back at rest if nothing more is committed (the FC makespan at a goal state)."""
-        return max(state.t[k] + self.D[state.pos[k]][self.REST[k]] for k in (0, 1))
+        return float(max(state.t[k] + self.D[state.pos[k]][self.REST[k]] for k in (0, 1)))
 
     def decider(self, state: FcState) -> int:
         """The arm that decides next: the one that waited, else the one free first (arm 0 on a tie)."""
         if state.wait is not None:
-            return state.wait[0]
+            return int(state.wait[0])
         return 0 if state.t[0] <= state.t[1] else 1
 
-    def commit(self, state: FcState, moves: tuple, wait: Optional[tuple] = None) -> tuple:
+    def commit(self, state: FcState, moves: tuple[Any, ...], wait: Optional[tuple[Any, ...]] = None) -> tuple[Any, ...]:
         """``(next_state, Commit)``: the moves of one item appended to their arms, with their FC times.
 
         The rules are those of :func:`cdar.timing.fc_timeline`: an arm travels
@@ -421,7 +421,17 @@ class FcModel:
         nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay)
         return nxt, Commit(tuple(moves), tuple(events))
 
-    def _canonical(self, statuses, where, t, pos, avail, lift, wait, stay) -> FcState:
+    def _canonical(
+        self,
+        statuses: list[int],
+        where: list[int],
+        t: list[float],
+        pos: list[int],
+        avail: list[float],
+        lift: list[float],
+        wait: Optional[tuple[Any, ...]],
+        stay: float,
+    ) -> FcState:
         """Drop the times that can no longer delay an event, so equal futures get equal states.
 
         A pick by arm k starts no earlier than ``t[k]``, so a set-down time at
@@ -438,7 +448,7 @@ class FcModel:
                 lift[o] = 0.0
         return FcState(tuple(statuses), tuple(where), tuple(t), tuple(pos), tuple(avail), tuple(lift), wait, stay)
 
-    def items(self, state: FcState) -> list:
+    def items(self, state: FcState) -> list[Any]:
         """Every commit of the repertoire in ``state``, for either arm (the unrestricted model)."""
         st = state.statuses
         out = [(m,) for k in (0, 1) for m in arm_options(self.prob, st, k)]
@@ -446,7 +456,7 @@ class FcModel:
         out += [(m,) for m in handoffs(self.prob, st)]
         return out
 
-    def successors(self, state: FcState) -> list:
+    def successors(self, state: FcState) -> list[Any]:
         """The FCHS expansions of ``state``: ``(next_state, Commit)`` pairs (see "who decides")."""
         k = self.decider(state)
         other = 1 - k
@@ -497,7 +507,7 @@ class FcModel:
             for (arm, o, tgt), near in cands.items()
         }
 
-    def _object_paths(self, o: int, st: int, w: int) -> tuple:
+    def _object_paths(self, o: int, st: int, w: int) -> tuple[Any, ...]:
         """The ways object ``o`` (status ``st`` at pose ``w``) can still reach its goal in the repertoire.
 
         Each path is a tuple of *parts* ``(arm, work, entry_target, entry, ret, buffer)``:
@@ -523,7 +533,7 @@ class FcModel:
         prob, D, n = self.prob, self.D, self.n
         tg, tr, th, HAND, goal = self.tg, self.tr, self.th, self.HAND, n + o
 
-        def part(arm, work, entry, end, buffer):
+        def part(arm: int, work: float, entry: int, end: int, buffer: bool) -> tuple[Any, ...]:
             return (
                 arm,
                 work - (self.lend if buffer else 0.0),
@@ -533,9 +543,9 @@ class FcModel:
                 buffer,
             )
 
-        def finals(status, pose):
+        def finals(status: int, pose: int) -> list[tuple[Any, ...]]:
             smask, gmask = prob.status_mask(o, status), prob.goal_mask[o]
-            out = []
+            out: list[tuple[Any, ...]] = []
             for j in (0, 1):
                 if smask & gmask & ARM_BIT[j]:
                     p = self.take_region(pose, j)
@@ -576,8 +586,8 @@ class FcModel:
                     part(recv, th + D[HAND][reg] + tr, HAND, reg, True),
                 )
                 paths += [first + f for f in finals(BUFFER_OF_ARM[recv], reg)]
-        self._paths[key] = tuple(paths)
-        return self._paths[key]
+        self._paths[key] = result = tuple(paths)
+        return result
 
     def _relevant_goals(self, o: int, st: int, w: int) -> int:
         """The bit mask of the goals whose filling can change an entry bound of ``o``'s paths (cached)."""
@@ -593,7 +603,7 @@ class FcModel:
         self._relevant[(o, st, w)] = rel
         return rel
 
-    def _resolved_paths(self, o: int, st: int, w: int, filled: int) -> tuple:
+    def _resolved_paths(self, o: int, st: int, w: int, filled: int) -> tuple[Any, ...]:
         """:meth:`_object_paths` with each part's entry bound resolved for the goals ``filled`` (a bit mask).
 
         A part's entry ``(s, near)`` bounds the travel to it from where a
@@ -627,7 +637,7 @@ class FcModel:
         hit = self._resolved[rkey] = tuple(out)
         return hit
 
-    def _object_term(self, o: int, st: int, w: int, filled: int, rows: tuple) -> tuple:
+    def _object_term(self, o: int, st: int, w: int, filled: int, rows: tuple[Any, ...]) -> tuple[Any, ...]:
         """Object ``o``'s share of :meth:`lower_bound` with the arms' current travel rows ``rows``.
 
         ``(ex0, ex1, W - ex0 - ex1, V - W, least, first0, first1, ret0, ret1)``
@@ -684,7 +694,7 @@ class FcModel:
                 least = bigger
         return (best0, best1, best_total - best0 - best1, best_via - best_total, least, *first, *ret)
 
-    def _cycles_needing_buffers(self, statuses: tuple) -> tuple:
+    def _cycles_needing_buffers(self, statuses: tuple[Any, ...]) -> tuple[Any, ...]:
         """Disjoint sets of objects at their starts, each of which sends one of its objects through a buffer.
 
         The packing of :class:`~cdar.planners.heuristic.CyclePackingBound`
@@ -830,7 +840,7 @@ class FcModel:
             split = min(max(a0 + prefix[j], a1 + prefix[m - j]) for j in range(m + 1))
             if split > f:
                 f = split
-        return f
+        return float(f)
 
     def priority(self, state: FcState) -> float:
         """The search's p: :meth:`lower_bound` plus :meth:`stay_term`."""
@@ -852,7 +862,7 @@ class FcModel:
 
 
 # -- the search ----------------------------------------------------------------------
-def _times_key(state: FcState) -> tuple:
+def _times_key(state: FcState) -> tuple[Any, ...]:
     """What dominance compares: both free times, the buffer occupancy so far and the non-zero pending times."""
     n = len(state.avail)
     pend = {i: v for i, v in enumerate(state.avail) if v}
@@ -862,7 +872,7 @@ def _times_key(state: FcState) -> tuple:
     return state.t[0], state.t[1], state.stay, pend
 
 
-def _dominates(a: tuple, b: tuple, tol: float) -> bool:
+def _dominates(a: tuple[Any, ...], b: tuple[Any, ...], tol: float) -> bool:
     """Whether every time of ``a`` is at most the matching time of ``b`` (within ``tol``; a dropped time is 0)."""
     if a[0] > b[0] + tol or a[1] > b[1] + tol or a[2] > b[2] + tol:
         return False
@@ -885,10 +895,10 @@ class _Front:
 
     def __init__(self, tol: float):
         self.tol = tol
-        self.lists: dict = {}
-        self.starts: dict = {}  # key -> the sorted t0 of its entries (the bisection's keys)
+        self.lists: dict[Any, Any] = {}
+        self.starts: dict[Any, Any] = {}  # key -> the sorted t0 of its entries (the bisection's keys)
 
-    def dominated(self, key: tuple, vec: tuple, wait: Optional[tuple]) -> bool:
+    def dominated(self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]]) -> bool:
         """Whether a stored node dominates a new one (times no later; unrestricted, or the same restriction)."""
         entries = self.lists.get(key)
         if not entries:
@@ -907,7 +917,7 @@ class _Front:
                 return True
         return False
 
-    def add(self, key: tuple, vec: tuple, wait: Optional[tuple], node: int, dead: list) -> None:
+    def add(self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]], node: int, dead: list[Any]) -> None:
         """Store a node that no stored node dominates; mark the stored nodes it dominates ``dead``."""
         tol = self.tol
         entries = self.lists.setdefault(key, [])
@@ -936,7 +946,7 @@ class _Settle(Exception):
     """Raised inside :func:`fchs_search` to return its incumbent before the time limit."""
 
 
-def _open_lower_bound(fheap: list, fval: list, closed: list, dead: list) -> float:
+def _open_lower_bound(fheap: list[tuple[float, int]], fval: list[float], closed: list[bool], dead: list[bool]) -> float:
     """The least f of the open nodes (``inf`` if none): every optimal completion passes through one of them.
 
     ``fheap`` holds ``(f, node)`` entries pushed when a node's f was set; an
@@ -959,7 +969,7 @@ def fchs_search(
     weight: float = 1.0,
     below: Optional[float] = None,
     cap: Optional[int] = None,
-) -> tuple:
+) -> tuple[Any, ...]:
     """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
 
     f is :meth:`FcModel.lower_bound` (admissible; children get at least
@@ -1018,14 +1028,14 @@ def fchs_search(
     tol = DOMINANCE_TOL * max(1.0, h_start)
     limit = math.inf if below is None else below - tol  # successors must have f < limit
     states = [root]
-    parent: list = [None]  # node -> (parent node, commit), None at the root
+    parent: list[Any] = [None]  # node -> (parent node, commit), None at the root
     dead = [False]
     closed = [False]
     fval = [h_start]
     depth = [0]
     tie = count()
 
-    def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple:
+    def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple[Any, ...]:
         p = f + model.stay_term(state)
         if w == 1.0:
             return (p, -d, nbuf, next(tie))
@@ -1039,15 +1049,15 @@ def fchs_search(
     greed = (w - 1.0) * 2.0 * h_start / max(1, model.n)
     heap = [(*key_of(root, h_start, 0, 0), 0)]  # exact: by p; focal (weight > 1): by objects left, then p
     fheap = [(h_start, 0)]
-    queued: list = [heap[0][:-1]] if w != 1.0 else []  # focal: each node's queue key, to queue it again
-    waiting: list = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
+    queued: list[Any] = [heap[0][:-1]] if w != 1.0 else []  # focal: each node's queue key, to queue it again
+    waiting: list[Any] = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
     front = _Front(tol)
     front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
     expanded = generated = pruned = cut_off = taken = 0
     incumbent: Optional[int] = None
     best = math.inf  # the incumbent's makespan
 
-    def counts() -> dict:
+    def counts() -> dict[str, Any]:
         return {
             "expanded": expanded,
             "generated": generated,
@@ -1057,8 +1067,12 @@ def fchs_search(
             "h_start": h_start,
         }
 
+    current: Optional[int] = None  # the node being expanded: open until all its successors are stored
+
     def proved() -> float:
         bound = min(_open_lower_bound(fheap, fval, closed, dead), best, limit + tol)
+        if current is not None:
+            bound = min(bound, fval[current])
         return max(h_start, bound) if bound < math.inf else h_start
 
     progress = budget.progress
@@ -1092,6 +1106,7 @@ def fchs_search(
             progress["f"] = entry[0]
             state = states[node]
             closed[node] = True
+            current = node
             if model.is_goal(state):
                 c = model.makespan(state)
                 if c < best:
@@ -1144,6 +1159,7 @@ def fchs_search(
                     queued.append(qkey)
                 heapq.heappush(heap, (*qkey, idx))
                 heapq.heappush(fheap, (f, idx))
+            current = None
             if len(states) > max_states:
                 raise memory_bound_reached(max_states, expanded)
     except BudgetExceeded as exc:
@@ -1172,14 +1188,14 @@ def fchs_search(
     raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
 
-def rank_timed_moves(commits) -> list:
+def rank_timed_moves(commits: list[Commit]) -> list[TimedMove]:
     """The schedule's moves on integer *rank* times (see the module docstring, "Ranks").
 
     >>> m = Move(0, (0,), S, G)
     >>> rank_timed_moves([Commit((m,), ((1.5, math.nan, math.nan, 3.0, 4.0),))])
     [TimedMove(object=0, arms=(0,), src=0, dst=1, start=0, end=1, exchange=None)]
     """
-    instants = set()
+    instants: set[tuple[float, int]] = set()
     for c in commits:
         for m, (lifted, ex0, ex1, place0, _) in zip(c.moves, c.events):
             instants.update(((lifted, LIFT), (place0, PLACE)))
@@ -1205,7 +1221,7 @@ def fchs_schedule(
     weight: float = 1.0,
     below: Optional[float] = None,
     cap: Optional[int] = None,
-) -> tuple:
+) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal (at most ``weight`` times): ``(timed_moves, stats)``.
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
@@ -1241,14 +1257,14 @@ class FchsScheduler:
     stay_weight: float = 0.0
     weight: float = 1.0
     repairable: bool = False
-    arms: tuple = (0, 1)
+    arms: tuple[Any, ...] = (0, 1)
 
     def __call__(
         self,
         instance: Instance,
         budget: Budget,
         room: object = None,
-        forbid: frozenset = frozenset(),
+        forbid: frozenset[Any] = frozenset(),
         below: Optional[float] = None,
         cap: Optional[int] = None,
     ) -> Schedule:
@@ -1302,14 +1318,14 @@ class FchsPlanner(LazyPlanner):
     def __init__(
         self,
         fc: Optional[FCParams] = None,
-        stay_weights: tuple = STAY_WEIGHTS,
+        stay_weights: tuple[Any, ...] = STAY_WEIGHTS,
         mchs_seed: bool = True,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
         t_handoff: Optional[float] = None,
         rest_margin: float = DEFAULT_REST_MARGIN,
-        handoff_point: Optional[tuple] = None,
+        handoff_point: Optional[tuple[Any, ...]] = None,
         **options: Any,
     ):
         super().__init__(**options)  # the options of every lazy-pipeline planner (LazyPlanner)
@@ -1328,7 +1344,7 @@ class FchsPlanner(LazyPlanner):
             )
         self.fc = fc
 
-    def rounds(self) -> list:
+    def rounds(self) -> list[Any]:
         """The shared rounds, with an incumbent search of weight 1.25 before a weight below it.
 
         Focal search at a weight ``W`` near 1 takes only nodes within ``W``
@@ -1391,8 +1407,8 @@ class FchsPlanner(LazyPlanner):
     def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
         """In the anytime mode with ``mchs_seed``: the MCHS plan (weight :data:`SEED_WEIGHT`), timed by ``fc_schedule``.
 
-        None when that search reaches its cap (:data:`SEED_CAP`) or finds no
-        plan: the rounds then start without an incumbent.
+        None when that search reaches its cap (:data:`SEED_CAP`), fails or
+        finds no plan: the rounds then start without an incumbent.
         """
         if not (self.anytime and self.mchs_seed):
             return None
@@ -1409,6 +1425,10 @@ class FchsPlanner(LazyPlanner):
                 cap=SEED_CAP,
             )
         except (SearchCapReached, NoPlanExists):
+            return None
+        except BudgetExceeded as exc:  # its statistics are MCHS's (steps): none of them is this run's
+            if exc.status == TIMEOUT:
+                raise BudgetExceeded(exc.status, str(exc)) from None
             return None
         if out.plan is None:
             return None
@@ -1440,13 +1460,14 @@ class FchsPlanner(LazyPlanner):
     def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
         try:
-            return super()._plan(instance, budget)
+            outcome: Outcome = super()._plan(instance, budget)  # type: ignore[no-untyped-call]
+            return outcome
         except (BudgetExceeded, NoPlanExists) as exc:
             exc.stats["fc_lower_bound"] = _fc_bound(exc.stats)
             raise
 
 
-def _fc_bound(stats: dict) -> Optional[float]:
+def _fc_bound(stats: dict[Any, Any]) -> Optional[float]:
     """The FC lower bound of a round's statistics, moved out of ``model_lower_bound`` (a column of steps)."""
     lb = stats.pop("model_lower_bound", None)
     stats["model_lower_bound"] = None

@@ -93,8 +93,11 @@ class Scheduler(Protocol):
     its schedules use (the fall-back's perturbations keep to them).
     """
 
-    repairable: bool
-    arms: tuple
+    @property
+    def repairable(self) -> bool: ...
+
+    @property
+    def arms(self) -> tuple: ...
 
     def __call__(
         self,
