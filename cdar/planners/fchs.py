@@ -106,7 +106,6 @@ from __future__ import annotations
 
 import heapq
 import math
-from bisect import bisect_left, bisect_right
 from dataclasses import dataclass, replace
 from itertools import count
 from typing import Any, Callable, NamedTuple, Optional
@@ -886,17 +885,15 @@ def _dominates(a: tuple[Any, ...], b: tuple[Any, ...], tol: float) -> bool:
 class _Front:
     """The stored nodes of each (arrangement, arm poses) key, for dominance (see :func:`fchs_search`).
 
-    The keys are hashed (a dict); ``lists`` holds, per key, the entries
-    ``(times, wait, node)`` sorted by arm 0's free time: only entries at
-    most ``t0 + tol`` can dominate a new node, and only those at least
-    ``t0 - tol`` can be dominated by it, so each scan reads one side of a
-    bisection, and the comparison is inlined (no call per entry).
+    The keys are hashed (a dict of lists of ``(t0, t1, stay, pending,
+    wait, node)``); a look-up compares the new node with the entries of its
+    key only, the three scalar times first (most comparisons end there) and
+    inline, without a call per entry.
     """
 
     def __init__(self, tol: float):
         self.tol = tol
-        self.lists: dict[Any, Any] = {}
-        self.starts: dict[Any, Any] = {}  # key -> the sorted t0 of its entries (the bisection's keys)
+        self.lists: dict[tuple[Any, ...], list[tuple[Any, ...]]] = {}
 
     def dominated(self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]]) -> bool:
         """Whether a stored node dominates a new one (times no later; unrestricted, or the same restriction)."""
@@ -904,42 +901,40 @@ class _Front:
         if not entries:
             return False
         tol = self.tol
-        hi = bisect_right(self.starts[key], vec[0] + tol)
-        t1, stay, pb = vec[1] + tol, vec[2] + tol, vec[3]
-        for j in range(hi):
-            v, w, _ = entries[j]
-            if v[1] > t1 or v[2] > stay or (w is not None and w != wait):
+        t0, t1, stay, pb = vec[0] + tol, vec[1] + tol, vec[2] + tol, vec[3]
+        for a0, a1, a2, pa, w, _ in entries:
+            if a0 > t0 or a1 > t1 or a2 > stay or (w is not None and w != wait):
                 continue
-            for i, x in v[3].items():
+            for i, x in pa.items():
                 if x > pb.get(i, 0.0) + tol:
                     break
             else:
                 return True
         return False
 
-    def add(self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]], node: int, dead: list[Any]) -> None:
+    def add(
+        self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]], node: int, dead: list[bool]
+    ) -> None:
         """Store a node that no stored node dominates; mark the stored nodes it dominates ``dead``."""
         tol = self.tol
-        entries = self.lists.setdefault(key, [])
-        starts = self.starts.setdefault(key, [])
-        lo = bisect_left(starts, vec[0] - tol)
-        if lo < len(entries):
-            keep_tail = []
-            for j in range(lo, len(entries)):
-                entry = entries[j]
-                v, w, idx = entry
-                if (wait is None or w == wait) and _dominates(vec, v, tol):
-                    dead[idx] = True
-                else:
-                    keep_tail.append(entry)
-            if len(keep_tail) < len(entries) - lo:
-                del entries[lo:]
-                del starts[lo:]
-                entries.extend(keep_tail)
-                starts.extend(e[0][0] for e in keep_tail)
-        pos = bisect_right(starts, vec[0])
-        entries.insert(pos, (vec, wait, node))
-        starts.insert(pos, vec[0])
+        b0, b1, b2, pb = vec[0] - tol, vec[1] - tol, vec[2] - tol, vec[3]
+        entries = self.lists.get(key)
+        if entries is None:
+            self.lists[key] = [(vec[0], vec[1], vec[2], pb, wait, node)]
+            return
+        removed = False
+        for a0, a1, a2, pa, w, idx in entries:
+            if a0 < b0 or a1 < b1 or a2 < b2 or (wait is not None and w != wait):
+                continue
+            # every time of the new node at most the entry's (a time the entry dropped is 0)
+            for i, v in pb.items():
+                if v > pa.get(i, 0.0) + tol:
+                    break
+            else:
+                dead[idx] = removed = True
+        if removed:
+            entries[:] = [e for e in entries if not dead[e[5]]]
+        entries.append((vec[0], vec[1], vec[2], pb, wait, node))
 
 
 class _Settle(Exception):
