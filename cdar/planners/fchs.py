@@ -94,6 +94,30 @@ Ranks
 
 h (see :meth:`FcModel.lower_bound`) is admissible; the proof is there.
 
+Search, modes and certificates
+    :func:`fchs_search` is exact best-first search (``weight = 1``) or focal
+    search within ``weight`` of the least open f; both return a schedule with
+    ``lower_bound``, the least f of the open nodes (a proven lower bound on
+    the FC optimum of the repertoire, buffer travel to nominal poses), and
+    stop only once the schedule is within ``weight`` of it. The planner
+    (:class:`FchsPlanner`) runs the lazy planners' rounds
+    (:meth:`~cdar.planners.lazy.LazyPlanner.rounds`): exact, ``weight=W``,
+    or ``anytime`` (seeded with the MCHS plan timed by ``fc_schedule``),
+    each round asked for a plan of FC makespan below the best so far; its
+    result carries ``fc_lower_bound`` (the largest bound a round proved),
+    ``bound_factor`` and ``incumbent_source``. The bound speaks of the
+    search's model: a plan whose buffers land nearer than their nominal
+    poses can be faster than it.
+
+Per-node cost
+    The bound is cached per object (:meth:`FcModel._object_term`): an
+    object's term depends only on its status and pose, the filled goals
+    that can change its entry bounds, and the two arm poses, which key the
+    cache; a state's bound recomputes only the terms whose key is new (an
+    object the commit moved, or an arm pose pair not met before with that
+    object), and sums the others. Dominance compares a node only with the stored nodes of its
+    arrangement and arm poses (:class:`_Front`, a dict of flat lists).
+
 Example
 -------
 >>> from cdar.catalog import load_instance_file

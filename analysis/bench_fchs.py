@@ -1,0 +1,120 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent,ipynb
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # FCHS's modes against MCHS (rho = 0.5, D = 0.3, ordered goals)
+#
+# Input: the folder of `python -m cdar.sweep experiment=bench_fchs` (run in parts, see
+# `benchmarks/bench_fchs_parts.sh`; each part moves the other parts' rows to `stale.parquet`, so
+# both tables are read). Run as a script: `python analysis/bench_fchs.py SWEEP_DIR OUT_DIR`.
+#
+# A mode is exact FCHS, `planner.weight=W` or `planner.anytime=true`. Per mode and n: runs,
+# plans (status success: a validated plan within the budget), *finished* (the searches ended
+# before 90% of the budget, where a search holding a plan settles: for exact FCHS, its optimum in
+# its model is proved), the FC gap `fc_makespan / fc_lower_bound` (the plan's FC makespan over the
+# bound its searches proved on the optimum of FCHS's model, buffer travel charged to nominal
+# poses: a real buffer pose nearer than the nominal one can make it below 1), how many plans are
+# proved within 1.1 of that bound, where the plans came from (`incumbent_source`), and on how many
+# instances the plan's FC makespan is below MCHS's on the same instance.
+
+# %% tags=["parameters"]
+SWEEP = "runs/sweeps/bench_fchs"
+OUT = "analysis/out"
+
+# %%
+from pathlib import Path
+
+import pandas as pd
+
+from cdar.sweeps import figures as F
+
+SWEEP, OUT = F.script_args(SWEEP, OUT)
+tables = [F.load(p) for p in (Path(SWEEP) / "results.parquet", Path(SWEEP) / "stale.parquet") if p.exists()]
+df = pd.concat(tables, ignore_index=True).drop_duplicates("job_key", keep="first")
+
+
+def mode(row) -> str:
+    """The row's planner mode, as the figure labels it."""
+    if row["planner"] != "fchs":
+        return str(row["planner"])
+    if row["planner.anytime"]:
+        return "fchs anytime"
+    w = row["planner.weight"]
+    return "fchs exact" if w == 1 else f"fchs W={w:g}"
+
+
+df["mode"] = df.apply(mode, axis=1)
+limit = df["planner.time_limit"].max()
+print(
+    f"{len(df)} runs; time limit {limit:g} s; code {sorted(df.code_hash.unique())}; "
+    f"modes {sorted(df['mode'].unique())}; n = {sorted(df.n.unique().tolist())}"
+)
+
+# %%
+ok = df.status == "success"
+mchs = df[(df["mode"] == "mchs") & ok].set_index(["n", "seed"])["fc_makespan"]
+
+
+def cell(name: str, g: pd.DataFrame) -> dict:
+    """The figures of one (mode, n) cell."""
+    s = g[g.status == "success"]
+    gap = s.fc_makespan / s.fc_lower_bound
+    ref = mchs.reindex(list(zip(s.n, s.seed)))
+    beats = int((s.fc_makespan.to_numpy() < ref.to_numpy() - 1e-9).sum()) if name != "mchs" else None
+    sources = s.incumbent_source.value_counts().to_dict()
+    return dict(
+        {
+            "mode": name,
+            "n": g.n.iloc[0],
+            "runs": len(g),
+            "plans": len(s),
+            "finished": int((g.plan_time < 0.9 * limit).sum()),
+            "mean gap": round(gap.mean(), 3) if len(gap.dropna()) else None,
+            "max gap": round(gap.max(), 3) if len(gap.dropna()) else None,
+            "gap <= 1.1": int((gap <= 1.1 + 1e-9).sum()) if len(gap.dropna()) else None,
+            "mean FC (s)": round(s.fc_makespan.mean(), 2) if len(s) else None,
+            "mean bound (s)": round(s.fc_lower_bound.mean(), 2) if s.fc_lower_bound.notna().any() else None,
+            "median plan time (s)": round(g.plan_time.median(), 2),
+            "median time to first (s)": round(s.time_to_first.median(), 3) if s.time_to_first.notna().any() else None,
+            "from search / mchs_seed": f"{sources.get('search', 0)} / {sources.get('mchs_seed', 0)}",
+            "FC below MCHS's": beats,
+        }
+    )
+
+
+table = pd.DataFrame([cell(m, g) for (m, _), g in df.groupby(["mode", "n"])])
+print(F.markdown_table(table.astype(object).where(table.notna(), "")))
+
+# %% [markdown]
+# Exact FCHS's runs that did not finish: how far their bound is from their plan (the part of the
+# gap that more expansions would have to close), and the expansions they made.
+
+# %%
+exact = df[(df["mode"] == "fchs exact") & (df.plan_time >= 0.9 * limit)]
+if len(exact):
+    left = exact.assign(gap=exact.fc_makespan / exact.fc_lower_bound)[["n", "seed", "status", "gap", "nodes"]]
+    print(F.markdown_table(left.sort_values(["n", "seed"]).round(3)))
+
+# %%
+fig, missing = F.line_figure(
+    df.assign(planner=df["mode"]),
+    ["success_rate", "fc_makespan", "fc_lower_bound", "plan_time"],
+    title=f"FCHS modes vs MCHS, rho = 0.5, D = 0.3, {limit:g} s per run",
+)
+for ax in fig.axes:
+    if ax.get_ylabel() == F.LABELS["plan_time"]:
+        ax.set_yscale("log")
+    if ax.get_ylabel() == "fc_lower_bound":
+        ax.set_ylabel("proven FC lower bound (s)")
+print("wrote", F.save(fig, OUT, "bench_fchs.png"))
+F.show(fig)
