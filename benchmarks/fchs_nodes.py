@@ -32,6 +32,7 @@ import heapq
 import os
 import pstats
 import time
+from typing import Any
 
 from cdar.generators import random_instance
 from cdar.planners.base import Budget, BudgetExceeded
@@ -98,69 +99,75 @@ def against(other: str, n: int, seeds: list, nodes: int) -> None:
     from cdar.planners import fchs as new
 
     for seed in seeds:
-        inst = random_instance(n=n, density=0.3, overlap=0.5, seed=seed)
-        fc = FCParams().resolve(inst)
-        m_new, m_old = new.FcModel(inst, fc), old.FcModel(inst, fc)
-        expanded, states = [], []
-        queue = [(m_new.lower_bound(m_new.root()), 0, m_new.root())]
-        tie = 0
-        while queue and len(expanded) < nodes:  # best-first by f, as the search takes them
-            s0 = heapq.heappop(queue)[2]
-            expanded.append(s0)
-            for nxt, _ in m_new.successors(s0):
-                states.append(nxt)
-                if not m_new.is_goal(nxt):
-                    tie += 1
-                    heapq.heappush(queue, (m_new.lower_bound(nxt), tie, nxt))
-        old_states = [old.FcState(*s) for s in states]
-        old_expanded = [old.FcState(*s) for s in expanded]
-        assert all(m_new.lower_bound(a) >= m_old.lower_bound(b) - 1e-9 for a, b in zip(states, old_states))
-        def lb_new_cold() -> None:  # each repetition starts with the caches of a fresh search
-            m_new._terms.clear()
-            m_new._resolved.clear()
-            for x in states:
-                m_new.lower_bound(x)
+        _against_seed(new, old, n, seed, nodes)
 
-        lb_new = _best_of(lb_new_cold) / len(states)
-        lb_old = _best_of(lambda: [m_old.lower_bound(x) for x in old_states]) / len(states)
-        m_new._terms.clear()  # the bound's caches are not what successors are timed with
+
+def _against_seed(new: Any, old: Any, n: int, seed: int, nodes: int) -> None:
+    """One seed of :func:`against`: its line of per-call times."""
+    inst = random_instance(n=n, density=0.3, overlap=0.5, seed=seed)
+    fc = FCParams().resolve(inst)
+    m_new, m_old = new.FcModel(inst, fc), old.FcModel(inst, fc)
+    expanded, states = [], []
+    queue = [(m_new.lower_bound(m_new.root()), 0, m_new.root())]
+    tie = 0
+    while queue and len(expanded) < nodes:  # best-first by f, as the search takes them
+        s0 = heapq.heappop(queue)[2]
+        expanded.append(s0)
+        for nxt, _ in m_new.successors(s0):
+            states.append(nxt)
+            if not m_new.is_goal(nxt):
+                tie += 1
+                heapq.heappush(queue, (m_new.lower_bound(nxt), tie, nxt))
+    old_states = [old.FcState(*s) for s in states]
+    old_expanded = [old.FcState(*s) for s in expanded]
+    assert all(m_new.lower_bound(a) >= m_old.lower_bound(b) - 1e-9 for a, b in zip(states, old_states))
+
+    def lb_new_cold() -> None:  # each repetition starts with the caches of a fresh search
+        m_new._terms.clear()
         m_new._resolved.clear()
-        gc.collect()
-        su_new = _best_of(lambda: [m_new.successors(x) for x in expanded]) / len(states)
-        su_old = _best_of(lambda: [m_old.successors(x) for x in old_expanded]) / len(states)
-        keys = _front_calls(new, inst, fc, 4 * nodes)
-        tol = new.DOMINANCE_TOL * max(1.0, m_new.lower_bound(m_new.root()))
+        for x in states:
+            m_new.lower_bound(x)
 
-        def replay_new() -> None:
-            fr = new._Front(tol)
-            dead = [False] * len(keys)
-            for i, (k, v, w) in enumerate(keys):
-                if not fr.dominated(k, v, w):
-                    fr.add(k, v, w, i, dead)
+    lb_new = _best_of(lb_new_cold) / len(states)
+    lb_old = _best_of(lambda: [m_old.lower_bound(x) for x in old_states]) / len(states)
+    m_new._terms.clear()  # the bound's caches are not what successors are timed with
+    m_new._resolved.clear()
+    gc.collect()
+    su_new = _best_of(lambda: [m_new.successors(x) for x in expanded]) / len(states)
+    su_old = _best_of(lambda: [m_old.successors(x) for x in old_expanded]) / len(states)
+    keys = _front_calls(new, inst, fc, 4 * nodes)
+    tol = new.DOMINANCE_TOL * max(1.0, m_new.lower_bound(m_new.root()))
 
-        def replay_old() -> None:  # the linear scans of the list front
-            fr: dict = {}
-            dead = [False] * len(keys)
-            for i, (k, v, w) in enumerate(keys):
-                entries = fr.setdefault(k, [])
-                if any((w0 is None or w0 == w) and old._dominates(v0, v, tol) for v0, w0, _ in entries):
-                    continue
-                keep = []
-                for v0, w0, idx in entries:
-                    if (w is None or w0 == w) and old._dominates(v, v0, tol):
-                        dead[idx] = True
-                    else:
-                        keep.append((v0, w0, idx))
-                keep.append((v, w, i))
-                fr[k] = keep
+    def replay_new() -> None:
+        fr = new._Front(tol)
+        dead = [False] * len(keys)
+        for i, (k, v, w) in enumerate(keys):
+            if not fr.dominated(k, v, w):
+                fr.add(k, v, w, i, dead)
 
-        dom_new = _best_of(replay_new) / len(keys)
-        dom_old = _best_of(replay_old) / len(keys)
-        print(
-            f"seed {seed}, {len(expanded)} expanded, {len(states)} states (us per generated state, other -> this): "
-            f"lower_bound {1e6 * lb_old:.1f} -> {1e6 * lb_new:.1f}, successors {1e6 * su_old:.1f} -> {1e6 * su_new:.1f}, "
-            f"dominance {1e6 * dom_old:.2f} -> {1e6 * dom_new:.2f}"
-        )
+    def replay_old() -> None:  # the linear scans of the list front
+        fr: dict = {}
+        dead = [False] * len(keys)
+        for i, (k, v, w) in enumerate(keys):
+            entries = fr.setdefault(k, [])
+            if any((w0 is None or w0 == w) and old._dominates(v0, v, tol) for v0, w0, _ in entries):
+                continue
+            keep = []
+            for v0, w0, idx in entries:
+                if (w is None or w0 == w) and old._dominates(v, v0, tol):
+                    dead[idx] = True
+                else:
+                    keep.append((v0, w0, idx))
+            keep.append((v, w, i))
+            fr[k] = keep
+
+    dom_new = _best_of(replay_new) / len(keys)
+    dom_old = _best_of(replay_old) / len(keys)
+    print(
+        f"seed {seed}, {len(expanded)} expanded, {len(states)} states (us per generated state, other -> this): "
+        f"lower_bound {1e6 * lb_old:.1f} -> {1e6 * lb_new:.1f}, successors {1e6 * su_old:.1f} -> {1e6 * su_new:.1f}, "
+        f"dominance {1e6 * dom_old:.2f} -> {1e6 * dom_new:.2f}"
+    )
 
 
 def main() -> None:
@@ -193,7 +200,8 @@ def main() -> None:
             f"{1e6 * r['cpu'] / max(1, gen):.1f} us/generated"
         )
     print(
-        f"all: {1e6 * total_cpu / max(1, total_exp):.0f} us/expansion, {1e6 * total_cpu / max(1, total_gen):.1f} us/generated"
+        f"all: {1e6 * total_cpu / max(1, total_exp):.0f} us/expansion, "
+        f"{1e6 * total_cpu / max(1, total_gen):.1f} us/generated"
     )
 
 

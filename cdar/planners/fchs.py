@@ -961,6 +961,35 @@ class _Front:
         entries.append((vec[0], vec[1], vec[2], pb, wait, node))
 
 
+def _take_focal(
+    heap: list[Any], waiting: list[Any], queued: list[Any], opened: tuple[Any, ...], w: float, tol: float
+) -> Optional[int]:
+    """The next node of focal search: the first of ``heap`` whose f is at most ``w`` times the least open f.
+
+    ``opened`` is ``(fheap, fval, closed, dead)`` (:func:`_open_lower_bound`).
+    The least open f never falls (pathmax), so a node above the bar waits in
+    ``waiting`` until the bar reaches it, then goes back to ``heap`` with its
+    key ``queued[node]``. None when no open node is left.
+    """
+    fheap, fval, closed, dead = opened
+    while heap or waiting:
+        bar = w * _open_lower_bound(fheap, fval, closed, dead) + tol
+        while waiting and waiting[0][0] <= bar:
+            node = heapq.heappop(waiting)[1]
+            if not (dead[node] or closed[node]):
+                heapq.heappush(heap, (*queued[node], node))
+        if not heap:
+            return None
+        node = heapq.heappop(heap)[-1]
+        if dead[node] or closed[node]:
+            continue
+        if fval[node] > bar:
+            heapq.heappush(waiting, (fval[node], node))
+            continue
+        return int(node)
+    return None
+
+
 class _Settle(Exception):
     """Raised inside :func:`fchs_search` to return its incumbent before the time limit."""
 
@@ -981,7 +1010,7 @@ def _open_lower_bound(fheap: list[tuple[float, int]], fval: list[float], closed:
     return math.inf
 
 
-def fchs_search(
+def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invariants read in one place
     model: FcModel,
     budget: Budget,
     max_states: int = 2_000_000,
@@ -1098,22 +1127,11 @@ def fchs_search(
     try:
         while heap or waiting:
             if w != 1.0:
-                # Focal: only open nodes with f <= weight * (least open f) may be taken; the least f
-                # never falls (pathmax), so a node set aside waits until the bar reaches it.
-                bar = w * _open_lower_bound(fheap, fval, closed, dead) + tol
-                while waiting and waiting[0][0] <= bar:
-                    node = heapq.heappop(waiting)[1]
-                    if not (dead[node] or closed[node]):
-                        heapq.heappush(heap, (*queued[node], node))
-                if not heap:
+                taken_node = _take_focal(heap, waiting, queued, (fheap, fval, closed, dead), w, tol)
+                if taken_node is None:
                     break
-                entry = heapq.heappop(heap)
-                node = entry[-1]
-                if dead[node] or closed[node]:
-                    continue
-                if fval[node] > bar:
-                    heapq.heappush(waiting, (fval[node], node))
-                    continue
+                node = taken_node
+                entry = (*queued[node], node)
             else:
                 entry = heapq.heappop(heap)
                 node = entry[-1]
@@ -1241,7 +1259,7 @@ def fchs_schedule(
     below: Optional[float] = None,
     cap: Optional[int] = None,
 ) -> tuple[Any, ...]:
-    """A primitive schedule of ``instance`` on rank times, FC-optimal (at most ``weight`` times): ``(timed_moves, stats)``.
+    """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
     start: a lower bound on the FC makespan of every plan of the repertoire,

@@ -435,7 +435,7 @@ class LazyPlanner(Planner):
         below: Optional[float],
         fallback: bool,
     ) -> Outcome:
-        """One round of :meth:`rounds`: the pipeline with the scheduler of ``weight``, asked for a plan below ``below``."""
+        """One round of :meth:`rounds`: the pipeline with the scheduler of ``weight``, for a plan below ``below``."""
         return plan_lazily(
             instance,
             self.scheduler(weight),
