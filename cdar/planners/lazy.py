@@ -456,6 +456,10 @@ class LazyPlanner(Planner):
         """A first incumbent before the rounds (with ``stats["incumbent_source"]``), or None: none here."""
         return None
 
+    def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
+        """Whether to leave out the round of ``weight``, given the best plan's cost and the proven bound: never here."""
+        return False
+
     def _certify(self, outcome: Outcome) -> Outcome:
         """The outcome with its certificate (:func:`certify`)."""
         return certify(outcome)
@@ -468,6 +472,8 @@ class LazyPlanner(Planner):
         rounds = 0
         generated = 0 if best is None else best.stats.get("generated") or 0  # by every search of the rounds
         for w, cap in self.rounds():
+            if best is not None and self._skip(w, self._cost(best), lower):
+                continue
             below = None if best is None else self._cost(best)
             budget.progress["incumbent"] = below
             if lower is not None:
