@@ -134,15 +134,15 @@ def test_fchs_stops_within_one_successor_of_the_limit(monkeypatch):
     inst = random_instance(n=8, density=0.4, overlap=0.5, seed=0)
     clock = WorkClock()
     bounds = []
-    inner = FcModel.priority
+    inner = FcModel.lower_bound
 
-    def timed_priority(self, state):
+    def timed_bound(self, state):
         out = inner(self, state)
         bounds.append(out)
         clock.advance(0.25)  # each successor's bound takes 0.25 s
         return out
 
-    monkeypatch.setattr(FcModel, "priority", timed_priority)
+    monkeypatch.setattr(FcModel, "lower_bound", timed_bound)
     result = FchsPlanner().solve(inst, budget=Budget(2.0, clock=clock))
     assert result.status == TIMEOUT and "time limit" in result.message
     # The root's bound and 7 successors' reach the limit, the 8th successor's passes it, and the
