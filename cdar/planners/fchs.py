@@ -1399,18 +1399,19 @@ class FchsPlanner(LazyPlanner):
         return rounds
 
     def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
-        """Exact and anytime modes: leave out a focal round whose reach (weight times the bound) is below the best plan.
+        """Anytime mode: leave out a focal round whose reach (weight times the bound) is below the best plan.
 
         Such a round (``weight > 1``) can end only with a plan within
         ``weight`` of the bound, so below the best it must first raise the
         bound, which the exact round, taking the least f first, does with
         fewer expansions (measured at n = 15: one minute of the round of 1.1
-        raised the bound 1.7%, of the exact round 6.3%). The mode
-        ``weight=W`` keeps its round of W: its plan is to be within W.
+        raised the bound 1.7%, of the exact round 6.3%). The exact mode keeps
+        its round of 1.1, capped, whose better incumbent lets the exact
+        search prune more (without it, 3 of 11 instances at n = 10 that had
+        finished within 60 s did not); the mode ``weight=W`` keeps its round
+        of W: its plan is to be within W.
         """
-        if self.weight != 1.0 and not self.anytime:
-            return False
-        return weight > 1.0 and lower is not None and weight * lower < best
+        return self.anytime and weight > 1.0 and lower is not None and weight * lower < best
 
     def scheduler(self, weight: float) -> FchsScheduler:
         return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight)
