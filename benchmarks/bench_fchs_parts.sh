@@ -14,12 +14,11 @@ ANYTIME='planner:[fchs],planner.weight:[1.0],planner.anytime:[true]'
 case "${1:-all}" in
 all)
     part "mchs n=10..40" '{planner:[mchs],planner.weight:[1.0],planner.anytime:[false]}'
-    part "exact n=10" "{$EXACT,instance:{n:[10]}}"
-    part "anytime n=15" "{$ANYTIME,instance:{n:[15]}}"
     sh "$0" rest
     ;;
 rest)
     part "exact n=10" "{$EXACT,instance:{n:[10]}}"
+    part "anytime n=15" "{$ANYTIME,instance:{n:[15]}}"
     part "w1.1 n=20" "{$W11,instance:{n:[20]}}"
     part "anytime n=40" "{$ANYTIME,instance:{n:[40]}}"
     part "exact n=15" "{$EXACT,instance:{n:[15]}}"
