@@ -16,7 +16,9 @@
 #
 # Input: the folder of `python -m cdar.sweep experiment=bench_fchs` (run in parts, see
 # `benchmarks/bench_fchs_parts.sh`; each part moves the other parts' rows to `stale.parquet`, so
-# both tables are read). Run as a script: `python analysis/bench_fchs.py SWEEP_DIR OUT_DIR`.
+# both tables are read, and of a job run by two versions of the code the latest run counts).
+# Run as a script: `python analysis/bench_fchs.py RESULTS OUT_DIR` (RESULTS: the sweep's
+# `results.parquet`; its folder's `stale.parquet` is read too).
 #
 # A mode is exact FCHS, `planner.weight=W` or `planner.anytime=true`. Per mode and n: runs,
 # plans (status success: a validated plan within the budget), *finished* (the searches ended
@@ -28,7 +30,7 @@
 # instances the plan's FC makespan is below MCHS's on the same instance.
 
 # %% tags=["parameters"]
-SWEEP = "runs/sweeps/bench_fchs"
+RESULTS = "runs/sweeps/bench_fchs/results.parquet"
 OUT = "analysis/out"
 
 # %%
@@ -38,8 +40,8 @@ import pandas as pd
 
 from cdar.sweeps import figures as F
 
-SWEEP, OUT = F.script_args(SWEEP, OUT)
-tables = [F.load(p) for p in (Path(SWEEP) / "results.parquet", Path(SWEEP) / "stale.parquet") if p.exists()]
+RESULTS, OUT = F.script_args(RESULTS, OUT)
+tables = [F.load(p) for p in (Path(RESULTS), Path(RESULTS).with_name("stale.parquet")) if p.exists()]
 df = pd.concat(tables, ignore_index=True).drop_duplicates("job_key", keep="first")
 
 
@@ -54,11 +56,12 @@ def mode(row) -> str:
 
 
 df["mode"] = df.apply(mode, axis=1)
+# A job run again by other code has a row of each: the latest run of each (mode, n, seed) counts.
+df = df.sort_values("created").drop_duplicates(["mode", "n", "seed"], keep="last")
 limit = df["planner.time_limit"].max()
-print(
-    f"{len(df)} runs; time limit {limit:g} s; code {sorted(df.code_hash.unique())}; "
-    f"modes {sorted(df['mode'].unique())}; n = {sorted(df.n.unique().tolist())}"
-)
+print(f"{len(df)} runs; time limit {limit:g} s; n = {sorted(df.n.unique().tolist())}")
+for name, g in df.groupby("mode"):
+    print(f"  {name}: code {', '.join(sorted(g.code_hash.unique()))}, git {', '.join(sorted(g.git_rev.unique()))}")
 
 # %%
 ok = df.status == "success"

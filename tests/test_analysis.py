@@ -58,6 +58,15 @@ def test_figure_notebook_writes_its_png_and_names_what_is_missing(fixture_sweep,
 
 
 @pytest.mark.slow
+def test_the_fchs_modes_notebook_prints_its_table_and_writes_its_png(fixture_sweep, tmp_path, capsys):
+    text = run_notebook("bench_fchs", fixture_sweep, tmp_path, capsys)
+    assert (tmp_path / "bench_fchs.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = [line for line in text.splitlines() if line.startswith("| fchs exact |")]
+    assert len(rows) == 2  # n = 4 and 5, with the FC gap of its plans against their proven bound
+    assert all(float(r.split(" | ")[5]) >= 0.9 for r in rows)
+
+
+@pytest.mark.slow
 def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
     proc = subprocess.run(
         [sys.executable, str(REPO / "analysis" / "claims.py"), str(fixture_sweep), str(tmp_path)],
@@ -78,7 +87,7 @@ def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
 def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
     import jupytext  # the analysis extra, pulled by the test extra: a missing one must fail, not skip
 
-    for name in [*NOTEBOOKS, "claims"]:
+    for name in [*NOTEBOOKS, "claims", "bench_fchs"]:
         nb = jupytext.read(REPO / "analysis" / f"{name}.py")
         tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1 and "RESULTS" in tagged[0].source and "OUT" in tagged[0].source
