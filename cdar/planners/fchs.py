@@ -1131,16 +1131,14 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
                 if taken_node is None:
                     break
                 node = taken_node
-                entry = (*queued[node], node)
             else:
-                entry = heapq.heappop(heap)
-                node = entry[-1]
+                node = heapq.heappop(heap)[-1]
                 if dead[node] or closed[node]:
                     continue
             taken += 1
             if cap is not None and taken > cap:
                 raise SearchCapReached(f"search cap of {cap} queue entries reached")
-            progress["f"] = entry[0]
+            progress["f"] = fval[node]  # the heartbeat shows the f of the node taken (focal: not its key)
             state = states[node]
             closed[node] = True
             current = node
