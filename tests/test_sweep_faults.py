@@ -3,6 +3,8 @@ tables, lost or damaged, are rebuilt from its job folders."""
 
 from __future__ import annotations
 
+import builtins
+import errno
 import json
 import os
 import shutil
@@ -110,9 +112,9 @@ HEALING = [
     "executor=none",
     "progress=false",
     "experiment.grid.planner=[mchs,fchs]",
-    "experiment.grid.instance.n=[12]",
+    "experiment.grid.instance.n=[6,12]",
     "experiment.grid.instance.density=[0.3]",
-    "experiment.grid.instance.seed=[0,1]",
+    "experiment.grid.instance.seed=[0,1,2,3,4]",
     "experiment.timeout=2.0",
     "n_jobs=2",
 ]
@@ -120,11 +122,15 @@ HEALING = [
 
 @pytest.fixture(scope="module")
 def finished_sweep(tmp_path_factory):
-    """A finished sweep folder (2 successes, 2 watchdog timeouts) and its two tables as read."""
+    """A finished sweep folder of 20 jobs (FCHS at n = 12 runs into the watchdog) and its two tables as read."""
     out = tmp_path_factory.mktemp("healing") / "s"
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     results, plans = pq.read_table(out / "results.parquet"), pq.read_table(out / "plans.parquet")
-    assert sorted(results.column("status").to_pylist()) == ["success", "success", "timeout", "timeout"]
+    statuses = results.column("status").to_pylist()
+    assert len(statuses) == 20 and set(statuses) == {"success", "timeout"}
+    assert all(
+        m.startswith("watchdog:") for m, s in zip(results.column("message").to_pylist(), statuses) if s == "timeout"
+    )
     return out, results, plans
 
 
@@ -151,7 +157,7 @@ def test_a_lost_or_damaged_table_is_rebuilt_from_the_jobs(finished_sweep, tmp_pa
     capsys.readouterr()
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     captured = capsys.readouterr()
-    assert "(0 run, 4 already done)" in captured.out  # no job ran again
+    assert "(0 run, 20 already done)" in captured.out  # no job ran again
     notes = [ln for ln in captured.err.splitlines() if ln.strip()]
     assert len(notes) == 1 and says in notes[0] and "Traceback" not in captured.err, notes
     assert pq.read_table(out / "results.parquet").equals(results)
@@ -168,7 +174,7 @@ def test_a_damaged_plan_file_runs_its_job_again(finished_sweep, tmp_path, capsys
     capsys.readouterr()
     assert sweep.main([*HEALING, f"out={out}"]) == 0
     captured = capsys.readouterr()
-    assert "(1 run, 3 already done)" in captured.out
+    assert "(1 run, 19 already done)" in captured.out
     assert "1 stored job has damaged files and will run again" in captured.err and "malformed JSON" in captured.err
     again = pq.read_table(out / "plans.parquet").to_pylist()
     assert {r["job_key"] for r in again} == set(plans.column("job_key").to_pylist())
@@ -181,3 +187,68 @@ def test_every_row_is_also_in_its_job_folder(finished_sweep):
     for row in results.to_pylist():
         stored = pq.read_table(out / "jobs" / row["job_key"] / "result.parquet").to_pylist()
         assert stored == [row] and row["wall_time"] > 0
+
+
+# -- a folder that stops taking writes mid-sweep ----------------------------------------------------------
+FOUR_GREEDY = [
+    "experiment=fig8_small",
+    "executor=none",
+    "progress=false",
+    "n_jobs=1",
+    "experiment.grid.planner=[greedy]",
+    "experiment.grid.instance.n=[4,5]",
+    "experiment.grid.instance.density=[0.3]",
+    "experiment.grid.instance.seed=[0,1]",
+    "planner.time_limit=5",
+]
+REFUSALS = {
+    "disk full": OSError(errno.ENOSPC, "No space left on device"),
+    "read-only": PermissionError(errno.EACCES, "Permission denied"),  # root too: the open call itself refuses
+}
+
+
+def stored_sweep_rows(out: Path) -> set[str]:
+    """The job keys whose folder holds the sweep's row (a job's own cdar.run row has no job_key column)."""
+    keys = set()
+    for f in out.glob("jobs/*/result.parquet"):
+        if "job_key" in pq.read_schema(f).names:
+            keys.add(f.parent.name)
+    return keys
+
+
+@pytest.mark.parametrize("refusal", sorted(REFUSALS))
+@pytest.mark.parametrize("where", ["every file", "the results table"])
+def test_a_folder_that_stops_taking_writes_ends_the_sweep_with_one_line(tmp_path, monkeypatch, capfd, refusal, where):
+    out = tmp_path / "s"
+    real_open = builtins.open
+
+    def refusing_open(file, mode="r", *args, **kwargs):
+        # Full or read-only once the second job has made its folder: its own process (forked, so it inherits
+        # this) cannot write its files, and then the sweep cannot write the job's row.
+        path = Path(os.fsdecode(file)) if isinstance(file, (str, bytes, os.PathLike)) else None
+        writes = any(c in mode for c in "wax+")
+        if path is not None and writes and out in path.parents and len(list(out.glob("jobs/*/"))) >= 2:
+            if where == "every file" or path.name.startswith(".results.parquet."):
+                exc = REFUSALS[refusal]
+                raise type(exc)(exc.errno, exc.strerror, str(path))
+        return real_open(file, mode, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "open", refusing_open)
+    flush = ["flush_every=0"] if where == "the results table" else []  # the table rewritten after every row
+    assert sweep.main([*FOUR_GREEDY, *flush, f"out={out}"]) == 2
+    err = capfd.readouterr().err  # the job processes' stderr too
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"error: cannot write to the sweep folder {out}: {REFUSALS[refusal].strerror} (")
+    assert "run the same command to go on" in err
+    assert not list(out.rglob("*.tmp"))  # nothing half-written
+    if (out / "results.parquet").exists():  # a whole table, of rows stored in the job folders
+        assert set(pq.read_table(out / "results.parquet").column("job_key").to_pylist()) <= stored_sweep_rows(out)
+
+    # Space freed: the same command keeps the rows stored so far and runs only the other jobs.
+    kept = stored_sweep_rows(out)
+    assert kept
+    monkeypatch.setattr(builtins, "open", real_open)
+    assert sweep.main([*FOUR_GREEDY, f"out={out}"]) == 0
+    assert f"4 jobs ({4 - len(kept)} run, {len(kept)} already done)" in capfd.readouterr().out
+    table = pq.read_table(out / "results.parquet")
+    assert table.num_rows == 4 and len(set(table.column("job_key").to_pylist())) == 4

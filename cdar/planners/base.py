@@ -21,11 +21,14 @@ Example
 from __future__ import annotations
 
 import logging
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Iterator, Optional
 
 from cdar.errors import PlannerError
+from cdar.model import Instance
 from cdar.plan import Plan, plan_metrics
 from cdar.registry import Registry
 from cdar.status import Status
@@ -43,7 +46,7 @@ STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""
 
-    def __init__(self, status: Status, message: str, stats: Optional[dict] = None):
+    def __init__(self, status: Status, message: str, stats: Optional[dict[str, Any]] = None):
         super().__init__(message)
         self.status = status
         self.stats = dict(stats or {})  # what the search knew when it stopped (kept in the result)
@@ -54,7 +57,7 @@ class NoPlanExists(Exception):
 
     status = FAILURE
 
-    def __init__(self, message: str, stats: Optional[dict] = None):
+    def __init__(self, message: str, stats: Optional[dict[str, Any]] = None):
         super().__init__(message)
         self.stats = dict(stats or {})
 
@@ -84,12 +87,16 @@ class Budget:
     time_limit: float = 300.0
     max_nodes: Optional[int] = None
     nodes: int = 0
-    started: Optional[float] = None
+    # The default None stands for the clock's reading when the budget is made: __post_init__ sets it,
+    # so every Budget holds a float here.
+    started: float = None  # type: ignore[assignment]
     clock: Callable[[], float] = time.perf_counter
     #: What the running search reports for the heartbeat (``expanded``, ``f``, ``lower_bound``, ``incumbent``).
-    progress: dict = field(default_factory=dict)
+    progress: dict[str, Any] = field(default_factory=dict)
     heartbeat: float = HEARTBEAT_EVERY
     _next_beat: float = field(default=0.0, init=False, repr=False)
+    # Held while a line is logged: the checks of the search and the ticker thread of ticking() both log due lines.
+    _beat_lock: threading.Lock = field(default_factory=threading.Lock, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.time_limit > 0:
@@ -146,8 +153,52 @@ class Budget:
         if now - self.started > self.time_limit:
             raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
         if now >= self._next_beat:
-            self._next_beat = now + self.heartbeat
-            log.info("%s", self.progress_line(now))
+            self.beat(now, due_only=True)
+
+    def beat(self, now: Optional[float] = None, outcome: str = "", due_only: bool = False) -> None:
+        """Log :meth:`progress_line` (INFO on ``cdar.planners``), ``outcome`` appended, and set the next line due.
+
+        The next line is due at the first multiple of ``heartbeat`` (counted from ``started``) after ``now``,
+        so lines stay on a fixed 5 s grid instead of drifting by the work between two checks. With
+        ``due_only``, nothing is logged unless a line is due (another caller may just have logged it).
+
+        >>> b = Budget(60.0, started=0.0, clock=lambda: 7.0)
+        >>> b.beat(); b._next_beat
+        10.0
+        """
+        with self._beat_lock:
+            now = self.clock() if now is None else now
+            if due_only and now < self._next_beat:
+                return
+            marks = int((now - self.started) // self.heartbeat) + 1
+            self._next_beat = self.started + marks * self.heartbeat
+            line = self.progress_line(now)
+            log.info("%s", f"{line}; {outcome}" if outcome else line)
+
+    @contextmanager
+    def ticking(self) -> Iterator[None]:
+        """While the block runs, a daemon thread logs each due line on time, whether or not the work checks the
+        budget: a long stretch between two checks (a slow expansion, a placement, writing out) delays no line.
+
+        Only on the real clock (:func:`time.perf_counter`), whose seconds the thread can wait for; on any other
+        clock the lines come from :meth:`check_time` alone, as the clock's readings make them due.
+        """
+        if self.clock is not time.perf_counter:
+            yield
+            return
+        stop = threading.Event()
+
+        def tick() -> None:
+            while not stop.wait(max(0.0, self._next_beat - self.clock())):
+                self.beat(due_only=True)
+
+        thread = threading.Thread(target=tick, name="cdar-heartbeat", daemon=True)
+        thread.start()
+        try:
+            yield
+        finally:
+            stop.set()
+            thread.join()
 
     def progress_line(self, now: Optional[float] = None) -> str:
         """One line on the run so far: time, ``progress`` as the search reported it, nodes and time left.
@@ -189,6 +240,9 @@ class PlanResult:
     nodes: int
     metrics: dict[str, Any] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    #: CPU seconds of this process over the same span as ``plan_time`` (None when not measured): on a
+    #: shared machine the wall clock carries other work's load, the CPU time does not.
+    plan_cpu: Optional[float] = None
 
     @property
     def success(self) -> bool:
@@ -207,10 +261,10 @@ class Planner:
         self.time_limit = float(time_limit)
         self.max_nodes = max_nodes
 
-    def _plan(self, instance, budget: Budget) -> Outcome:  # pragma: no cover - interface
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def solve(self, instance, budget: Optional[Budget] = None) -> PlanResult:
+    def solve(self, instance: Instance, budget: Optional[Budget] = None) -> PlanResult:
         """Plan for ``instance`` within the budget; the plan is validated before success is reported.
 
         ``budget`` is a fresh :class:`Budget` to plan under instead of the one
@@ -232,11 +286,17 @@ class Planner:
         if budget is None:
             budget = Budget(self.time_limit, self.max_nodes)
         budget.progress.setdefault("lower_bound", lower)
+        # A line when planning starts and one when it ends: a run shorter than the 5 s grid still shows its
+        # progress, and the log of a longer one has no silent first or last seconds.
+        budget.beat()
+        cpu_started = time.process_time()
         try:
-            outcome = self._plan(instance, budget)
+            with budget.ticking():
+                outcome = self._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             outcome = Outcome(plan=None, status=exc.status, message=str(exc), stats=exc.stats)
         plan_time = budget.elapsed
+        plan_cpu = time.process_time() - cpu_started
         outcome.stats["mc_lower_bound"] = lower
         plan, status, message = outcome.plan, outcome.status, outcome.message
         metrics: dict[str, Any] = {}
@@ -255,6 +315,9 @@ class Planner:
             )
         else:
             plan = None
+        if plan is not None:
+            budget.progress["incumbent"] = plan.makespan  # the last line shows the plan that planning ended with
+        budget.beat(outcome=f"ended: {status}")
         return PlanResult(
             planner=self.name,
             status=status,
@@ -264,6 +327,7 @@ class Planner:
             nodes=budget.nodes,
             metrics=metrics,
             stats=outcome.stats,
+            plan_cpu=plan_cpu,
         )
 
 

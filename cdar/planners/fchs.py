@@ -474,7 +474,7 @@ class FcModel:
     def items(self, state: FcState) -> list[Any]:
         """Every commit of the repertoire in ``state``, for either arm (the unrestricted model)."""
         st = state.statuses
-        out = [(m,) for k in (0, 1) for m in arm_options(self.prob, st, k)]
+        out: list[tuple[Move, ...]] = [(m,) for k in (0, 1) for m in arm_options(self.prob, st, k)]
         out += [tuple(pair) for pair in coordinated(self.prob, st)]
         out += [(m,) for m in handoffs(self.prob, st)]
         return out
@@ -1510,8 +1510,7 @@ class FchsPlanner(LazyPlanner):
     def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
         try:
-            outcome: Outcome = super()._plan(instance, budget)  # type: ignore[no-untyped-call]
-            return outcome
+            return super()._plan(instance, budget)
         except (BudgetExceeded, NoPlanExists) as exc:
             exc.stats["fc_lower_bound"] = _fc_bound(exc.stats)
             raise

@@ -22,13 +22,22 @@ Examples::
     python -m cdar.sweep experiment=fig8_small executor=none 'experiment.grid.instance.n=[6]'
     python -m cdar.sweep experiment=fig8 backend=dask scheduler=tcp://10.0.0.5:8786
 
+Options: ``--help``; ``--cfg job`` (the first job's composed config) or
+``--cfg sweep`` (the sweep's settings), ``--info`` (where the configs come
+from, what every job gets, the job count and the grid), nothing run; ``-sc install=bash`` (or
+``zsh``) prints Hydra's tab completion for the ``cdar-sweep`` script, to
+``eval`` in the shell.
+
 Exit codes: 0 when every job has a row (whatever its status); 2 for bad input
 (unknown experiment or grid key, a results path that is not a cdar table, a
-scheduler that does not answer) with a one-line ``error: ...`` and nothing written.
+scheduler that does not answer) with a one-line ``error: ...`` and nothing
+written, and for a sweep folder that stops taking writes (disk full, read-only)
+with a one-line ``error: ...`` and every row stored so far kept; 130 after Ctrl-C.
 """
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import os
@@ -37,7 +46,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Iterator, Mapping, Optional, Sequence
 
 from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, report_error
 
@@ -59,7 +68,7 @@ from cdar.sweeps import store as storelib
 from cdar.sweeps.runner import Job, Progress, run_jobs
 
 #: Columns that differ between two runs of the same job (clocks and places), for comparisons.
-TIMING_COLUMNS = ("created", "plan_time", "wall_time", "run_dir", "exec_wall_time")
+TIMING_COLUMNS = ("created", "plan_time", "plan_cpu", "wall_time", "run_dir", "exec_wall_time")
 
 register_configs()
 
@@ -117,6 +126,7 @@ class SweepPlan:
     schema: pa.Schema
     out: Path
     axes: dict = field(default_factory=dict)  # the experiment's grid axes, in order
+    overrides: list = field(default_factory=list)  # applied to every job: the experiment's, then the command line's
 
 
 def split_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -156,7 +166,8 @@ def prepare(args: Sequence[str]) -> SweepPlan:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name="cdar_sweep"):
         try:
             cfg = compose(config_name="sweep", overrides=sweep_args)
-        except (HydraException, OmegaConfBaseException) as exc:
+        # ValueError: OmegaConf reading a key below a list as a list index (experiment.grid.cases.n=1)
+        except (HydraException, OmegaConfBaseException, ValueError) as exc:
             line = _hydra_line(exc)
             if "experiment" in line and (
                 "Could not find" in line or "must specify" in line.lower() or "Missing" in line
@@ -177,11 +188,12 @@ def prepare(args: Sequence[str]) -> SweepPlan:
         name = exp["name"]
         axes = gridlib.grid_axes(exp.get("grid") or {})
         base = gridlib.merge_overrides(exp.get("overrides") or [], job_args)
-        clash = sorted(set(axes) & {gridlib.override_key(o) for o in base})
+        keys = gridlib.axis_keys(axes)
+        clash = sorted(set(keys) & {gridlib.override_key(o) for o in base})
         if clash:
             raise SweepError(f"experiment {name}: {clash[0]} is both a grid axis and an override")
-        group_axes = [k for k in axes if _is_group(k)]
-        value_axes = [k for k in axes if k not in group_axes]
+        group_axes = [k for k in keys if _is_group(k)]
+        value_axes = [k for k in keys if k not in group_axes]
         jobs = _compose_jobs(name, axes, group_axes, value_axes, base, exp.get("timeout"), settings)
     out = Path(settings["out"] or Path("runs") / "sweeps" / name)
     flats = [j.columns for j in jobs]
@@ -193,7 +205,7 @@ def prepare(args: Sequence[str]) -> SweepPlan:
         cols = {k: v for k, v in storelib.config_columns(j.columns, types).items() if k not in taken}
         j.columns = {"experiment": name, "job_key": j.key, "code_hash": code_hash, "job_index": j.index, **cols}
         j.out_dir = str(out / "jobs" / j.key)
-    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out, axes=axes)
+    return SweepPlan(name=name, settings=settings, jobs=jobs, schema=schema, out=out, axes=axes, overrides=base)
 
 
 def _compose_jobs(
@@ -204,8 +216,12 @@ def _compose_jobs(
     code_hash = gridlib.code_fingerprint()
     jobs: list[Job] = []
     seen: set[str] = set()
-    for index, point in enumerate(gridlib.expand(axes)):
-        groups = tuple(f"{k}={point[k]}" for k in group_axes)
+    try:
+        points = gridlib.expand(axes)
+    except gridlib.GridError as exc:
+        raise SweepError(f"experiment {name}: {exc}") from None
+    for index, point in enumerate(points):
+        groups = tuple(f"{k}={point[k]}" for k in group_axes if k in point)
         if groups not in cache:
             try:
                 c = compose(config_name="config", overrides=[*base, *groups], return_hydra_config=True)
@@ -220,6 +236,8 @@ def _compose_jobs(
         c, choices = cache[groups]
         c = copy.deepcopy(c)
         for k in value_axes:
+            if k not in point:  # a key that only some points of a points axis set
+                continue
             try:
                 OmegaConf.update(c, k, point[k], merge=True)
             except OmegaConfBaseException as exc:
@@ -303,7 +321,6 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
             st.write(table)
             return table
 
-        table = kept
         try:
             if s["backend"] == "submitit":
                 from cdar.sweeps import slurm
@@ -317,9 +334,15 @@ def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
                 if time.perf_counter() - last_flush >= s["flush_every"]:  # not a rewrite per job of a big sweep
                     flush()
                     last_flush = time.perf_counter()
-        finally:
+        except BaseException:  # Ctrl-C, or a folder that stopped taking writes: keep every finished row
             progress.close()
-            table = flush()  # also on Ctrl-C: every finished row is kept
+            # The rows are in jobs/ already; the table gets them too if the folder still takes a write (when
+            # it does not, the first error is the one to report, and the next run rebuilds the table).
+            with contextlib.suppress(storelib.FolderWriteError):
+                flush()
+            raise
+        progress.close()
+        table = flush()
         n_plans = st.write_plans(table)
         if plans_problem is not None and existing is not None:
             _note(f"{st.plans}: {plans_problem}; rebuilt from {st.jobs} ({n_plans} plans)")
@@ -400,13 +423,37 @@ def dry_run_lines(plan: SweepPlan) -> list[str]:
     """
     st = storelib.SweepStore(plan.out)
     st.check()
-    existing, stale = storelib.read_results(st.results), storelib.read_results(st.stale)
+    keys = [j.key for j in plan.jobs]
+    existing = st.load_results(keys, plan.schema, say=lambda line: None)  # what a run would start from
+    stale = storelib.read_results(st.stale)
     kept, _ = _split_stored(existing, stale, {j.key for j in plan.jobs}, plan.settings["retry_failed"], plan.schema)
     width = max((len(k) for k in plan.axes), default=0)
     return [
         f"{plan.name}: {len(plan.jobs)} jobs, {kept.num_rows} already done -> {st.results}",
-        *(f"  {k:<{width}}  {', '.join(map(str, v))}" for k, v in plan.axes.items()),
+        *(f"  {k:<{width}}  {_axis_text(v)}" for k, v in plan.axes.items()),
     ]
+
+
+def info_lines(plan: SweepPlan) -> list[str]:
+    """``--info``: where the sweep's configs come from, what every job gets, its code version and its grid."""
+    return [
+        f"configs: {CONF_DIR} (sweep.yaml, experiment/{plan.name}.yaml on the search path, config.yaml per job)",
+        f"experiments: {', '.join(_experiments())}",
+        f"every job: {' '.join(plan.overrides) or 'no overrides'}",
+        f"code hash: {plan.jobs[0].columns['code_hash']} (part of each job's key)",
+        *dry_run_lines(plan),
+    ]
+
+
+def _axis_text(values: list) -> str:
+    """An axis in the dry-run listing: its values, or for a points axis their count and keys.
+
+    >>> _axis_text([1, 2]), _axis_text([{"instance.n": 4, "instance.seed": 1}, {"instance.n": 5}])
+    ('1, 2', '2 points of instance.n, instance.seed')
+    """
+    if values and isinstance(values[0], Mapping):
+        return f"{len(values)} points of {', '.join(gridlib.axis_keys({'': values}))}"
+    return ", ".join(map(str, values))
 
 
 def cfg_text(plan: SweepPlan, which: str) -> str:
@@ -424,6 +471,62 @@ def help_text() -> str:
     )
 
 
+def shell_completion(command: str) -> int:
+    """``-sc install=bash`` (also ``zsh``, ``uninstall=...``) and ``-sc query=bash``: Hydra's shell completion,
+    its answers drawn from both configs a sweep command line edits: the sweep's (``experiment=``, ``n_jobs=``...)
+    and a job's (``planner=``, ``instance.n=``...). Returns the exit code.
+
+    The installed function completes the ``cdar-sweep`` script (Hydra's completes scripts and ``python FILE.py``,
+    not ``python -m``).
+    """
+    import io
+
+    from hydra.core.global_hydra import GlobalHydra
+
+    what, _, shell = command.partition("=")
+    if what not in ("install", "uninstall", "query") or shell not in ("bash", "zsh"):
+        return report_error(f"-sc takes install=SHELL, uninstall=SHELL or query=SHELL (bash or zsh), not {command!r}")
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name="cdar_sweep"):
+        app = GlobalHydra.instance().hydra
+        assert app is not None
+        # zsh completes through bash's function (bashcompinit), so its queries are bash's.
+        plugin = app.get_shell_to_plugin_map(app.config_loader)["bash" if what == "query" else shell][0]
+        if what != "query":
+            getattr(plugin, what)()
+            return 0
+        line = os.environ.get("COMP_LINE", "")
+        head, *done = line.split()
+        current = "" if line.endswith(" ") or not done else done.pop()
+        # Each config is queried with the overrides that are its own (a job's config has no n_jobs, the
+        # sweep's no planner), and the sweep's only with an experiment, which any one provides.
+        sweep_words, job_words = split_args(done)
+        if not any(w.startswith("experiment=") for w in sweep_words):
+            sweep_words.insert(0, f"experiment={_experiments()[0]}")
+        words: dict[str, None] = {}
+        for config, own in (("sweep", sweep_words), ("config", job_words)):
+            comp_line = " ".join([head, *own, current])
+            answer = io.StringIO()
+            with contextlib.redirect_stdout(answer), _env("COMP_LINE", comp_line):
+                plugin.query(config_name=config)
+            words.update(dict.fromkeys(answer.getvalue().split()))
+    print(" ".join(words))
+    return 0
+
+
+@contextlib.contextmanager
+def _env(name: str, value: str) -> Iterator[None]:
+    """The environment variable ``name`` set to ``value`` within the block, then as it was."""
+    old = os.environ.get(name)
+    os.environ[name] = value
+    try:
+        yield
+    finally:
+        if old is None:
+            del os.environ[name]
+        else:
+            os.environ[name] = old
+
+
 def summary_line(summary: dict) -> str:
     """The one line printed after a sweep."""
     counts = ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items()))
@@ -439,10 +542,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if any(a in ("-h", "--help") for a in args):
         print(help_text())
         return 0
+    if args[:1] in (["-sc"], ["--shell-completion"]):
+        return shell_completion(args[1] if len(args) > 1 else "")
     # Run as a script (`python -m cdar.sweeps.cli`) this module is __main__, whose functions joblib
     # would ship by value; the job function of the importable module is shipped by name.
     from cdar.sweeps.cli import sweep_job as job_fn
 
+    info = "--info" in args
+    args = [a for a in args if a != "--info"]
     show = None
     if "--cfg" in args:  # as Hydra apps do: print the composed config instead of running
         i = args.index("--cfg")
@@ -455,6 +562,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         plan = prepare(args)
         if show is not None:
             print(cfg_text(plan, show), end="")
+            return 0
+        if info:
+            print("\n".join(info_lines(plan)))
             return 0
         if plan.settings["dry_run"]:
             print("\n".join(dry_run_lines(plan)))
