@@ -41,7 +41,8 @@ import pandas as pd
 from cdar.sweeps import figures as F
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
-tables = [F.load(p) for p in (Path(RESULTS), Path(RESULTS).with_name("stale.parquet")) if p.exists()]
+results = Path(RESULTS) / "results.parquet" if Path(RESULTS).is_dir() else Path(RESULTS)  # a sweep folder too
+tables = [F.load(p) for p in (results, results.with_name("stale.parquet")) if p.exists()]
 df = pd.concat(tables, ignore_index=True).drop_duplicates("job_key", keep="first")
 
 
