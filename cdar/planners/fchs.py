@@ -94,6 +94,30 @@ Ranks
 
 h (see :meth:`FcModel.lower_bound`) is admissible; the proof is there.
 
+Search, modes and certificates
+    :func:`fchs_search` is exact best-first search (``weight = 1``) or focal
+    search within ``weight`` of the least open f; both return a schedule with
+    ``lower_bound``, the least f of the open nodes (a proven lower bound on
+    the FC optimum of the repertoire, buffer travel to nominal poses), and
+    stop only once the schedule is within ``weight`` of it. The planner
+    (:class:`FchsPlanner`) runs the lazy planners' rounds
+    (:meth:`~cdar.planners.lazy.LazyPlanner.rounds`): exact, ``weight=W``,
+    or ``anytime`` (seeded with the MCHS plan timed by ``fc_schedule``),
+    each round asked for a plan of FC makespan below the best so far; its
+    result carries ``fc_lower_bound`` (the largest bound a round proved),
+    ``bound_factor`` and ``incumbent_source``. The bound speaks of the
+    search's model: a plan whose buffers land nearer than their nominal
+    poses can be faster than it.
+
+Per-node cost
+    The bound is cached per object (:meth:`FcModel._object_term`): an
+    object's term depends only on its status and pose, the filled goals
+    that can change its entry bounds, and the two arm poses, which key the
+    cache; a state's bound recomputes only the terms whose key is new (an
+    object the commit moved, or an arm pose pair not met before with that
+    object), and sums the others. Dominance compares a node only with the stored nodes of its
+    arrangement and arm poses (:class:`_Front`, a dict of flat lists).
+
 Example
 -------
 >>> from cdar.catalog import load_instance_file
@@ -106,9 +130,9 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import count
-from typing import Callable, NamedTuple, Optional
+from typing import Any, Callable, NamedTuple, Optional
 
 import numpy as np
 
@@ -127,11 +151,12 @@ from cdar.planners.actions import (
     coordinated,
     handoffs,
 )
-from cdar.planners.base import FAILURE, SUCCESS, Budget, BudgetExceeded, Outcome, register
+from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, register
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
-from cdar.planners.heuristic import buffer_components
-from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule, plan_lazily
+from cdar.planners.heuristic import CyclePackingBound
+from cdar.planners.lazy import FALLBACK_WEIGHT, INCUMBENT_WEIGHT, LazyPlanner, Schedule, plan_lazily
+from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
 #: Relative tolerance of the dominance test between two search states' times:
@@ -146,6 +171,14 @@ DEFAULT_STAY_WEIGHT = 0.01
 #: runs again with buffer stays weighted more (shorter stays are easier to place), and only the
 #: last attempt hands over to the bi-directional fall-back. See the module docstring, "Buffers".
 STAY_WEIGHTS = (DEFAULT_STAY_WEIGHT, 0.1, 1.0)
+
+#: Keep the incumbent when this share of the time limit is spent: a search that holds a schedule
+#: returns it then (with its proven factor) and leaves the rest to placing its buffers.
+INCUMBENT_RESERVE = 0.1
+
+#: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
+#: bytes each): enough for every distinct term of a search of minutes at n = 15.
+TERM_CACHE = 1_000_000
 
 #: Event kinds of a committed move, in the order that breaks ties between equal instants.
 LIFT, EX0, EX1, PLACE = 0, 1, 2, 3
@@ -166,13 +199,13 @@ class FcState(NamedTuple):
     set-down only).
     """
 
-    statuses: tuple
-    where: tuple
-    t: tuple
-    pos: tuple
-    avail: tuple
-    lift: tuple
-    wait: Optional[tuple] = None
+    statuses: tuple[Any, ...]
+    where: tuple[Any, ...]
+    t: tuple[Any, ...]
+    pos: tuple[Any, ...]
+    avail: tuple[Any, ...]
+    lift: tuple[Any, ...]
+    wait: Optional[tuple[Any, ...]] = None
     stay: float = 0.0
 
 
@@ -184,11 +217,11 @@ class Commit(NamedTuple):
     ends, the place begins and ends.
     """
 
-    moves: tuple
-    events: tuple
+    moves: tuple[Any, ...]
+    events: tuple[Any, ...]
 
 
-def nominal_buffer(p, g, xlo: float, xhi: float, ylo: float, yhi: float) -> tuple:
+def nominal_buffer(p: Any, g: Any, xlo: float, xhi: float, ylo: float, yhi: float) -> tuple[float, float]:
     """The buffer pose FCHS charges: in the box ``[xlo, xhi] x [ylo, yhi]``, least detour from ``p`` to ``g``.
 
     If the segment ``p -> g`` crosses the box, the middle of the part inside it
@@ -222,7 +255,7 @@ def nominal_buffer(p, g, xlo: float, xhi: float, ylo: float, yhi: float) -> tupl
     return (round(edge, 12), round(y, 12))
 
 
-def _rect_gap(a, b) -> float:
+def _rect_gap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     """Euclidean distance between two axis-aligned rectangles ``(xlo, xhi, ylo, yhi)`` (0 if they meet)."""
     dx = max(a[0] - b[1], b[0] - a[1], 0.0)
     dy = max(a[2] - b[3], b[2] - a[3], 0.0)
@@ -274,7 +307,7 @@ class FcModel:
         (a0, b0), (a1, b1) = instance.reach
         ylo, yhi = r, H - r
 
-        def pt(p):
+        def pt(p: Any) -> tuple[float, float, float, float]:
             return (float(p[0]), float(p[0]), float(p[1]), float(p[1]))
 
         rects = [pt(p) for p in instance.start] + [pt(p) for p in instance.goal] + [pt(fc.handoff_point)]
@@ -293,16 +326,20 @@ class FcModel:
                     rects.append(pt(p))
         self.rects = rects
         speed = fc.speed
-        self.D = []
-        for p in rects:
+        self.D: list[list[float]] = []
+        for rect in rects:
             check()
-            self.D.append([_rect_gap(p, q) / speed for q in rects])
+            self.D.append([_rect_gap(rect, q) / speed for q in rects])
         self.blockers = self.prob.blockers
         self.blocking = self.prob.blocking
         self.crossing = tuple(not (self.prob.start_mask[i] & self.prob.goal_mask[i]) for i in range(n))
         self.any_crossing = any(self.crossing)
-        self._paths: dict = {}
-        self._cycles: dict = {}
+        self._paths: dict[tuple[int, int, int], tuple[Any, ...]] = {}
+        self._relevant: dict[Any, Any] = {}
+        self._resolved: dict[tuple[int, int, int, int], tuple[Any, ...]] = {}
+        self._terms: dict[Any, Any] = {}
+        self._cycles: dict[Any, Any] = {}
+        self._packing = CyclePackingBound(self.prob, crossing_free=False)
         self._init_entries(check)
 
     # -- poses -----------------------------------------------------------------------
@@ -345,15 +382,15 @@ class FcModel:
 
     def makespan(self, state: FcState) -> float:
         """When both arms are back at rest if nothing more is committed (the FC makespan at a goal state)."""
-        return max(state.t[k] + self.D[state.pos[k]][self.REST[k]] for k in (0, 1))
+        return float(max(state.t[k] + self.D[state.pos[k]][self.REST[k]] for k in (0, 1)))
 
     def decider(self, state: FcState) -> int:
         """The arm that decides next: the one that waited, else the one free first (arm 0 on a tie)."""
         if state.wait is not None:
-            return state.wait[0]
+            return int(state.wait[0])
         return 0 if state.t[0] <= state.t[1] else 1
 
-    def commit(self, state: FcState, moves: tuple, wait: Optional[tuple] = None) -> tuple:
+    def commit(self, state: FcState, moves: tuple[Any, ...], wait: Optional[tuple[Any, ...]] = None) -> tuple[Any, ...]:
         """``(next_state, Commit)``: the moves of one item appended to their arms, with their FC times.
 
         The rules are those of :func:`cdar.timing.fc_timeline`: an arm travels
@@ -407,7 +444,17 @@ class FcModel:
         nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay)
         return nxt, Commit(tuple(moves), tuple(events))
 
-    def _canonical(self, statuses, where, t, pos, avail, lift, wait, stay) -> FcState:
+    def _canonical(
+        self,
+        statuses: list[int],
+        where: list[int],
+        t: list[float],
+        pos: list[int],
+        avail: list[float],
+        lift: list[float],
+        wait: Optional[tuple[Any, ...]],
+        stay: float,
+    ) -> FcState:
         """Drop the times that can no longer delay an event, so equal futures get equal states.
 
         A pick by arm k starts no earlier than ``t[k]``, so a set-down time at
@@ -424,15 +471,15 @@ class FcModel:
                 lift[o] = 0.0
         return FcState(tuple(statuses), tuple(where), tuple(t), tuple(pos), tuple(avail), tuple(lift), wait, stay)
 
-    def items(self, state: FcState) -> list:
+    def items(self, state: FcState) -> list[Any]:
         """Every commit of the repertoire in ``state``, for either arm (the unrestricted model)."""
         st = state.statuses
-        out = [(m,) for k in (0, 1) for m in arm_options(self.prob, st, k)]
+        out: list[tuple[Move, ...]] = [(m,) for k in (0, 1) for m in arm_options(self.prob, st, k)]
         out += [tuple(pair) for pair in coordinated(self.prob, st)]
         out += [(m,) for m in handoffs(self.prob, st)]
         return out
 
-    def successors(self, state: FcState) -> list:
+    def successors(self, state: FcState) -> list[Any]:
         """The FCHS expansions of ``state``: ``(next_state, Commit)`` pairs (see "who decides")."""
         k = self.decider(state)
         other = 1 - k
@@ -483,7 +530,7 @@ class FcModel:
             for (arm, o, tgt), near in cands.items()
         }
 
-    def _object_paths(self, o: int, st: int, w: int) -> tuple:
+    def _object_paths(self, o: int, st: int, w: int) -> tuple[Any, ...]:
         """The ways object ``o`` (status ``st`` at pose ``w``) can still reach its goal in the repertoire.
 
         Each path is a tuple of *parts* ``(arm, work, entry_target, entry, ret, buffer)``:
@@ -509,7 +556,7 @@ class FcModel:
         prob, D, n = self.prob, self.D, self.n
         tg, tr, th, HAND, goal = self.tg, self.tr, self.th, self.HAND, n + o
 
-        def part(arm, work, entry, end, buffer):
+        def part(arm: int, work: float, entry: int, end: int, buffer: bool) -> tuple[Any, ...]:
             return (
                 arm,
                 work - (self.lend if buffer else 0.0),
@@ -519,9 +566,9 @@ class FcModel:
                 buffer,
             )
 
-        def finals(status, pose):
+        def finals(status: int, pose: int) -> list[tuple[Any, ...]]:
             smask, gmask = prob.status_mask(o, status), prob.goal_mask[o]
-            out = []
+            out: list[tuple[Any, ...]] = []
             for j in (0, 1):
                 if smask & gmask & ARM_BIT[j]:
                     p = self.take_region(pose, j)
@@ -562,26 +609,141 @@ class FcModel:
                     part(recv, th + D[HAND][reg] + tr, HAND, reg, True),
                 )
                 paths += [first + f for f in finals(BUFFER_OF_ARM[recv], reg)]
-        self._paths[key] = tuple(paths)
-        return self._paths[key]
+        self._paths[key] = result = tuple(paths)
+        return result
 
-    def _cycles_needing_buffers(self, statuses: tuple) -> tuple:
-        """Strongly connected components of the dependency graph among the objects at their starts that need a buffer.
+    def _relevant_goals(self, o: int, st: int, w: int) -> int:
+        """The bit mask of the goals whose filling can change an entry bound of ``o``'s paths (cached)."""
+        rel = 0
+        for path in self._object_paths(o, st, w):
+            for part in path:
+                s, near = part[3]
+                for d, j in near:
+                    if d >= s:
+                        break
+                    if j >= 0:
+                        rel |= 1 << j
+        self._relevant[(o, st, w)] = rel
+        return rel
 
-        :func:`~cdar.planners.heuristic.buffer_components`: a component of
-        three or more objects, or a 2-cycle that no coordinated swap can
-        break. Components with a crossing object count too
-        (``crossing_free=False``): their relay is a path through a buffer,
-        whose cost the ``V[o] - W[o]`` slack of :meth:`lower_bound` measures.
-        The argument holds for commits: the first object of such a component
-        to leave its start by a move to its goal needs all its blockers
-        lifted, or all but the one lifted with it, so some object of the
-        component goes to a buffer first.
+    def _resolved_paths(self, o: int, st: int, w: int, filled: int) -> tuple[Any, ...]:
+        """:meth:`_object_paths` with each part's entry bound resolved for the goals ``filled`` (a bit mask).
+
+        A part's entry ``(s, near)`` bounds the travel to it from where a
+        future action may leave the arm: a buffer (``s``), or the goal of an
+        object not yet at it, or the handoff point (the sorted ``near``); so
+        its bound is the least of ``s`` and the first ``near`` entry that is
+        not a filled goal. Only the goals nearer than ``s`` matter (the
+        *relevant* mask of ``(o, st, w)``), so the resolution is cached by
+        ``filled`` restricted to them: a commit changes the bounds of the
+        objects whose relevant goals it fills, and no others.
+        """
+        rel = self._relevant.get((o, st, w))
+        if rel is None:
+            rel = self._relevant_goals(o, st, w)
+        rkey = (o, st, w, filled & rel)
+        hit = self._resolved.get(rkey)
+        if hit is not None:
+            return hit
+        out = []
+        for path in self._object_paths(o, st, w):
+            parts = []
+            for arm, work, tgt, (s, near), back, buffer in path:
+                for d, j in near:  # the nearest goal still to be filled (or the handoff point)
+                    if d >= s:
+                        break
+                    if j < 0 or not filled >> j & 1:
+                        s = d
+                        break
+                parts.append((arm, work, tgt, s, back, buffer))
+            out.append(tuple(parts))
+        hit = self._resolved[rkey] = tuple(out)
+        return hit
+
+    def _object_term(self, o: int, st: int, w: int, filled: int, rows: tuple[Any, ...]) -> tuple[Any, ...]:
+        """Object ``o``'s share of :meth:`lower_bound` with the arms' current travel rows ``rows``.
+
+        ``(ex0, ex1, W - ex0 - ex1, V - W, least, first0, first1, ret0, ret1)``
+        in the notation of :meth:`lower_bound`: the least part of each arm
+        over o's paths, the rest of its least total, the slack of its best
+        path through a buffer, the least larger share, and this object's
+        contribution to each arm's ``first`` (how much the travel from the
+        arm's pose exceeds its entry bound, 0 if some part starts no farther
+        than the bound, inf without a part of that arm) and ``ret``. It
+        depends on the arrangement only through o's status and pose, the
+        relevant filled goals (:meth:`_resolved_paths`) and the arms' poses,
+        which key its cache in :meth:`lower_bound`.
+        """
+        first = [math.inf, math.inf]
+        ret = [math.inf, math.inf]
+        best0 = best1 = best_total = best_via = least = math.inf
+        for path in self._resolved_paths(o, st, w, filled):
+            share0 = share1 = 0.0
+            used0 = used1 = via = False
+            for arm, work, tgt, s, back, buffer in path:
+                e = rows[arm][tgt]
+                if e <= s:
+                    v = work + e
+                    first[arm] = 0.0
+                else:
+                    v = work + s
+                    if e - s < first[arm]:
+                        first[arm] = e - s
+                if buffer:
+                    via = True
+                if arm:
+                    share1 += v
+                    used1 = True
+                else:
+                    share0 += v
+                    used0 = True
+                if back < ret[arm]:
+                    ret[arm] = back
+            if not used0:
+                best0 = 0.0
+            elif share0 < best0:
+                best0 = share0
+            if not used1:
+                best1 = 0.0
+            elif share1 < best1:
+                best1 = share1
+            both = share0 + share1
+            if both < best_total:
+                best_total = both
+            if via and both < best_via:
+                best_via = both
+            bigger = share0 if share0 > share1 else share1
+            if bigger < least:
+                least = bigger
+        return (best0, best1, best_total - best0 - best1, best_via - best_total, least, *first, *ret)
+
+    def _cycles_needing_buffers(self, statuses: tuple[Any, ...]) -> tuple[Any, ...]:
+        """Disjoint sets of objects at their starts, each of which sends one of its objects through a buffer.
+
+        The packing of :class:`~cdar.planners.heuristic.CyclePackingBound`
+        with crossing objects included (``crossing_free=False``): costly
+        dependency cycles (length >= 3, or a 2-cycle that no coordinated swap
+        breaks), vertex-disjoint, then the costly strongly connected
+        components of what the packing leaves
+        (:func:`~cdar.planners.heuristic.buffer_components`' rule). Each set S
+        costs a buffer path: the first object o of S to leave its start
+        either goes to a buffer (or relays through one), or goes to its goal,
+        which needs its blocker b in S lifted before, or with it in a
+        coordinated pair; b is still at its start (o is S's first), so it is
+        lifted with o, and its own goal waits for its predecessor in S,
+        still at its start (a cycle of length >= 3 or a component: not o;
+        a 2-cycle: no coordinated swap), so b goes to a buffer. A handoff
+        from a start goes to the goal (blockers lifted before) or into a
+        buffer. The sets are disjoint, so their buffer paths are paths of
+        distinct objects, and :meth:`lower_bound` may add the least slack of
+        every set. Crossing objects count: their relay is a path through a
+        buffer, whose cost the slack ``V[o] - W[o]`` measures. Cached per
+        set of objects at their starts.
         """
         key = tuple(i for i, st in enumerate(statuses) if st == S)
         hit = self._cycles.get(key)
         if hit is None:
-            hit = self._cycles[key] = tuple(buffer_components(self.prob, key, crossing_free=False))
+            hit = self._cycles[key] = tuple(self._packing.packing(statuses))
         return hit
 
     def lower_bound(self, state: FcState) -> float:  # noqa: C901 - inlined: FCHS calls it for every state
@@ -603,8 +765,9 @@ class FcModel:
 
         * ``A_0`` and ``A_1``;
         * ``(A_0 + A_1 + sum_o (W[o] - ex[o][0] - ex[o][1]) + C) / 2``, where
-          ``C`` adds, for each dependency cycle that needs a buffer
-          (:meth:`_cycles_needing_buffers`), ``min_{o in cycle} (V[o] - W[o])``;
+          ``C`` adds, for each of the disjoint sets that need a buffer
+          (:meth:`_cycles_needing_buffers`: a packing of dependency cycles,
+          then the components it leaves), ``min_{o in set} (V[o] - W[o])``;
         * ``min_j max(A_0 + U_j, A_1 + U_{m-j})`` over the m objects no arm is
           forced to touch, ``U_j`` the sum of the j least of ``min over paths
           of the larger arm share``.
@@ -624,7 +787,7 @@ class FcModel:
         one travel or by the return, so each ``lend`` is paid once. Summing
         the parts of the paths taken: ``busy_k >= sum_o ex[o][k] + first[k]``
         for an arm with forced parts, ``busy_0 + busy_1 >= sum_o W[o] + C +
-        first[0] + first[1]`` (the components are disjoint, and some object of
+        first[0] + first[1]`` (the sets are disjoint, and some object of
         each takes a buffer path), and an arm that touches j of the m unforced
         objects does at least the j least of their largest shares (each of
         them has an arm doing at least that share). At a goal state f is the
@@ -640,54 +803,26 @@ class FcModel:
         free_parts = []
         slack = {}
         statuses = state.statuses
+        filled = 0
+        for o, st in enumerate(statuses):
+            if st == G:
+                filled |= 1 << o
+        p0, p1 = pos
+        where, relevant, terms = state.where, self._relevant, self._terms
+        if len(terms) > TERM_CACHE:
+            terms.clear()
         for o, st in enumerate(statuses):
             if st == G:
                 continue
-            best0 = best1 = best_total = best_via = least = math.inf
-            for path in self._object_paths(o, st, state.where[o]):
-                share0 = share1 = 0.0
-                used0 = used1 = via = False
-                for arm, work, tgt, (s, near), back, buffer in path:
-                    e = rows[arm][tgt]
-                    for d, j in near:  # the nearest goal still to be filled (or the handoff point)
-                        if d >= s or d >= e:
-                            break
-                        if j < 0 or statuses[j] != G:
-                            s = d
-                            break
-                    if e <= s:
-                        v = work + e
-                        first[arm] = 0.0
-                    else:
-                        v = work + s
-                        if e - s < first[arm]:
-                            first[arm] = e - s
-                    if buffer:
-                        via = True
-                    if arm:
-                        share1 += v
-                        used1 = True
-                    else:
-                        share0 += v
-                        used0 = True
-                    if back < ret[arm]:
-                        ret[arm] = back
-                if not used0:
-                    best0 = 0.0
-                elif share0 < best0:
-                    best0 = share0
-                if not used1:
-                    best1 = 0.0
-                elif share1 < best1:
-                    best1 = share1
-                both = share0 + share1
-                if both < best_total:
-                    best_total = both
-                if via and both < best_via:
-                    best_via = both
-                bigger = share0 if share0 > share1 else share1
-                if bigger < least:
-                    least = bigger
+            w = where[o]
+            rel = relevant.get((o, st, w))
+            if rel is None:
+                rel = self._relevant_goals(o, st, w)
+            key = (o, st, w, filled & rel, p0, p1)
+            term = terms.get(key)
+            if term is None:
+                term = terms[key] = self._object_term(o, st, w, filled, rows)
+            best0, best1, rest, gap, least, f0, f1, r0, r1 = term
             if best0 > 0.0 or best1 > 0.0:
                 ex[0] += best0
                 ex[1] += best1
@@ -695,9 +830,17 @@ class FcModel:
                 forced[1] = forced[1] or best1 > 0.0
             else:
                 free_parts.append(least)
-            total += best_total - best0 - best1
+            total += rest
             if st == S:
-                slack[o] = best_via - best_total
+                slack[o] = gap
+            if f0 < first[0]:
+                first[0] = f0
+            if f1 < first[1]:
+                first[1] = f1
+            if r0 < ret[0]:
+                ret[0] = r0
+            if r1 < ret[1]:
+                ret[1] = r1
         for comp in self._cycles_needing_buffers(state.statuses):
             extra = min(slack[o] for o in comp)
             if extra < math.inf:
@@ -720,26 +863,29 @@ class FcModel:
             split = min(max(a0 + prefix[j], a1 + prefix[m - j]) for j in range(m + 1))
             if split > f:
                 f = split
-        return f
+        return float(f)
 
     def priority(self, state: FcState) -> float:
-        """The search's f: :meth:`lower_bound` plus ``stay_weight`` times a lower bound on the total buffer occupancy.
+        """The search's p: :meth:`lower_bound` plus :meth:`stay_term`."""
+        return self.lower_bound(state) + self.stay_term(state)
+
+    def stay_term(self, state: FcState) -> float:
+        """``stay_weight`` times a lower bound on the total buffer occupancy of every completion of ``state``.
 
         A stay still open ends no earlier than a pick after both its set-down
         and the earlier arm's free time.
         """
-        f = self.lower_bound(state)
-        if self.stay_weight:
-            stay, tmin, tg = state.stay, min(state.t), self.tg
-            for o, st in enumerate(state.statuses):
-                if st >= B0:
-                    stay += max(tmin, state.avail[o]) + tg
-            f += self.stay_weight * stay
-        return f
+        if not self.stay_weight:
+            return 0.0
+        stay, tmin, tg = state.stay, min(state.t), self.tg
+        for o, st in enumerate(state.statuses):
+            if st >= B0:
+                stay += max(tmin, state.avail[o]) + tg
+        return self.stay_weight * stay
 
 
 # -- the search ----------------------------------------------------------------------
-def _times_key(state: FcState) -> tuple:
+def _times_key(state: FcState) -> tuple[Any, ...]:
     """What dominance compares: both free times, the buffer occupancy so far and the non-zero pending times."""
     n = len(state.avail)
     pend = {i: v for i, v in enumerate(state.avail) if v}
@@ -749,7 +895,7 @@ def _times_key(state: FcState) -> tuple:
     return state.t[0], state.t[1], state.stay, pend
 
 
-def _dominates(a: tuple, b: tuple, tol: float) -> bool:
+def _dominates(a: tuple[Any, ...], b: tuple[Any, ...], tol: float) -> bool:
     """Whether every time of ``a`` is at most the matching time of ``b`` (within ``tol``; a dropped time is 0)."""
     if a[0] > b[0] + tol or a[1] > b[1] + tol or a[2] > b[2] + tol:
         return False
@@ -760,90 +906,331 @@ def _dominates(a: tuple, b: tuple, tol: float) -> bool:
     return True
 
 
-def fchs_search(model: FcModel, budget, max_states: int = 2_000_000) -> tuple:
-    """Best-first search for a schedule of least FC makespan: ``(commits, stats)``.
+class _Front:
+    """The stored nodes of each (arrangement, arm poses) key, for dominance (see :func:`fchs_search`).
 
-    Nodes are ordered by f (:meth:`FcModel.lower_bound`), ties toward more
-    commits (deeper), then fewer objects in buffers. A node is dropped when a
-    node with the same arrangement, arm poses and wait restriction (or none)
-    has every time no later (*dominance*: FC times are max-plus functions of
-    the state's times, so the dominated node's completions are no faster);
-    a node that waited is only dropped by an unrestricted one or its exact
-    equal. One budget tick per expansion; more than ``max_states`` stored
-    nodes raise :class:`BudgetExceeded` (FAILURE); the time is also checked
-    before each successor is evaluated. With f admissible the
-    first goal popped has the least FC makespan of the repertoire (buffer
-    travel charged its lower bound).
+    The keys are hashed (a dict of lists of ``(t0, t1, stay, pending,
+    wait, node)``); a look-up compares the new node with the entries of its
+    key only, the three scalar times first (most comparisons end there) and
+    inline, without a call per entry.
     """
+
+    def __init__(self, tol: float):
+        self.tol = tol
+        self.lists: dict[tuple[Any, ...], list[tuple[Any, ...]]] = {}
+
+    def dominated(self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]]) -> bool:
+        """Whether a stored node dominates a new one (times no later; unrestricted, or the same restriction)."""
+        entries = self.lists.get(key)
+        if not entries:
+            return False
+        tol = self.tol
+        t0, t1, stay, pb = vec[0] + tol, vec[1] + tol, vec[2] + tol, vec[3]
+        for a0, a1, a2, pa, w, _ in entries:
+            if a0 > t0 or a1 > t1 or a2 > stay or (w is not None and w != wait):
+                continue
+            for i, x in pa.items():
+                if x > pb.get(i, 0.0) + tol:
+                    break
+            else:
+                return True
+        return False
+
+    def add(
+        self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]], node: int, dead: list[bool]
+    ) -> None:
+        """Store a node that no stored node dominates; mark the stored nodes it dominates ``dead``."""
+        tol = self.tol
+        b0, b1, b2, pb = vec[0] - tol, vec[1] - tol, vec[2] - tol, vec[3]
+        entries = self.lists.get(key)
+        if entries is None:
+            self.lists[key] = [(vec[0], vec[1], vec[2], pb, wait, node)]
+            return
+        removed = False
+        for a0, a1, a2, pa, w, idx in entries:
+            if a0 < b0 or a1 < b1 or a2 < b2 or (wait is not None and w != wait):
+                continue
+            # every time of the new node at most the entry's (a time the entry dropped is 0)
+            for i, v in pb.items():
+                if v > pa.get(i, 0.0) + tol:
+                    break
+            else:
+                dead[idx] = removed = True
+        if removed:
+            entries[:] = [e for e in entries if not dead[e[5]]]
+        entries.append((vec[0], vec[1], vec[2], pb, wait, node))
+
+
+def _take_focal(
+    heap: list[Any], waiting: list[Any], queued: list[Any], opened: tuple[Any, ...], w: float, tol: float
+) -> Optional[int]:
+    """The next node of focal search: the first of ``heap`` whose f is at most ``w`` times the least open f.
+
+    ``opened`` is ``(fheap, fval, closed, dead)`` (:func:`_open_lower_bound`).
+    The least open f never falls (pathmax), so a node above the bar waits in
+    ``waiting`` until the bar reaches it, then goes back to ``heap`` with its
+    key ``queued[node]``. None when no open node is left.
+    """
+    fheap, fval, closed, dead = opened
+    while heap or waiting:
+        bar = w * _open_lower_bound(fheap, fval, closed, dead) + tol
+        while waiting and waiting[0][0] <= bar:
+            node = heapq.heappop(waiting)[1]
+            if not (dead[node] or closed[node]):
+                heapq.heappush(heap, (*queued[node], node))
+        if not heap:
+            return None
+        node = heapq.heappop(heap)[-1]
+        if dead[node] or closed[node]:
+            continue
+        if fval[node] > bar:
+            heapq.heappush(waiting, (fval[node], node))
+            continue
+        return int(node)
+    return None
+
+
+class _Settle(Exception):
+    """Raised inside :func:`fchs_search` to return its incumbent before the time limit."""
+
+
+def _open_lower_bound(fheap: list[tuple[float, int]], fval: list[float], closed: list[bool], dead: list[bool]) -> float:
+    """The least f of the open nodes (``inf`` if none): every optimal completion passes through one of them.
+
+    ``fheap`` holds ``(f, node)`` entries pushed when a node's f was set; an
+    entry is stale when its node was expanded, dominated, or its f raised
+    since, and stale entries are dropped from the top.
+    """
+    while fheap:
+        f, node = fheap[0]
+        if closed[node] or dead[node] or f != fval[node]:
+            heapq.heappop(fheap)
+            continue
+        return f
+    return math.inf
+
+
+def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invariants read in one place
+    model: FcModel,
+    budget: Budget,
+    max_states: int = 2_000_000,
+    weight: float = 1.0,
+    below: Optional[float] = None,
+    cap: Optional[int] = None,
+) -> tuple[Any, ...]:
+    """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
+
+    f is :meth:`FcModel.lower_bound` (admissible; children get at least
+    their parent's f, *pathmax*: a child's completions are its parent's).
+    ``weight = 1``: nodes are taken in order of their priority ``p`` (f plus
+    :meth:`FcModel.stay_term`), ties toward more commits (deeper), then fewer
+    objects in buffers. ``weight > 1``: *focal search* (Pearl and Kim, "Studies
+    in Semi-Admissible Heuristics", 1982): of the open nodes whose f is at
+    most ``weight`` times the least open f, the one of least ``p + (weight -
+    1) * (2 h_start / n) * (objects not at their goals)`` is taken, which
+    dives toward a goal instead of widening the many nodes of nearly equal f
+    that continuous costs give.
+
+    A goal taken becomes the incumbent (the best so far), and the search
+    returns it once its makespan ``C`` is at most ``weight`` times the least
+    f of the open nodes, the search's proven lower bound ``L`` on the model's
+    optimum (the repertoire, buffer travel to nominal poses): some open node
+    lies on an optimal schedule (the root does; expanding a node puts its
+    successor on that schedule in the open list, or a node dominating it,
+    whose completions are no slower), and f is admissible, so ``L <=
+    optimum``. Until then it keeps searching. With the stay weight 0 the
+    first goal taken already passes (exact: its key is at least ``C``, and
+    the key of every open node at most its f; focal: a node is taken only
+    when its f is at most ``weight`` times the least); the stay term only
+    orders the search, so ``weight = 1`` is exact in the FC makespan. Successors
+    whose f is no less than the incumbent's makespan are not stored.
+
+    ``stats["lower_bound"]`` is ``min(C, L)`` at the return, so ``C /
+    lower_bound <= weight`` is the schedule's proven factor. When the search
+    holds an incumbent that it has not proved within ``weight`` and less
+    than :data:`INCUMBENT_RESERVE` of the time limit is left, it returns the
+    incumbent with ``stats["settled"]`` True; its factor ``C / lower_bound``
+    is then what was proved, possibly above ``weight``.
+
+    ``below``: only schedules of makespan below it are sought (successors
+    with ``f >= below`` are not stored); when none exists the search raises
+    :class:`~cdar.planners.base.NoPlanExists` (the model's optimum is at
+    least ``below``). ``cap``: at most that many nodes taken from the queue,
+    else :class:`~cdar.planners.search.SearchCapReached`.
+
+    A node is dropped when a node with the same arrangement, arm poses and
+    wait restriction (or none) has every time no later (*dominance*: FC
+    times are max-plus functions of the state's times, so the dominated
+    node's completions are no faster); a node that waited is only dropped by
+    an unrestricted one or its exact equal (:class:`_Front`). One budget tick
+    per expansion; more than ``max_states`` stored nodes raise
+    :class:`BudgetExceeded` (FAILURE); the time is also checked before each
+    successor is evaluated. A :class:`BudgetExceeded` carries the counts and
+    ``lower_bound``, what the search had proved when it stopped.
+    """
+    w = float(weight)
+    if w < 1:
+        raise PlannerError(f"search weight {weight} must be >= 1")
     root = model.root()
     h_start = model.lower_bound(root)
     tol = DOMINANCE_TOL * max(1.0, h_start)
+    limit = math.inf if below is None else below - tol  # successors must have f < limit
     states = [root]
-    parent: list = [None]  # node -> (parent node, commit), None at the root
+    parent: list[Any] = [None]  # node -> (parent node, commit), None at the root
     dead = [False]
-    f_root = model.priority(root)
-    tie = count()
-    heap = [(f_root, 0, 0, next(tie), 0)]
+    closed = [False]
+    fval = [h_start]
     depth = [0]
-    front: dict = {}  # (statuses, where, pos) -> list of (times, wait, node)
-    front[(root.statuses, root.where, root.pos)] = [(_times_key(root), None, 0)]
-    expanded = generated = pruned = 0
-    while heap:
-        f, _, _, _, node = heapq.heappop(heap)
-        if dead[node]:
-            continue
-        state = states[node]
-        if model.is_goal(state):
-            return path_to(parent, node), {
-                "expanded": expanded,
-                "generated": generated,
-                "pruned": pruned,
-                "h_start": h_start,
-                "schedule_fc": model.makespan(state),
-                "schedule_stay": state.stay,
-            }
-        budget.tick()
-        expanded += 1
-        for nxt, commit in model.successors(state):
-            # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
-            # successors, so one expansion can outlast a short time limit.
-            budget.check_time()
-            generated += 1
-            key = (nxt.statuses, nxt.where, nxt.pos)
-            vec = _times_key(nxt)
-            entries = front.setdefault(key, [])
-            wait = nxt.wait
-            if any((w is None or w == wait) and _dominates(v, vec, tol) for v, w, _ in entries):
-                pruned += 1
+    tie = count()
+
+    def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple[Any, ...]:
+        p = f + model.stay_term(state)
+        if w == 1.0:
+            return (p, -d, nbuf, next(tie))
+        left = sum(1 for st in state.statuses if st != G)
+        return (p + greed * left, -d, nbuf, next(tie))
+
+    # Focal's order: p plus (weight - 1) times a mean arm-share of one object (2 h / n) per object not
+    # at its goal. It dives (a commit that places an object is worth its bound's rise up to that
+    # much), more greedily the more the weight allows; with the objects left alone as the key
+    # the dives found schedules 40% above the bound at n = 20, and with p alone none in 20 s.
+    greed = (w - 1.0) * 2.0 * h_start / max(1, model.n)
+    heap = [(*key_of(root, h_start, 0, 0), 0)]  # exact: by p; focal (weight > 1): by objects left, then p
+    fheap = [(h_start, 0)]
+    queued: list[Any] = [heap[0][:-1]] if w != 1.0 else []  # focal: each node's queue key, to queue it again
+    waiting: list[Any] = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
+    front = _Front(tol)
+    front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
+    expanded = generated = pruned = cut_off = taken = 0
+    incumbent: Optional[int] = None
+    best = math.inf  # the incumbent's makespan
+
+    def counts() -> dict[str, Any]:
+        return {
+            "expanded": expanded,
+            "generated": generated,
+            "pruned": pruned,
+            "cut_off": cut_off,
+            "pops": taken,
+            "h_start": h_start,
+        }
+
+    current: Optional[int] = None  # the node being expanded: open until all its successors are stored
+
+    def proved() -> float:
+        bound = min(_open_lower_bound(fheap, fval, closed, dead), best, limit + tol)
+        if current is not None:
+            bound = min(bound, fval[current])
+        return max(h_start, bound) if bound < math.inf else h_start
+
+    progress = budget.progress
+    try:
+        while heap or waiting:
+            if w != 1.0:
+                taken_node = _take_focal(heap, waiting, queued, (fheap, fval, closed, dead), w, tol)
+                if taken_node is None:
+                    break
+                node = taken_node
+            else:
+                node = heapq.heappop(heap)[-1]
+                if dead[node] or closed[node]:
+                    continue
+            taken += 1
+            if cap is not None and taken > cap:
+                raise SearchCapReached(f"search cap of {cap} queue entries reached")
+            progress["f"] = fval[node]  # the heartbeat shows the f of the node taken (focal: not its key)
+            state = states[node]
+            closed[node] = True
+            current = node
+            if model.is_goal(state):
+                c = model.makespan(state)
+                if c < best:
+                    best, incumbent = c, node
+                bound = proved()
+                if best <= w * bound + tol:
+                    assert incumbent is not None
+                    final = states[incumbent]
+                    return path_to(parent, incumbent), {
+                        **counts(),
+                        "lower_bound": min(bound, best),
+                        "schedule_fc": best,
+                        "schedule_stay": final.stay,
+                        "weight": w,
+                    }
                 continue
-            keep = []
-            for v, w, idx in entries:
-                if (wait is None or w == wait) and _dominates(vec, v, tol):
-                    dead[idx] = True
-                else:
-                    keep.append((v, w, idx))
-            idx = len(states)
-            keep.append((vec, nxt.wait, idx))
-            front[key] = keep
-            states.append(nxt)
-            parent.append((node, commit))
-            dead.append(False)
-            depth.append(depth[node] + 1)
-            nbuf = sum(1 for s in nxt.statuses if s >= B0)
-            heapq.heappush(heap, (model.priority(nxt), -depth[idx], nbuf, next(tie), idx))
-        if len(states) > max_states:
-            raise memory_bound_reached(max_states, expanded)
-    raise BudgetExceeded(FAILURE, EXHAUSTED)
+            if incumbent is not None and budget.remaining < INCUMBENT_RESERVE * budget.time_limit:
+                raise _Settle()
+            budget.tick()
+            expanded += 1
+            f_parent = fval[node]
+            cut = min(limit, best - tol)
+            for nxt, commit in model.successors(state):
+                # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
+                # successors, so one expansion can outlast a short time limit.
+                budget.check_time()
+                generated += 1
+                key = (nxt.statuses, nxt.where, nxt.pos)
+                vec = _times_key(nxt)
+                if front.dominated(key, vec, nxt.wait):
+                    pruned += 1
+                    continue
+                # Pathmax: every completion of the child is one of its parent's, so f_parent bounds it too.
+                f = max(model.lower_bound(nxt), f_parent)
+                if f >= cut:
+                    cut_off += 1
+                    continue
+                idx = len(states)
+                front.add(key, vec, nxt.wait, idx, dead)
+                states.append(nxt)
+                parent.append((node, commit))
+                dead.append(False)
+                closed.append(False)
+                fval.append(f)
+                d = depth[node] + 1
+                depth.append(d)
+                nbuf = sum(1 for s in nxt.statuses if s >= B0)
+                qkey = key_of(nxt, f, d, nbuf)
+                if w != 1.0:
+                    queued.append(qkey)
+                heapq.heappush(heap, (*qkey, idx))
+                heapq.heappush(fheap, (f, idx))
+            current = None
+            if len(states) > max_states:
+                raise memory_bound_reached(max_states, expanded)
+    except BudgetExceeded as exc:
+        exc.stats.update(counts(), lower_bound=proved())
+        raise
+    except _Settle:  # time is nearly up: the incumbent, with what the search proved
+        assert incumbent is not None
+        return path_to(parent, incumbent), {
+            **counts(),
+            "lower_bound": min(proved(), best),
+            "schedule_fc": best,
+            "schedule_stay": states[incumbent].stay,
+            "weight": w,
+            "settled": True,
+        }
+    if incumbent is not None:  # every node left was worse than the incumbent: it is optimal
+        return path_to(parent, incumbent), {
+            **counts(),
+            "lower_bound": best,
+            "schedule_fc": best,
+            "schedule_stay": states[incumbent].stay,
+            "weight": w,
+        }
+    if below is not None:
+        raise NoPlanExists(f"no schedule of the FC model below {below:g} s", counts())
+    raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
 
-def rank_timed_moves(commits) -> list:
+def rank_timed_moves(commits: list[Commit]) -> list[TimedMove]:
     """The schedule's moves on integer *rank* times (see the module docstring, "Ranks").
 
     >>> m = Move(0, (0,), S, G)
     >>> rank_timed_moves([Commit((m,), ((1.5, math.nan, math.nan, 3.0, 4.0),))])
     [TimedMove(object=0, arms=(0,), src=0, dst=1, start=0, end=1, exchange=None)]
     """
-    instants = set()
+    instants: set[tuple[float, int]] = set()
     for c in commits:
         for m, (lifted, ex0, ex1, place0, _) in zip(c.moves, c.events):
             instants.update(((lifted, LIFT), (place0, PLACE)))
@@ -862,20 +1249,26 @@ def rank_timed_moves(commits) -> list:
 
 def fchs_schedule(
     instance: Instance,
-    budget,
+    budget: Budget,
     fc: FCParams = FCParams(),
     max_states: int = 2_000_000,
     stay_weight: float = DEFAULT_STAY_WEIGHT,
-) -> tuple:
-    """An FC-optimal primitive schedule of ``instance`` on rank times: ``(timed_moves, stats)``.
+    weight: float = 1.0,
+    below: Optional[float] = None,
+    cap: Optional[int] = None,
+) -> tuple[Any, ...]:
+    """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
-    start: a lower bound on the FC makespan of every plan of the repertoire),
-    ``schedule_fc`` (the schedule's FC makespan, buffer travel at its lower
-    bound), ``schedule_moves``, ``schedule_buffer_moves``.
+    start: a lower bound on the FC makespan of every plan of the repertoire,
+    buffer poses anywhere in their regions), ``lower_bound`` (the search's
+    proven bound on the model's optimum, :func:`fchs_search`),
+    ``schedule_fc`` (the schedule's FC makespan, buffer travel to nominal
+    poses), ``schedule_moves``, ``schedule_buffer_moves``. ``below`` and
+    ``cap``: :func:`fchs_search`.
     """
     model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget)
-    commits, stats = fchs_search(model, budget, max_states)
+    commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap)
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
     return moves, stats
@@ -886,22 +1279,42 @@ class FchsScheduler:
     """:func:`fchs_schedule` as a :class:`~cdar.planners.lazy.Scheduler` of the lazy pipeline.
 
     It searches without buffer room or forbidden stays (``repairable`` is
-    False: the pipeline does not repair its schedules) and is its own
-    fall-back scheduler. Its length is the number of rank instants.
+    False: the pipeline does not repair its schedules). Its length is the
+    number of rank instants; its ``lower_bound`` is the search's proven
+    bound on the FC optimum of its model (seconds, not steps), and ``below``
+    asks for a schedule of FC makespan below that many seconds. Its
+    bounded-suboptimal variant (:meth:`fast`) is the search of weight at
+    least ``weight``.
     """
 
     fc: FCParams
     max_states: int = 2_000_000
     stay_weight: float = 0.0
+    weight: float = 1.0
     repairable: bool = False
-    arms: tuple = (0, 1)
+    arms: tuple[Any, ...] = (0, 1)
 
-    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None, cap=None) -> Schedule:
-        moves, stats = fchs_schedule(instance, budget, self.fc, self.max_states, stay_weight=self.stay_weight)
-        return Schedule(moves, max((m.end for m in moves), default=0), None, stats)
+    def __call__(
+        self,
+        instance: Instance,
+        budget: Budget,
+        room: object = None,
+        forbid: frozenset[Any] = frozenset(),
+        below: Optional[float] = None,
+        cap: Optional[int] = None,
+    ) -> Schedule:
+        moves, stats = fchs_schedule(
+            instance, budget, self.fc, self.max_states, self.stay_weight, self.weight, below=below, cap=cap
+        )
+        return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
     def fast(self, weight: float = FALLBACK_WEIGHT) -> "FchsScheduler":
-        return self
+        return replace(self, weight=max(self.weight, weight))
+
+
+#: Weight of the MCHS search whose plan, timed by ``fc_schedule``, seeds the anytime mode's incumbent,
+#: and the cap on its queue entries (it must leave the budget to FCHS).
+SEED_WEIGHT, SEED_CAP = 1.25, 20_000
 
 
 @register
@@ -913,6 +1326,24 @@ class FchsPlanner(LazyPlanner):
     or when solving if they do not fit the instance (a handoff point out of
     reach). The plan is a ``clock="seconds"`` plan with ``meta.fc``;
     ``stats["fc_makespan"]`` is its FC makespan.
+
+    Modes, the rounds of :meth:`~cdar.planners.lazy.LazyPlanner.rounds` with
+    costs in FC seconds: exact (``weight = 1``: an incumbent search of weight
+    1.25, a capped one of 1.1, then the exact search below the best);
+    ``weight = W``: the search of weight W (after an incumbent search when W
+    < 1.25, :meth:`rounds`), whose schedule's FC makespan is at most W times
+    the search's proven lower bound, or at the time limit the best plan with
+    the factor proved (``bound_factor``, then possibly above W); ``anytime``:
+    decreasing weights down to exact, each below the best plan so far, which
+    is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
+
+    Certificate (:meth:`_certify`): ``fc_lower_bound`` (seconds) is the
+    largest bound a round proved on the optimum of FCHS's model (its
+    repertoire with buffer travel to nominal poses; see the module
+    docstring); ``bound_factor`` is the plan's FC makespan over it (None
+    after the fall-back, whose plan is not the model's); ``model_optimal``
+    whether the plan meets it; ``model_lower_bound`` (steps) is None;
+    ``incumbent_source`` ``search`` or ``mchs_seed``.
     """
 
     name = "fchs"
@@ -922,21 +1353,21 @@ class FchsPlanner(LazyPlanner):
     def __init__(
         self,
         fc: Optional[FCParams] = None,
-        stay_weights: tuple = STAY_WEIGHTS,
+        stay_weights: tuple[Any, ...] = STAY_WEIGHTS,
+        mchs_seed: bool = True,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
         t_handoff: Optional[float] = None,
         rest_margin: float = DEFAULT_REST_MARGIN,
-        handoff_point: Optional[tuple] = None,
-        **options,
+        handoff_point: Optional[tuple[Any, ...]] = None,
+        **options: Any,
     ):
         super().__init__(**options)  # the options of every lazy-pipeline planner (LazyPlanner)
-        if self.weight != 1.0 or self.anytime:
-            raise PlannerError("planner 'fchs' searches exactly: it takes weight=1 and anytime=false")
         self.stay_weights = tuple(float(w) for w in stay_weights)
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
+        self.mchs_seed = bool(mchs_seed)
         if fc is None:
             fc = FCParams(
                 speed=speed,
@@ -948,21 +1379,147 @@ class FchsPlanner(LazyPlanner):
             )
         self.fc = fc
 
-    def _plan(self, instance, budget):
-        self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
-        rng = np.random.default_rng(self.seed)
-        weights = self.stay_weights
-        for attempt, weight in enumerate(weights, 1):
-            last = attempt == len(weights)
+    def rounds(self) -> list[Any]:
+        """The shared rounds, with an incumbent search of weight 1.25 before a weight below it.
 
-            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=weight)
+        Focal search at a weight ``W`` near 1 takes only nodes within ``W``
+        of the least f, and when the bound is more than ``W - 1`` below the
+        optimum no goal is in reach until the search has raised it that far;
+        the incumbent of the first round lets the search settle at the time
+        limit (:func:`fchs_search`) with a plan and its proven factor.
+
+        >>> FchsPlanner(weight=1.1).rounds(), FchsPlanner(weight=1.5).rounds()
+        ([(1.25, None), (1.1, None)], [(1.5, None)])
+        """
+        rounds = super().rounds()
+        if not self.anytime and 1.0 < self.weight < INCUMBENT_WEIGHT:
+            return [(INCUMBENT_WEIGHT, None), *rounds]
+        return rounds
+
+    def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
+        """Anytime mode: leave out a focal round whose reach (weight times the bound) is below the best plan.
+
+        Such a round (``weight > 1``) can end only with a plan within
+        ``weight`` of the bound, so below the best it must first raise the
+        bound, which the exact round, taking the least f first, does with
+        fewer expansions (measured at n = 15: one minute of the round of 1.1
+        raised the bound 1.7%, of the exact round 6.3%). The exact mode keeps
+        its round of 1.1, capped, whose better incumbent lets the exact
+        search prune more (without it, 3 of 11 instances at n = 10 that had
+        finished within 60 s did not); the mode ``weight=W`` keeps its round
+        of W: its plan is to be within W.
+        """
+        return self.anytime and weight > 1.0 and lower is not None and weight * lower < best
+
+    def scheduler(self, weight: float) -> FchsScheduler:
+        return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight)
+
+    def _round(
+        self,
+        instance: Instance,
+        budget: Budget,
+        rng: np.random.Generator,
+        weight: float,
+        cap: Optional[int],
+        below: Optional[float],
+        fallback: bool,
+    ) -> Outcome:
+        """The search of ``weight`` with each stay weight in turn until its buffers are placed; the plan re-timed.
+
+        Only the last stay weight's attempt may fall back (and only if
+        ``fallback``). The outcome's ``fc_makespan`` is the re-timed plan's.
+        """
+        for attempt, stay_weight in enumerate(self.stay_weights, 1):
+            last = attempt == len(self.stay_weights)
+            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=stay_weight, weight=weight)
             outcome = plan_lazily(
-                instance, schedule, budget, rng, samples=self.buffer_samples, fallback=self.fallback and last
+                instance,
+                schedule,
+                budget,
+                rng,
+                samples=self.buffer_samples,
+                fallback=fallback and last,
+                below=below,  # type: ignore[arg-type]  # FC seconds: FchsScheduler takes a float
+                cap=cap,
             )
             if outcome.plan is not None or last:
                 break
-        outcome.stats.update(fchs_attempts=attempt, stay_weight=weight)
+        outcome.stats.update(fchs_attempts=attempt, stay_weight=stay_weight, weight=weight)
         if outcome.plan is None:
             return outcome
         timed, makespan = fc_schedule(instance, outcome.plan, self.fc)
         return Outcome(timed, SUCCESS, "", {**outcome.stats, "fc_makespan": makespan})
+
+    def _cost(self, outcome: Outcome) -> float:
+        """The plan's FC makespan (seconds)."""
+        return float(outcome.stats["fc_makespan"])
+
+    def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
+        """In the anytime mode with ``mchs_seed``: the MCHS plan (weight :data:`SEED_WEIGHT`), timed by ``fc_schedule``.
+
+        None when that search reaches its cap (:data:`SEED_CAP`), fails or
+        finds no plan: the rounds then start without an incumbent.
+        """
+        if not (self.anytime and self.mchs_seed):
+            return None
+        from cdar.planners.mchs import StepScheduler
+
+        try:
+            out = plan_lazily(
+                instance,
+                StepScheduler(weight=SEED_WEIGHT, max_states=self.max_states),
+                budget,
+                rng,
+                samples=self.buffer_samples,
+                fallback=self.fallback,
+                cap=SEED_CAP,
+            )
+        except (SearchCapReached, NoPlanExists):
+            return None
+        except BudgetExceeded as exc:  # its statistics are MCHS's (steps): none of them is this run's
+            if exc.status == TIMEOUT:
+                raise BudgetExceeded(exc.status, str(exc)) from None
+            return None
+        if out.plan is None:
+            return None
+        timed, makespan = fc_schedule(instance, out.plan, self.fc)
+        stats = {
+            "incumbent_source": "mchs_seed",
+            "fc_makespan": makespan,
+            "seed_fc_makespan": makespan,
+            "fallback_used": out.stats.get("fallback_used"),
+            "generated": out.stats.get("generated"),
+            "repairs": out.stats.get("repairs"),
+        }
+        return Outcome(timed, SUCCESS, "", stats)
+
+    def _certify(self, outcome: Outcome) -> Outcome:
+        """The FC certificate: ``fc_lower_bound``, ``bound_factor``, ``model_optimal`` (see the class docstring)."""
+        st = outcome.stats
+        st["fc_lower_bound"] = lb = _fc_bound(st)
+        if outcome.plan is None or lb is None:
+            st.setdefault("model_optimal", None)
+            st.setdefault("bound_factor", None)
+            return outcome
+        fc = float(st["fc_makespan"])
+        in_model = not st.get("fallback_used") and not st.get("room_infeasible")
+        st["model_optimal"] = optimal = bool(in_model and fc <= lb * (1.0 + 1e-9))
+        st["bound_factor"] = (1.0 if optimal or lb <= 0 else fc / lb) if in_model else None
+        return outcome
+
+    def _plan(self, instance: Instance, budget: Budget) -> Outcome:
+        self.fc.resolve(instance)  # a handoff point out of reach is bad input: say so before searching
+        try:
+            return super()._plan(instance, budget)
+        except (BudgetExceeded, NoPlanExists) as exc:
+            exc.stats["fc_lower_bound"] = _fc_bound(exc.stats)
+            raise
+
+
+def _fc_bound(stats: dict[Any, Any]) -> Optional[float]:
+    """The FC lower bound of a round's statistics, moved out of ``model_lower_bound`` (a column of steps)."""
+    lb = stats.pop("model_lower_bound", None)
+    stats["model_lower_bound"] = None
+    if lb is None:
+        lb = stats.get("fc_lower_bound")
+    return None if lb is None else float(lb)
