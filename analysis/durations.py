@@ -45,8 +45,9 @@ if len(experiments) != 1:
     raise SystemExit(f"error: {RESULTS} holds rows of {len(experiments)} experiments {experiments}; give one")
 EXPERIMENT = experiments[0]
 TIMINGS = ["paper", "durations", "speed", "ur5e"]
-if not set(df.tag.unique()) <= set(TIMINGS):
-    raise SystemExit(f"error: {RESULTS} has rows tagged {sorted(set(df.tag.unique()) - set(TIMINGS))}: not a durations experiment")
+unknown = sorted(set(df.tag.unique()) - set(TIMINGS))
+if unknown:
+    raise SystemExit(f"error: {RESULTS} has rows tagged {unknown}: not a durations experiment")
 OURS = "mchs"
 OTHERS = [p for p in ("single", "split", "greedy") if p in set(df.planner)]
 # Cells by the generator's settings (the realised density of an instance differs in the last digits).
