@@ -111,14 +111,10 @@ if len(exact):
 
 # %%
 fig, missing = F.line_figure(
-    df.assign(planner=df["mode"]),
-    ["success_rate", "fc_makespan", "fc_lower_bound", "plan_time"],
+    df,
+    ["fc_makespan", "fc_lower_bound", "plan_time"],
+    hue="mode",
     title=f"FCHS modes vs MCHS, rho = 0.5, D = 0.3, {limit:g} s per run",
 )
-for ax in fig.axes:
-    if ax.get_ylabel() == F.LABELS["plan_time"]:
-        ax.set_yscale("log")
-    if ax.get_ylabel() == "fc_lower_bound":
-        ax.set_ylabel("proven FC lower bound (s)")
 print("wrote", F.save(fig, OUT, "bench_fchs.png"))
 F.show(fig)

@@ -17,17 +17,19 @@
 # Paper Sec. VI: "While FCHS shows slight advantage in actual execution time, it incurs
 # significantly more computation time and is more prone to planning failure."
 # Input: a sweep table, e.g. of `python -m cdar.sweep experiment=fig7` (or `fig7_small`).
-# Run as a script: `python analysis/fig7.py RESULTS OUT_DIR`.
+# Run as a script: `python analysis/fig7.py RESULTS OUT_DIR [paper=true]` (paper: no title, a PDF too).
 
 # %% tags=["parameters"]
 # The quick-start sweep (python -m cdar.sweep experiment=fig7_small); the paper-size one is fig7.
 RESULTS = "runs/sweeps/fig7_small/results.parquet"
 OUT = "analysis/out"
+PAPER = False  # paper=true: no title, and a PDF beside the PNG (IEEE column widths)
 
 # %%
 from cdar.sweeps import figures as F
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
+PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
 df = df[df.planner.isin(["fchs", "mchs"])]
 print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna().unique().tolist())}")
@@ -39,10 +41,11 @@ print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna
 # %%
 fig, missing = F.line_figure(
     df,
-    ["exec_time", "fc_makespan", "mc_makespan", "plan_time", "success_rate"],
+    ["exec_time", "fc_makespan", "mc_makespan", "plan_time"],
     title="Fig. 7: FCHS vs MCHS, rho = 0.5, D = 0.3",
+    paper=PAPER,
 )
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
-print("wrote", F.save(fig, OUT, "fig7.png"))
+print("wrote", F.save(fig, OUT, "fig7.png", PAPER))
 F.show(fig)

@@ -16,17 +16,20 @@
 #
 # Paper Sec. VI: MCHS saves up to 10% execution time against Split, and 35% against Greedy
 # in 20-object instances at D = 0.4. One row of panels per density D.
-# Run as a script: `python analysis/fig8.py RESULTS OUT_DIR`.
+# Run as a script: `python analysis/fig8.py RESULTS OUT_DIR [paper=true]` (paper: no title, a PDF too).
 
 # %% tags=["parameters"]
 # The quick-start sweep (python -m cdar.sweep experiment=fig8_small); the paper-size one is fig8.
 RESULTS = "runs/sweeps/fig8_small/results.parquet"
 OUT = "analysis/out"
+PAPER = False  # paper=true: no title, and a PDF beside the PNG (IEEE column widths)
 
 # %%
 from cdar.sweeps import figures as F
+from cdar.sweeps import stats as S
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
+PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
 df = df[df.planner.isin(["mchs", "split", "greedy"])].copy()
 df["D"] = df["density"].round(2)
@@ -35,21 +38,25 @@ print(f"{len(df)} runs; D = {sorted(df.D.unique().tolist())}; planners {sorted(d
 # %%
 fig, missing = F.line_figure(
     df,
-    ["exec_time", "fc_makespan", "mc_makespan", "buffer_moves", "plan_time"],
+    ["exec_time" if F.available(df, ["exec_time"])[0] else "fc_makespan", "mc_makespan", "buffer_moves", "plan_time"],
     panel="D",
     title="Fig. 8: algorithms over density, rho = 0.5",
+    paper=PAPER,
 )
+missing = F.available(df, ["exec_time"])[1] + missing
 if missing:
-    print("not in this table (run with an executor to get them):", ", ".join(missing))
-print("wrote", F.save(fig, OUT, "fig8.png"))
+    print("not in this table (run with an executor to get them):", ", ".join(missing), "(FC makespan drawn instead)")
+print("wrote", F.save(fig, OUT, "fig8.png", PAPER))
 F.show(fig)
 
 # %% [markdown]
-# Savings of MCHS per (D, n): `1 - mean(MCHS) / mean(baseline)` over the finished runs.
+# Savings of MCHS per (D, n): `1 - mean(MCHS) / mean(baseline)`, unpaired (each over its own finished
+# runs, as the points above) and paired (over the instances both finished), with 95 % bootstrap
+# intervals (`cdar.sweeps.stats`).
 
 # %%
 metric = "exec_time" if "exec_time" not in missing else "fc_makespan"
 for base in ("split", "greedy"):
-    s = F.relative_saving(df, metric, "mchs", base, by=("D", "n"))
-    print(f"MCHS vs {base} ({metric}):")
-    print(s.to_string(index=False) if len(s) else "  no common points")
+    s = S.compare(df, metric, "mchs", base, by=("D", "n"))
+    print(f"MCHS vs {base} ({metric}; a = mchs, b = {base}):")
+    print(s.round(3).to_string(index=False) if len(s) else "  no common points")

@@ -17,17 +17,19 @@
 # Paper Sec. VI: as rho grows, fewer handoffs and action steps but more path conflicts
 # (conflict proportion: the share of execution time an arm yields to the other), hence a
 # shallow "U" of execution time over rho. One line per rho.
-# Run as a script: `python analysis/fig9.py RESULTS OUT_DIR`.
+# Run as a script: `python analysis/fig9.py RESULTS OUT_DIR [paper=true]` (paper: no title, a PDF too).
 
 # %% tags=["parameters"]
 # The quick-start sweep (python -m cdar.sweep experiment=fig9_small); the paper-size one is fig9.
 RESULTS = "runs/sweeps/fig9_small/results.parquet"
 OUT = "analysis/out"
+PAPER = False  # paper=true: no title, and a PDF beside the PNG (IEEE column widths)
 
 # %%
 from cdar.sweeps import figures as F
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
+PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
 df = df[df.planner == "mchs"].copy()
 df["rho"] = df["overlap"].round(2)
@@ -36,20 +38,27 @@ print(f"{len(df)} MCHS runs; rho = {sorted(df.rho.unique().tolist())}")
 # %%
 fig, missing = F.line_figure(
     df,
-    ["mc_makespan", "exec_time", "conflict_proportion", "handoffs", "fc_makespan"],
+    [
+        "mc_makespan",
+        "exec_time" if F.available(df, ["exec_time"])[0] else "fc_makespan",
+        "conflict_proportion",
+        "handoffs",
+    ],
     hue="rho",
     title="Fig. 9: MCHS over rho, D = 0.3",
+    paper=PAPER,
 )
 if missing:
     print("not in this table (run with an executor to get them):", ", ".join(missing))
-print("wrote", F.save(fig, OUT, "fig9.png"))
+print("wrote", F.save(fig, OUT, "fig9.png", PAPER))
 F.show(fig)
 
 # %% [markdown]
-# Execution time (or its FC estimate) against rho, averaged over n: the "U".
+# Execution time (or its FC estimate) against rho, one line per n (the instances of different n are
+# not averaged together): the "U".
 
 # %%
 metric = "exec_time" if "exec_time" not in missing else "fc_makespan"
-fig2, _ = F.line_figure(df.assign(all="all n"), [metric], hue="all", x="rho", title=f"{metric} over rho")
-print(F.summarize(df, metric, ["rho"])[["rho", "mean", "std", "count"]].to_string(index=False))
-print("wrote", F.save(fig2, OUT, "fig9_u.png"))
+fig2, _ = F.line_figure(df, [metric], hue="n", x="rho", title=f"Fig. 9: MCHS {metric} over rho, D = 0.3", paper=PAPER)
+print(F.summarize(df, metric, ["n", "rho"])[["n", "rho", "mean", "lo", "hi", "count", "runs"]].to_string(index=False))
+print("wrote", F.save(fig2, OUT, "fig9_u.png", PAPER))

@@ -1,25 +1,31 @@
-"""What the notebooks of ``analysis/`` compute: per-point means and spreads, line plots, claim checks.
+"""What the notebooks of ``analysis/`` draw and compute: per-point means with intervals, line figures.
 
-A sweep table (:mod:`cdar.sweeps.store`) has one row per job. A point of a
-paper figure is the mean over the instances (seeds) of one (planner, n, D, rho)
-that finished, as in the paper ("each data point is the average of 20 test
-cases except for unfinished trials", Sec. VI); the spread is their standard
-deviation, and the success rate counts the unfinished ones.
+A sweep table (:mod:`cdar.sweeps.store`) has one row per job. A point of a paper figure is the
+mean over the instances (seeds) of one (planner, n, D, rho) that finished, as in the paper ("each
+data point is the average of 20 test cases except for unfinished trials", Sec. VI). Its band is
+the 95 % bootstrap interval of that mean (:mod:`cdar.sweeps.stats`): it lies between the smallest
+and the largest value, so it never goes below zero for a metric that cannot. Every figure has a
+success panel (runs solved over runs, per point, the count written beside each point that missed
+some), and a point whose mean is over fewer than all its runs is drawn hollow.
 
-Columns filled by an executor (``exec_time``, ``conflict_proportion``...) are
-absent or null in sweeps run with ``executor=none``: :func:`available` tells
-which metrics a table has, and every plot or claim that needs a missing one
-says so instead of failing.
+Every line takes its planner's colour and marker (:mod:`cdar.viz.style`); planning time is drawn
+on a log axis. Figures are laid out at IEEE column widths with fonts of 7 pt or more; the paper
+preset (``paper=true`` on a notebook's command line, ``PAPER = True`` in Jupyter) leaves out the
+title (a paper's caption says it) and writes a PDF beside the PNG.
+
+Columns filled by an executor (``exec_time``, ``conflict_proportion``...) are absent or null in
+sweeps run with ``executor=none``: :func:`available` tells which metrics a table has, and every
+plot or claim that needs a missing one says so instead of failing.
 
 >>> import pandas as pd
 >>> df = pd.DataFrame({"planner": ["mchs"] * 3 + ["greedy"] * 3, "n": [10, 10, 20] * 2,
 ...                    "status": ["success"] * 5 + ["timeout"], "mc_makespan": [6, 8, 12, 9, 9, None]})
->>> summarize(df, "mc_makespan", ["planner", "n"])[["planner", "n", "mean", "std", "count", "runs"]]
-  planner   n  mean       std  count  runs
-0  greedy  10   9.0  0.000000      2     2
-1  greedy  20   NaN       NaN      0     1
-2    mchs  10   7.0  1.414214      2     2
-3    mchs  20  12.0       NaN      1     1
+>>> summarize(df, "mc_makespan", ["planner", "n"])[["planner", "n", "mean", "lo", "hi", "count", "runs"]]
+  planner   n  mean   lo   hi  count  runs
+0  greedy  10   9.0  9.0  9.0      2     2
+1  greedy  20   NaN  NaN  NaN      0     1
+2    mchs  10   7.0  6.0  8.0      2     2
+3    mchs  20  12.0  NaN  NaN      1     1
 >>> available(df, ["mc_makespan", "exec_time"])
 (['mc_makespan'], ['exec_time'])
 """
@@ -30,10 +36,16 @@ import sys
 from pathlib import Path
 from typing import Iterable, Optional, Sequence
 
+import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator, NullFormatter
+
+from cdar.sweeps.stats import mean_ci
+from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
 
 #: Metric column -> axis label. exec_* and conflict_proportion come from an executor (cdar.executors).
 LABELS = {
@@ -45,17 +57,21 @@ LABELS = {
     "buffer_moves": "buffer moves",
     "handoffs": "handoffs",
     "n_actions": "actions",
-    "success_rate": "success rate",
+    "success_rate": "solved / runs",
+    "fc_lower_bound": "proven FC lower bound (s)",
 }
+#: x column -> axis label.
+X_LABELS = {"n": "number of objects n", "rho": "overlap ratio rho", "D": "density D"}
+#: Metrics drawn on a log axis: they span orders of magnitude between planners.
+LOG_METRICS = ("plan_time",)
+#: The command-line options of the notebooks (``NAME=true``), beside their positional parameters.
+OPTIONS = ("paper",)
+#: Panels per row of a figure without ``panel`` (a page-wide figure of three panels a row).
+PANELS_PER_ROW = 3
 
-#: Display names of the planners (the paper's names).
-PLANNER_NAMES = {
-    "mchs": "MCHS",
-    "fchs": "FCHS",
-    "split": "Single-MCHS-Split",
-    "greedy": "Greedy",
-    "single": "Single-arm MCHS",
-}
+
+def _is_option(arg: str) -> bool:
+    return arg.partition("=")[0] in OPTIONS and "=" in arg
 
 
 def script_args(*defaults: str) -> list[str]:
@@ -81,7 +97,7 @@ def script_args(*defaults: str) -> list[str]:
         return ",".join(p if Path(p).is_absolute() else str(root / p) for p in value.split(","))
 
     defaults = tuple(rooted(d) for d in defaults)
-    argv = sys.argv[1:]
+    argv = [a for a in sys.argv[1:] if not _is_option(a)]
     # A running IPython shell, not merely an imported module (running a notebook imports ipykernel in the caller).
     ipython = sys.modules.get("IPython")
     in_kernel = ipython is not None and ipython.get_ipython() is not None
@@ -109,27 +125,99 @@ def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list
     return have, missing
 
 
-def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
-    """Mean, std and count of ``metric`` over the successful runs of each group; ``runs`` counts all.
+def option(name: str, default: bool) -> bool:
+    """The notebook option ``name``: ``NAME=true`` / ``NAME=false`` on a script's command line,
+    else ``default`` (the parameters cell's value, which papermill may have set).
 
-    ``metric="success_rate"`` gives the share of runs with ``status == "success"`` instead.
+    >>> import sys; argv, sys.argv = sys.argv, ["fig8.py", "r.parquet", "out", "paper=true"]
+    >>> option("paper", False), script_args("x", "y")[:2]
+    (True, ['r.parquet', 'out'])
+    >>> sys.argv = argv
+    """
+    for arg in sys.argv[1:]:
+        key, _, value = arg.partition("=")
+        if key == name and _is_option(arg):
+            if value.lower() not in ("true", "false"):
+                raise SystemExit(f"error: {arg}: {name} must be true or false")
+            return value.lower() == "true"
+    return bool(default)
+
+
+def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
+    """Mean, std, the bootstrap interval of the mean (``lo``, ``hi``) and ``count`` of ``metric``
+    over the successful runs of each group; ``runs`` counts all.
+
+    ``metric="success_rate"`` gives the share of runs with ``status == "success"`` as ``mean``
+    and the successful runs as ``count`` (no interval).
     """
     by = list(by)
     ok = df["status"] == "success"
+    keys = [df[b] for b in by]
     runs = df.groupby(by, dropna=False).size().rename("runs")
     if metric == "success_rate":
-        rate = ok.groupby([df[b] for b in by], dropna=False).mean().rename("mean")
-        out = pd.concat([rate, runs], axis=1)
-        out["std"], out["count"] = np.nan, out["runs"]
+        out = pd.concat([ok.groupby(keys, dropna=False).mean().rename("mean"), runs], axis=1)
+        out["std"], out["lo"], out["hi"] = np.nan, np.nan, np.nan
+        out["count"] = ok.groupby(keys, dropna=False).sum().astype(int)
         return out.reset_index()
     vals = pd.to_numeric(df[metric], errors="coerce").where(ok)
-    g = vals.groupby([df[b] for b in by], dropna=False)
+    g = vals.groupby(keys, dropna=False)
+    ci = g.agg(lambda v: mean_ci(v.dropna()))
     out = pd.concat([g.mean().rename("mean"), g.std().rename("std"), g.count().rename("count"), runs], axis=1)
+    out["lo"] = [c[0] for c in ci]
+    out["hi"] = [c[1] for c in ci]
     return out.reset_index()
 
 
 def _fmt(v) -> str:
     return f"{v:g}" if isinstance(v, (int, float, np.integer, np.floating)) else str(v)
+
+
+def _layout(n_metrics: int, n_panels: int, panel: Optional[str]) -> tuple[int, int, float, float]:
+    """(rows, columns, width, height) in inches: rows of metrics by panel values, or wrapped metrics."""
+    if panel:
+        rows, cols = n_metrics, n_panels
+    else:
+        cols = min(PANELS_PER_ROW, n_metrics)
+        rows = -(-n_metrics // cols)
+    width = SINGLE_COLUMN if cols == 1 else DOUBLE_COLUMN
+    height = 0.55 + rows * min(0.8 * width / cols, 1.5 if panel else 1.9)
+    return rows, cols, width, height
+
+
+def _draw_point_set(ax, line: pd.DataFrame, x: str, style: dict, metric: str, gid: str) -> None:
+    """One line: the means, hollow where over fewer than all runs, and the interval as a band."""
+    line = line.dropna(subset=["mean"]).sort_values(x)
+    if not len(line):
+        return
+    common = dict(color=style["color"], marker=style["marker"], linestyle=style["linestyle"])
+    ax.plot(line[x], line["mean"], markerfacecolor=style["color"], gid=f"line-{gid}", **common)
+    short = line[line["count"] < line["runs"]]
+    if metric != "success_rate" and len(short):
+        ax.plot(
+            short[x],
+            short["mean"],
+            linestyle="",
+            marker=style["marker"],
+            color=style["color"],
+            markerfacecolor="white",
+            zorder=3,
+            gid=f"partial-{gid}",
+        )
+    if metric == "success_rate":
+        for _, p in short.iterrows():
+            ax.annotate(
+                f"{int(p['count'])}/{int(p['runs'])}",
+                (p[x], p["mean"]),
+                xytext=(3, -3),
+                textcoords="offset points",
+                fontsize=RC["legend.fontsize"],
+                color=style["color"],
+                va="top",
+                gid=f"count-{gid}",
+            )
+        return
+    lo, hi = line["lo"].fillna(line["mean"]), line["hi"].fillna(line["mean"])
+    ax.fill_between(line[x], lo, hi, color=style["color"], alpha=0.18, linewidth=0, gid=f"band-{gid}")
 
 
 def line_figure(
@@ -139,58 +227,68 @@ def line_figure(
     x: str = "n",
     panel: Optional[str] = None,
     title: str = "",
+    paper: bool = False,
 ) -> tuple[Figure, list[str]]:
-    """One column per metric (one row per value of ``panel``): the mean against ``x``, one line per
-    ``hue`` value, with a band of one standard deviation. Returns (figure, metrics it had to leave out)."""
+    """The means of ``metrics`` against ``x``, one line per ``hue`` value (its fixed style), with
+    their 95 % bootstrap bands, a success panel first. Without ``panel`` the metrics wrap three to
+    a row; with it, one row per metric and one column per value of ``panel``. ``paper`` leaves
+    the title out. Returns (figure, metrics it had to leave out).
+    """
     have, missing = available(df, metrics)
+    have = ["success_rate", *[m for m in have if m != "success_rate"]]
     panels = sorted(df[panel].dropna().unique()) if panel else [None]
-    ncols = max(1, len(have))
-    fig = Figure(figsize=(3.6 * ncols, 2.9 * len(panels)), layout="constrained")
-    axes = np.atleast_2d(fig.subplots(len(panels), ncols, squeeze=False))
-    for i, p in enumerate(panels):
-        sub = df if p is None else df[df[panel] == p]
-        for j, m in enumerate(have):
+    rows, cols, width, height = _layout(len(have), len(panels), panel)
+    styles = hue_styles(hue, df[hue].dropna().unique().tolist() if hue in df else [])
+    with matplotlib.rc_context(RC):
+        fig = Figure(figsize=(width, height), layout="constrained")
+        axes = np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
+        cells = (
+            [(i, j, m, p) for i, m in enumerate(have) for j, p in enumerate(panels)]
+            if panel
+            else [(k // cols, k % cols, m, None) for k, m in enumerate(have)]
+        )
+        for i, j, m, p in cells:
             ax = axes[i, j]
-            s = summarize(sub, m, [hue, x])
+            sub = df if p is None else df[df[panel] == p]
+            s = summarize(sub, m, [hue, x]) if len(sub) else pd.DataFrame(columns=[hue, x, "mean"])
             for h, line in s.groupby(hue, sort=True):
-                line = line.sort_values(x)
-                label = PLANNER_NAMES.get(h, _fmt(h)) if hue == "planner" else f"{hue}={_fmt(h)}"
-                ax.plot(line[x], line["mean"], marker="o", ms=3, label=label)
-                if line["std"].notna().any():
-                    ax.fill_between(
-                        line[x], line["mean"] - line["std"].fillna(0), line["mean"] + line["std"].fillna(0), alpha=0.2
-                    )
-            ax.set_xlabel("number of objects" if x == "n" else x)
-            ax.set_ylabel(LABELS.get(m, m))
-            if p is not None:
-                ax.set_title(f"{panel} = {_fmt(p)}", fontsize=9)
+                _draw_point_set(ax, line, x, styles[h], m, str(h))
+            if m in LOG_METRICS:
+                ax.set_yscale("log")
+                ax.yaxis.set_minor_formatter(NullFormatter())
+            if m == "success_rate":
+                ax.set_ylim(-0.05, 1.08)
+            if (i + 1) * cols + j >= len(cells):  # the lowest panel of its column
+                ax.set_xlabel(X_LABELS.get(x, x))
+            ax.set_ylabel(LABELS.get(m, m) if j == 0 or not panel else "")
+            if p is not None and i == 0:
+                ax.set_title(f"{panel} = {_fmt(p)}")
             ax.grid(alpha=0.3)
             if x == "n":
                 ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        if have:
-            axes[i, 0].legend(fontsize=7)
-    if not have:
-        axes[0, 0].text(0.5, 0.5, "no metric of this figure in the table", ha="center", va="center")
-        axes[0, 0].set_axis_off()
-    note = f"   (missing: {', '.join(missing)})" if missing else ""
-    fig.suptitle(f"{title}{note}", fontsize=10)
+        for k in range(len(cells), rows * cols):
+            axes[k // cols, k % cols].set_axis_off()
+        handles = [
+            Line2D([], [], color=st["color"], marker=st["marker"], linestyle=st["linestyle"], label=st["label"])
+            for st in styles.values()
+        ]
+        handles += [
+            Line2D(
+                [],
+                [],
+                color="#555555",
+                marker="o",
+                markerfacecolor="white",
+                linestyle="",
+                label="mean of fewer than all runs",
+            ),
+            Patch(color="#555555", alpha=0.18, label="95% CI of the mean"),
+        ]
+        fig.legend(handles=handles, loc="outside upper center", ncol=min(len(handles), 5), frameon=False)
+        if not paper:
+            note = f"   (missing: {', '.join(missing)})" if missing else ""
+            fig.suptitle(f"{title}{note}")
     return fig, missing
-
-
-def relative_saving(df: pd.DataFrame, metric: str, ours: str, other: str, by: Sequence[str] = ("n",)) -> pd.DataFrame:
-    """``1 - mean(ours) / mean(other)`` of ``metric`` per group (successful runs only): 0.1 = 10% less.
-
-    >>> df = pd.DataFrame({"planner": ["mchs", "split"] * 2, "n": [10, 10, 20, 20], "status": "success",
-    ...                    "exec_time": [90.0, 100.0, 150.0, 200.0]})
-    >>> relative_saving(df, "exec_time", "mchs", "split")["saving"].round(3).tolist()
-    [0.1, 0.25]
-    """
-    s = summarize(df[df.planner.isin([ours, other])], metric, ["planner", *by])
-    wide = s.pivot_table(index=list(by), columns="planner", values="mean")
-    if ours not in wide or other not in wide:
-        return pd.DataFrame(columns=[*by, "saving"])
-    wide["saving"] = 1 - wide[ours] / wide[other]
-    return wide.reset_index()[[*by, "saving"]].dropna()
 
 
 def show(fig: Figure):
@@ -205,13 +303,19 @@ def show(fig: Figure):
     return Image(figure_png(fig))
 
 
-def save(fig: Figure, out_dir: str | Path, name: str) -> Path:
-    """Write ``fig`` as ``out_dir/name`` (PNG, atomically); the path."""
+def save(fig: Figure, out_dir: str | Path, name: str, paper: bool = False) -> str:
+    """Write ``fig`` as ``out_dir/name`` (PNG at :data:`~cdar.viz.style.SCREEN_DPI`, atomically), and
+    with ``paper`` as a PDF of the same stem too; the paths written, joined with " and "."""
     from cdar.viz import save_figure
 
     path = Path(out_dir) / name
-    save_figure(fig, path)
-    return path
+    written = [path]
+    with matplotlib.rc_context(RC):
+        save_figure(fig, path, dpi=SCREEN_DPI)
+        if paper:
+            written.append(path.with_suffix(".pdf"))
+            save_figure(fig, written[-1], fmt="pdf")
+    return " and ".join(map(str, written))
 
 
 def markdown_table(df: pd.DataFrame) -> str:

@@ -667,16 +667,17 @@ def _timeline_axes(ax: Axes, plan: Plan, kinds: set, hatched: bool, faulty: bool
 
 
 # -- output ----------------------------------------------------------------
-def figure_png(fig: Figure, dpi: int = PNG_DPI) -> bytes:
-    """The PNG bytes of ``fig``."""
+def figure_png(fig: Figure, dpi: int = PNG_DPI, fmt: str = "png") -> bytes:
+    """The bytes of ``fig`` as a PNG (or as ``fmt``, any format of matplotlib's ``savefig``: ``"pdf"``)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format=fmt, dpi=dpi)
     return buf.getvalue()
 
 
-def save_figure(fig: Figure, path: PathLike, dpi: int = PNG_DPI) -> None:
-    """Write ``fig`` as a PNG at ``path``, atomically (temporary file in the same folder, then rename).
+def save_figure(fig: Figure, path: PathLike, dpi: int = PNG_DPI, fmt: str = "png") -> None:
+    """Write ``fig`` as a PNG (or as ``fmt``) at ``path``, atomically (temporary file in the same
+    folder, then rename).
 
-    The folder is created if missing; the file is PNG whatever its suffix.
+    The folder is created if missing; the file is of ``fmt`` whatever its suffix.
     """
-    atomic_write_bytes(path, figure_png(fig, dpi))
+    atomic_write_bytes(path, figure_png(fig, dpi, fmt))
