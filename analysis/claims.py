@@ -34,6 +34,7 @@ RESULTS = (
 OUT = "analysis/out"
 
 # %%
+import sys
 from pathlib import Path
 
 from cdar.errors import CdarError
@@ -50,8 +51,9 @@ for p in paths:
 try:
     by_figure, notes = C.experiments_by_figure({p: F.load(p) for p in paths if Path(p).exists()})
     cells = C.cell_table(by_figure)
-except CdarError as e:
-    raise SystemExit(f"error: {e}") from None
+except CdarError as e:  # bad input: one line, exit code 2, nothing written
+    print(f"error: {e}", file=sys.stderr)
+    raise SystemExit(2) from None
 for note in notes:
     print(note)
 

@@ -31,23 +31,30 @@ from cdar.sweeps import stats as S
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
-df = df[df.planner.isin(["mchs", "single"]) & (df.overlap.round(3) == 1.0)]
+df, left_out = S.select(df[df.planner.isin(["mchs", "single"])], overlap=1.0)
+print(left_out or "all rows are of rho = 1")
 print(f"{len(df)} runs at rho = 1 of {sorted(df.planner.unique())}")
 
 # %%
+time_metric, lacking = F.exec_or_fc(df)
 fig, missing = F.line_figure(
     df,
     [
         "mc_makespan",
-        "exec_time" if F.available(df, ["exec_time"])[0] else "fc_makespan",
+        time_metric,
         "conflict_proportion",
         "plan_time",
     ],
     title="Fig. 11: rho = 1, dual-arm MCHS vs single-arm",
     paper=PAPER,
 )
+missing = lacking + missing
 if missing:
-    print("not in this table (run with an executor to get them):", ", ".join(missing))
+    print(
+        "not in this table (run with an executor to get them):",
+        ", ".join(missing),
+        lacking and "(FC makespan drawn instead)",
+    )
 print("wrote", F.save(fig, OUT, "fig11.png", PAPER))
 F.show(fig)
 

@@ -27,11 +27,13 @@ PAPER = False  # paper=true: no title, and a PDF beside the PNG (IEEE column wid
 
 # %%
 from cdar.sweeps import figures as F
+from cdar.sweeps import stats as S
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
-df = df[df.planner.isin(["fchs", "mchs"])]
+df, left_out = S.select(df[df.planner.isin(["fchs", "mchs"])], overlap=0.5, density=0.3)  # the paper's cell
+print(left_out or "all rows are of rho = 0.5, D = 0.3")
 print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna().unique().tolist())}")
 
 # %% [markdown]

@@ -31,21 +31,27 @@ from cdar.sweeps import stats as S
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
-df = df[df.planner.isin(["mchs", "split", "greedy"])].copy()
-df["D"] = df["density"].round(2)
+df, left_out = S.select(df[df.planner.isin(["mchs", "split", "greedy"])], overlap=0.5)  # the paper's rho
+print(left_out or "all rows are of rho = 0.5")
+df = df.assign(D=df["density"].round(2))
 print(f"{len(df)} runs; D = {sorted(df.D.unique().tolist())}; planners {sorted(df.planner.unique())}")
 
 # %%
+time_metric, lacking = F.exec_or_fc(df)
 fig, missing = F.line_figure(
     df,
-    ["exec_time" if F.available(df, ["exec_time"])[0] else "fc_makespan", "mc_makespan", "buffer_moves", "plan_time"],
+    [time_metric, "mc_makespan", "buffer_moves", "plan_time"],
     panel="D",
     title="Fig. 8: algorithms over density, rho = 0.5",
     paper=PAPER,
 )
-missing = F.available(df, ["exec_time"])[1] + missing
+missing = lacking + missing
 if missing:
-    print("not in this table (run with an executor to get them):", ", ".join(missing), "(FC makespan drawn instead)")
+    print(
+        "not in this table (run with an executor to get them):",
+        ", ".join(missing),
+        lacking and "(FC makespan drawn instead)",
+    )
 print("wrote", F.save(fig, OUT, "fig8.png", PAPER))
 F.show(fig)
 
@@ -55,7 +61,7 @@ F.show(fig)
 # intervals (`cdar.sweeps.stats`).
 
 # %%
-metric = "exec_time" if "exec_time" not in missing else "fc_makespan"
+metric = time_metric
 for base in ("split", "greedy"):
     s = S.compare(df, metric, "mchs", base, by=("D", "n"))
     print(f"MCHS vs {base} ({metric}; a = mchs, b = {base}):")

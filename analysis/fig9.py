@@ -27,20 +27,24 @@ PAPER = False  # paper=true: no title, and a PDF beside the PNG (IEEE column wid
 
 # %%
 from cdar.sweeps import figures as F
+from cdar.sweeps import stats as S
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 PAPER = F.option("paper", PAPER)
 df = F.load(RESULTS)
-df = df[df.planner == "mchs"].copy()
-df["rho"] = df["overlap"].round(2)
+df = df[df.planner == "mchs"]
+df, left_out = S.one_table(df)  # rho = 1 runs on the 0.6 m square, rho < 1 on 0.9 x 0.6 m
+print(left_out or "all rows are on one table")
+df = df.assign(rho=df["overlap"].round(2))
 print(f"{len(df)} MCHS runs; rho = {sorted(df.rho.unique().tolist())}")
 
 # %%
+time_metric, lacking = F.exec_or_fc(df)
 fig, missing = F.line_figure(
     df,
     [
         "mc_makespan",
-        "exec_time" if F.available(df, ["exec_time"])[0] else "fc_makespan",
+        time_metric,
         "conflict_proportion",
         "handoffs",
     ],
@@ -48,8 +52,13 @@ fig, missing = F.line_figure(
     title="Fig. 9: MCHS over rho, D = 0.3",
     paper=PAPER,
 )
+missing = lacking + missing
 if missing:
-    print("not in this table (run with an executor to get them):", ", ".join(missing))
+    print(
+        "not in this table (run with an executor to get them):",
+        ", ".join(missing),
+        lacking and "(FC makespan drawn instead)",
+    )
 print("wrote", F.save(fig, OUT, "fig9.png", PAPER))
 F.show(fig)
 
@@ -58,7 +67,7 @@ F.show(fig)
 # not averaged together): the "U".
 
 # %%
-metric = "exec_time" if "exec_time" not in missing else "fc_makespan"
+metric = time_metric
 fig2, _ = F.line_figure(df, [metric], hue="n", x="rho", title=f"Fig. 9: MCHS {metric} over rho, D = 0.3", paper=PAPER)
 print(F.summarize(df, metric, ["n", "rho"])[["n", "rho", "mean", "lo", "hi", "count", "runs"]].to_string(index=False))
 print("wrote", F.save(fig2, OUT, "fig9_u.png", PAPER))

@@ -16,7 +16,7 @@ NOTEBOOKS = ["fig7", "fig8", "fig9", "fig11"]
 
 @pytest.fixture(scope="module")
 def fixture_sweep(tmp_path_factory):
-    """A tiny real sweep with every planner of the figures at three overlaps (executor none)."""
+    """A tiny real sweep with every planner of the figures at four overlaps (executor none)."""
     out = tmp_path_factory.mktemp("sweep")
     argv = [
         "experiment=fig8_small",
@@ -35,6 +35,27 @@ def fixture_sweep(tmp_path_factory):
     df = pd.read_parquet(out / "results.parquet")
     assert len(df) == 40 and (df[df.planner == "single"].status == "error").sum() == 6  # rho < 1
     return out / "results.parquet"
+
+
+#: Each figure's quick-start experiment cut to n in {5, 6} and 3 seeds, executed (kinematic).
+FIXTURE_GRIDS = {
+    "fig7": ["experiment.grid.instance.n=[5,6]"],
+    "fig8": ["experiment.grid.instance.n=[5,6]", "experiment.grid.instance.density=[0.2,0.4]"],
+    "fig9": ["experiment.grid.instance.n=[5,6]"],
+    "fig11": ["experiment.grid.instance.n=[5,6]"],
+}
+
+
+@pytest.fixture(scope="module")
+def figure_sweeps(tmp_path_factory):
+    """{figure: results.parquet} of each figure's own tiny sweep (its experiment, kinematic executor)."""
+    tables = {}
+    for name, grid in FIXTURE_GRIDS.items():
+        out = tmp_path_factory.mktemp(name)
+        argv = [f"experiment={name}_small", "progress=false", f"out={out}", "n_jobs=2", "planner.time_limit=5"]
+        assert sweep.main([*argv, *grid, "experiment.grid.instance.seed=range(0,3)"]) == 0
+        tables[name] = out / "results.parquet"
+    return tables
 
 
 def run_notebook(name, results, out, capsys):
@@ -66,22 +87,92 @@ def test_the_fchs_modes_notebook_prints_its_table_and_writes_its_png(fixture_swe
     assert all(float(r.split(" | ")[5]) >= 0.9 for r in rows)
 
 
-@pytest.mark.slow
-def test_claims_notebook_as_a_plain_script(fixture_sweep, tmp_path):
-    proc = subprocess.run(
-        [sys.executable, str(REPO / "analysis" / "claims.py"), str(fixture_sweep), str(tmp_path)],
+def run_claims(tables, out):
+    return subprocess.run(
+        [sys.executable, str(REPO / "analysis" / "claims.py"), ",".join(map(str, tables)), str(out)],
         capture_output=True,
         text=True,
         timeout=120,
     )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_each_figure_notebook_on_its_own_sweep_draws_fixed_styles_and_the_paper_pdf(
+    figure_sweeps, tmp_path, capsys, name
+):
+    text = run_notebook(name, figure_sweeps[name], tmp_path, capsys)
+    assert "not in this table" not in text  # executed: every metric of the figure is there
+    assert (tmp_path / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    sys.argv = [f"analysis/{name}.py", str(figure_sweeps[name]), str(tmp_path), "paper=true"]
+    try:
+        runpy.run_path(str(REPO / "analysis" / f"{name}.py"), run_name="__main__")
+    finally:
+        sys.argv = [sys.argv[0]]
+    assert (tmp_path / f"{name}.pdf").read_bytes()[:5] == b"%PDF-"
+    from PIL import Image
+
+    with Image.open(tmp_path / f"{name}.png") as im:
+        assert im.size[0] <= 1500  # a page-wide figure at 200 dpi, not a strip of panels
+
+
+@pytest.mark.slow
+def test_claims_are_read_per_figure_and_cell_with_counts_and_intervals(figure_sweeps, tmp_path):
+    proc = run_claims(figure_sweeps.values(), tmp_path)
     assert proc.returncode == 0, proc.stderr
-    claims = pd.read_csv(tmp_path / "claims.csv").set_index("claim")
-    assert (tmp_path / "claims.md").read_text().startswith("| claim | paper | cdar | note |")
-    steps = claims.loc["rho = 1, MCHS vs single-arm: fewer action steps"]
-    assert steps.paper == "50%" and steps.cdar.endswith("%")  # computed from the fixture's rho = 1 runs
-    assert claims.loc["rho = 1, MCHS: share of time an arm yields", "note"] == "needs conflict_proportion"
-    assert claims.loc["D = 0.3: fc_makespan over rho", "cdar"] != "n/a"  # three rho < 1 in the fixture
-    assert claims.loc["MCHS vs Split, rho = 0.5: less FC makespan (the stand-in)", "cdar"].endswith("%")
+    cells = pd.read_csv(tmp_path / "claims.csv")
+    assert set(cells.figure) == {"fig7", "fig8", "fig9", "fig11"}
+    # every figure's claims come from that figure's experiment alone
+    assert (cells.experiment == cells.figure + "_small").all()
+    compared = cells[cells.compared.notna() & cells.solved.notna()]
+    # one cell per row: a single D (and rho, and n) in each, with its success counts
+    assert compared.cell.str.count("D = ").eq(1).all() and compared.cell.str.contains("n = ").all()
+    assert compared.solved.str.fullmatch(r"\d+/3( vs \d+/3)?").all()
+    paired = cells.dropna(subset=["paired_saving"])
+    assert len(paired) and (paired.paired_lo <= paired.paired_hi).all()
+    assert paired.paired.str.contains(r"\[").any() and paired.unpaired.str.contains(r"\[").any()
+    text = (tmp_path / "claims.md").read_text()
+    assert (
+        text.startswith("# The paper's claims")
+        and "| claim | figure | experiment | paper | cdar | agreement | cause |" in text
+    )
+    assert "instances per point (paper: 20)" in text  # the protocol's difference is named as a cause
+    steps = cells[cells.claim.str.contains("50% of the single-arm")]
+    assert len(steps) == 2 and steps.agreement.notna().all()  # n = 5 and 6 at rho = 1
+
+
+@pytest.mark.slow
+def test_claims_from_another_figure_s_experiment_do_not_enter_the_u_over_rho(figure_sweeps, tmp_path):
+    # fig7's and fig8's sweeps hold MCHS at rho = 0.5, D = 0.3 too: the U reads fig9's rows alone
+    proc = run_claims([figure_sweeps["fig7"], figure_sweeps["fig8"], figure_sweeps["fig9"]], tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    cells = pd.read_csv(tmp_path / "claims.csv")
+    assert set(cells[cells.figure == "fig9"].experiment) == {"fig9_small"}
+
+
+@pytest.mark.slow
+def test_claims_refuse_to_pool_two_experiments_of_one_figure(figure_sweeps, fixture_sweep, tmp_path):
+    # fixture_sweep is of fig8_small too; a second fig8 experiment, renamed, is refused as well
+    other = pd.read_parquet(figure_sweeps["fig8"]).assign(experiment="fig8")
+    renamed = tmp_path / "fig8.parquet"
+    other.to_parquet(renamed)
+    for tables in ([figure_sweeps["fig8"], fixture_sweep], [figure_sweeps["fig8"], renamed]):
+        proc = run_claims(tables, tmp_path / "out")
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr + proc.stdout
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: ") and "both fig8 experiments" in lines[0]
+        assert not (tmp_path / "out" / "claims.md").exists()
+
+
+@pytest.mark.slow
+def test_claims_refuse_an_experiment_of_two_code_versions(figure_sweeps, tmp_path):
+    df = pd.read_parquet(figure_sweeps["fig11"])
+    df.loc[df.index[:2], "code_hash"] = "0123456789ab"
+    mixed = tmp_path / "mixed.parquet"
+    df.to_parquet(mixed)
+    proc = run_claims([mixed], tmp_path / "out")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("error: ") and "2 versions of the code" in proc.stderr
 
 
 def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
@@ -102,7 +193,7 @@ def test_each_notebook_defaults_to_its_quick_start_sweep():
         assert f'RESULTS = "runs/sweeps/{name}_small/results.parquet"' in source
     claims = jupytext.read(REPO / "analysis" / "claims.py")
     source = next(c.source for c in claims.cells if "parameters" in c.metadata.get("tags", []))
-    assert all(f"runs/sweeps/{name}_small/results.parquet" in source for name in ("fig8", "fig9", "fig11"))
+    assert all(f"runs/sweeps/{name}_small/results.parquet" in source for name in NOTEBOOKS)
 
 
 @pytest.mark.slow

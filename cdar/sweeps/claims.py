@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
-from cdar.sweeps.stats import compare, mean_ci
+from cdar.sweeps.stats import compare, mean_ci, one_table
 
 #: The paper's protocol (Sec. VI): PyBullet execution, 300 s per instance, 20 instances per point.
 PAPER_EXECUTOR = "pybullet"
@@ -274,8 +274,8 @@ def claims_of(figure: str, df: pd.DataFrame) -> list[Claim]:
             ),
         ]
     if figure == "fig9":
-        hi, lo = _rho_ends(df[df["planner"] == "mchs"])
-        keep = lambda d: d[d["planner"] == "mchs"].assign(overlap=d["overlap"].round(3))  # noqa: E731
+        hi, lo = _rho_ends(one_table(df[df["planner"] == "mchs"])[0])
+        keep = lambda d: one_table(d[d["planner"] == "mchs"])[0]  # noqa: E731
         common = dict(column="overlap", by=("density", "n"), where=keep)
         return [
             Claim(
@@ -463,7 +463,7 @@ def _u_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
     """Fig. 9: a shallow U of execution time over rho, per n: the least mean inside the rho range,
     and both ends above it (paired on the seed)."""
     t = _exec_metric(df)
-    m = df[df.planner == "mchs"].assign(overlap=df["overlap"].round(3))
+    m = one_table(df[df.planner == "mchs"])[0]
     base = dict(claim=f"a shallow U of {t} over rho", figure="fig9", experiment=experiment, metric=t, paper="shallow U")
     rows = []
     for (d, n), g in m.groupby(["density", "n"]):

@@ -44,7 +44,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator, NullFormatter
 
-from cdar.sweeps.stats import mean_ci
+from cdar.sweeps.stats import check_cells, mean_ci
 from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
 
 #: Metric column -> axis label. exec_* and conflict_proportion come from an executor (cdar.executors).
@@ -143,6 +143,16 @@ def option(name: str, default: bool) -> bool:
     return bool(default)
 
 
+def exec_or_fc(df: pd.DataFrame) -> tuple[str, list[str]]:
+    """The time metric a figure draws: ``exec_time`` where an executor ran, else the FC makespan
+    standing in for it; and ``["exec_time"]`` in the second case (what the table lacks), else ``[]``.
+
+    >>> exec_or_fc(pd.DataFrame({"exec_time": [None], "fc_makespan": [3.0]}))
+    ('fc_makespan', ['exec_time'])
+    """
+    return ("exec_time", []) if available(df, ["exec_time"])[0] else ("fc_makespan", ["exec_time"])
+
+
 def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
     """Mean, std, the bootstrap interval of the mean (``lo``, ``hi``) and ``count`` of ``metric``
     over the successful runs of each group; ``runs`` counts all.
@@ -232,8 +242,11 @@ def line_figure(
     """The means of ``metrics`` against ``x``, one line per ``hue`` value (its fixed style), with
     their 95 % bootstrap bands, a success panel first. Without ``panel`` the metrics wrap three to
     a row; with it, one row per metric and one column per value of ``panel``. ``paper`` leaves
-    the title out. Returns (figure, metrics it had to leave out).
+    the title out. Rows of one point that differ in another instance column (two densities, two
+    table sizes) raise :class:`~cdar.sweeps.stats.MixedCell`: select the cell first
+    (:func:`~cdar.sweeps.stats.select`). Returns (figure, metrics it had to leave out).
     """
+    check_cells(df, [hue, x, *([panel] if panel else [])])  # a point is one cell's instances, never several
     have, missing = available(df, metrics)
     have = ["success_rate", *[m for m in have if m != "success_rate"]]
     panels = sorted(df[panel].dropna().unique()) if panel else [None]

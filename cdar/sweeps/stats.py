@@ -101,10 +101,44 @@ def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = Non
     groups = df.groupby(list(by), dropna=False) if by else [((), df)]
     for key, g in groups:
         for c in free:
-            if g[c].nunique(dropna=False) > 1:
-                where = ", ".join(f"{k} = {v}" for k, v in zip(by, np.atleast_1d(key)))
-                values = ", ".join(map(str, sorted(g[c].dropna().unique().tolist())))
-                raise MixedCell(f"the cell {where or '(all rows)'} holds rows of {c} = {values}: one cell at a time")
+            values = g[c].round(9) if pd.api.types.is_float_dtype(g[c]) else g[c]  # realised densities
+            if values.nunique() > 1:  # a row without the column (a killed job) fits any cell
+                where = ", ".join(
+                    f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in zip(by, np.atleast_1d(key))
+                )
+                shown = ", ".join(map(str, sorted(values.dropna().unique().tolist())))
+                raise MixedCell(f"the cell {where or '(all rows)'} holds rows of {c} = {shown}: one cell at a time")
+
+
+def select(df: pd.DataFrame, **values: float) -> tuple[pd.DataFrame, str]:
+    """The rows of ``df`` whose columns equal ``values`` (floats to 3 decimals), and a note of how
+    many rows of other cells were left out ("" when none).
+
+    >>> rows, note = select(pd.DataFrame({"overlap": [0.5, 0.5, 1.0]}), overlap=0.5)
+    >>> len(rows), note
+    (2, 'left out 1 row of other cells (overlap = 1)')
+    """
+    keep = pd.Series(True, index=df.index)
+    for column, value in values.items():
+        keep &= df[column].round(3) == round(value, 3)
+    out = df[~keep]
+    if not len(out):
+        return df[keep], ""
+    other = "; ".join(
+        f"{c} = {', '.join(f'{v:g}' for v in sorted(out[c].round(3).unique()) if v != round(values[c], 3))}"
+        for c in values
+        if (out[c].round(3) != round(values[c], 3)).any()
+    )
+    return df[keep], f"left out {len(out)} row{'s' * (len(out) != 1)} of other cells ({other})"
+
+
+def one_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str]:
+    """The rows on the table of the rho < 1 rows (the generators put rho = 1 on the 0.6 m square
+    and rho < 1 on 0.9 x 0.6 m), and :func:`select`'s note of the rows left out."""
+    partial = df[df["overlap"] < 1]
+    if not len(partial):
+        return df, ""
+    return select(df, width=float(partial["width"].mode().iloc[0]), height=float(partial["height"].mode().iloc[0]))
 
 
 def compare(
