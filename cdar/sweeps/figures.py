@@ -297,7 +297,7 @@ def line_figure(
             ),
             Patch(color="#555555", alpha=0.18, label="95% CI of the mean"),
         ]
-        fig.legend(handles=handles, loc="outside upper center", ncol=min(len(handles), 5), frameon=False)
+        fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), frameon=False)
         if not paper:
             note = f"   (missing: {', '.join(missing)})" if missing else ""
             fig.suptitle(f"{title}{note}")

@@ -54,6 +54,8 @@ def _resampled_means(x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def _interval(samples: np.ndarray) -> tuple[float, float]:
+    if np.isnan(samples).all():  # every resample's ratio undefined (a mean of zero)
+        return float("nan"), float("nan")
     tail = (1 - LEVEL) / 2 * 100
     lo, hi = np.nanpercentile(samples, [tail, 100 - tail])
     return float(lo), float(hi)

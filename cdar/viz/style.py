@@ -126,8 +126,12 @@ def hue_styles(hue: str, values: Sequence[Any]) -> dict[Any, dict[str, str]]:
     """
     if hue in ("planner", "mode"):  # in the order of PLANNER_STYLES, a planner's modes together
         order = list(PLANNER_STYLES)
-        rank = {
-            v: (order.index(str(v).split(" ")[0]) if str(v).split(" ")[0] in order else len(order), str(v))
+        rank = {  # a planner's exact mode first, then its other modes by name
+            v: (
+                order.index(str(v).split(" ")[0]) if str(v).split(" ")[0] in order else len(order),
+                str(v).partition(" ")[2] not in ("", "exact"),
+                str(v),
+            )
             for v in values
         }
         return {v: planner_style(v) for v in sorted(values, key=rank.__getitem__)}
