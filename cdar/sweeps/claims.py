@@ -39,8 +39,8 @@ PAPER_INSTANCES = 20
 FIGURES = ("fig7", "fig8", "fig9", "fig11")
 #: Causes known from measurements outside the sweep tables, per claim id.
 KNOWN_CAUSES = {
-    "fig11-exec": "with t_g = t_r = t_h = t_d the fixed pick and place time is most of each action, and "
-    "two arms overlap it fully; the kinematic executor (not PyBullet) also yields about twice as often",
+    "fig11-exec": "with t_g = t_r = t_h = t_d the fixed pick, place and handoff time is most of each action, "
+    "and two arms overlap it fully; the kinematic executor's yields are not PyBullet's",
 }
 
 
@@ -160,7 +160,7 @@ def _side(lo: float, hi: float, sign: int) -> str:
     return "not resolved (interval spans 0)"
 
 
-def _value(value: float, lo: float, hi: float, low: float, high: float) -> str:
+def _value(lo: float, hi: float, low: float, high: float) -> str:
     """Agreement with a claimed value, or range [low, high], from an interval."""
     if not (np.isfinite(lo) and np.isfinite(hi)):
         return "not resolved (no interval)"
@@ -352,7 +352,7 @@ def _compare_rows(claim: Claim, experiment: str, df: pd.DataFrame) -> list[dict]
         # a ratio's claimed direction is ratio > 1, i.e. saving < 0
         lo, hi, sign = r["paired_lo"], r["paired_hi"], -claim.sign if ratio else claim.sign
         if claim.value:
-            verdict = _value(r["paired_saving"], lo, hi, *claim.value)
+            verdict = _value(lo, hi, *claim.value)
         else:
             verdict = _side(lo, hi, sign)
         causes = []
@@ -443,7 +443,7 @@ def _yield_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
     for (d, n), g in ok.groupby(["density", "n"]):
         vals = g[g.status == "success"]["conflict_proportion"].dropna()
         lo, hi = mean_ci(vals)
-        verdict = _value(vals.mean(), lo, hi, 0.16, 0.20)
+        verdict = _value(lo, hi, 0.16, 0.20)
         rows.append(
             dict(
                 base,

@@ -65,8 +65,6 @@ PLANNER_STYLES: dict[str, dict[str, str]] = {
     "greedy": {"label": "Greedy", "color": "#E69F00", "marker": "v"},
     "single": {"label": "Single-arm MCHS", "color": "#CC79A7", "marker": "D"},
 }
-#: Display names of the planners, from :data:`PLANNER_STYLES`.
-PLANNER_NAMES = {k: v["label"] for k, v in PLANNER_STYLES.items()}
 #: A planner this table does not know: grey, so it never takes a known planner's colour.
 OTHER_STYLE = {"color": "#555555", "marker": "x"}
 #: Marker and line style of the planner modes the benchmarks run (with the planner's colour).
