@@ -42,7 +42,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import MaxNLocator, NullFormatter
+from matplotlib.ticker import FormatStrFormatter, LogLocator, MaxNLocator, NullFormatter
 
 from cdar.sweeps.stats import check_cells, mean_ci
 from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
@@ -194,6 +194,18 @@ def _layout(n_metrics: int, n_panels: int, panel: Optional[str]) -> tuple[int, i
     return rows, cols, width, height
 
 
+def _log_axis(ax, summary: pd.DataFrame) -> None:
+    """A log y axis labelled at 1, 2 and 5 times the powers of ten where its values span less than
+    two decades (else at the powers of ten), so that every panel has labels."""
+    ax.set_yscale("log")
+    values = summary[["mean", "lo", "hi"]].to_numpy(dtype=float) if len(summary) else np.array([])
+    values = values[np.isfinite(values) & (values > 0)]
+    if len(values) and values.max() / values.min() < 100:
+        ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def _draw_point_set(ax, line: pd.DataFrame, x: str, style: dict, metric: str, gid: str) -> None:
     """One line: the means, hollow where over fewer than all runs, and the interval as a band."""
     line = line.dropna(subset=["mean"]).sort_values(x)
@@ -267,8 +279,7 @@ def line_figure(
             for h, line in s.groupby(hue, sort=True):
                 _draw_point_set(ax, line, x, styles[h], m, str(h))
             if m in LOG_METRICS:
-                ax.set_yscale("log")
-                ax.yaxis.set_minor_formatter(NullFormatter())
+                _log_axis(ax, s)
             if m == "success_rate":
                 ax.set_ylim(-0.05, 1.08)
             if (i + 1) * cols + j >= len(cells):  # the lowest panel of its column
