@@ -69,7 +69,9 @@ text = "\n".join(
         "",
         f"Savings are `1 - mean(a) / mean(b)` (ratios `mean(a) / mean(b)`) with their {CI_NOTE}; "
         "*paired*: over the instances both a and b solved; *unpaired*: each over its own solved runs. "
-        "Agreement is read from the paired interval.",
+        "Agreement is read from the paired interval: a claimed value (or range) agrees when the interval "
+        "holds (or overlaps) it, a claimed direction when the interval lies on its side of zero "
+        "(*not resolved*: it spans 0).",
         "",
         "## Per claim",
         "",

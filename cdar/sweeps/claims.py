@@ -10,8 +10,9 @@ cells pooled together.
 A comparison (MCHS against Greedy, say) is given paired (over the instances both planners solved)
 and unpaired (each planner's mean over the runs it solved, as the figures plot them), each with
 its 95 % bootstrap interval (:mod:`cdar.sweeps.stats`) and the success counts. Agreement is read
-from the paired interval: a claimed value inside it agrees; a claimed direction agrees when the
-interval lies on its side of zero, and is *not resolved* when the interval spans zero. The cause
+from the paired interval: a claimed value (or range) agrees when the interval holds (or overlaps)
+it; a claimed direction agrees when the interval lies on its side of zero, and is *not resolved*
+when the interval spans zero. The cause
 column says why a cell does not agree, from the data (too few instances, an interval too wide,
 one planner failing on the hard instances) and from the experiment's protocol against the paper's
 (executor, planning budget, instances per point).
