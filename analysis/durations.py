@@ -17,11 +17,11 @@
 # The `fig11_durations` and `fig8_durations` experiments execute the same plans under four
 # timings (row `tag`): `paper` (t_grasp = t_release = t_handoff = t_d at 0.5 m/s, the paper's
 # metric), `ur5e` (measured on the PyBullet UR5e arms), `durations` (the UR5e durations at the
-# paper's speed) and `speed` (the paper's durations at the UR5e speed). Per timing and cell, on
-# the instances that every compared planner solved and executed (paired), this prints the
-# saving of the first planner against each other one in execution time and in FC makespan (the
-# same timing without the arms' conflicts), with a 95 % bootstrap interval over the paired
-# instances, beside the step ratio and the first planner's yield share.
+# paper's speed) and `speed` (the paper's durations at the UR5e speed). Per timing and cell, this
+# prints MCHS's saving against each other planner in execution time and in FC makespan (the same
+# timing without the arms' conflicts), paired on the instances both planners solved and executed
+# (`cdar.sweeps.stats.compare`, with its bootstrap interval), beside the step ratio and MCHS's
+# yield share.
 # Run as a script: `python analysis/durations.py RESULTS OUT_DIR` (one sweep table). Writes
 # `durations.md` and `durations.csv`.
 
@@ -32,11 +32,12 @@ OUT = "analysis/out"
 # %%
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from cdar.formats import atomic_write_bytes
 from cdar.sweeps import figures as F
+from cdar.sweeps import stats
+from cdar.sweeps.claims import pct
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 df = F.load(RESULTS)
@@ -50,65 +51,61 @@ if unknown:
     raise SystemExit(f"error: {RESULTS} has rows tagged {unknown}: not a durations experiment")
 OURS = "mchs"
 OTHERS = [p for p in ("single", "split", "greedy") if p in set(df.planner)]
-# Cells by the generator's settings (the realised density of an instance differs in the last digits).
-CELL = [c for c in ("instance.density", "instance.n") if df[c].nunique() > 1] or ["instance.n"]
+# A cell: the generator's density (where the grid has several) and n.
+CELL = ["density", "n"] if df["instance.density"].nunique() > 1 else ["n"]
+df["density"] = df["instance.density"]
+# Execution time counts only where the execution succeeded.
+df["exec_time"] = df["exec_time"].where(df["exec_success"] == True)  # noqa: E712 - a nullable column
 print(f"{EXPERIMENT}: {len(df)} runs, timings {sorted(df.tag.unique())}, {OURS} against {OTHERS}, cells by {CELL}")
 
 
 # %%
-def bootstrap_ci(ours: np.ndarray, other: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
-    """95 % percentile interval of ``1 - sum(ours) / sum(other)`` over resampled paired instances."""
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(ours), size=(reps, len(ours)))
-    savings = 1 - ours[idx].sum(axis=1) / other[idx].sum(axis=1)
-    lo, hi = np.percentile(savings, [2.5, 97.5])
-    return float(lo), float(hi)
-
-
-def paired(df: pd.DataFrame, other: str) -> pd.DataFrame:
-    """One row per timing and cell: ``OURS`` against ``other`` on the instances both executed."""
-    done = df[(df.status == "success") & (df.exec_success == True)]  # noqa: E712 - a nullable column
-    key = ["tag", *CELL, "instance.seed"]
-    both = done[done.planner == OURS].merge(done[done.planner == other], on=key, suffixes=("_a", "_b"))
-    runs = df[df.planner == OURS].groupby(["tag", *CELL]).size()
+def durations_table(df: pd.DataFrame, other: str) -> pd.DataFrame:
+    """One row per timing and cell: ``OURS`` against ``other``, paired on the instances both executed."""
+    by = ["tag", *CELL]
+    done = df[(df.status == "success") & df.exec_time.notna()]
+    execution = stats.compare(df, "exec_time", OURS, other, by=by)
+    fc = stats.compare(
+        df.assign(fc_makespan=df.fc_makespan.where(df.exec_time.notna())), "fc_makespan", OURS, other, by=by
+    )
+    steps = stats.compare(
+        df.assign(mc_makespan=df.mc_makespan.where(df.exec_time.notna())), "mc_makespan", OURS, other, by=by
+    )
+    ours = done[done.planner == OURS]
+    share = ((ours.exec_yield0 + ours.exec_yield1) / (2 * ours.exec_time)).groupby([ours[c] for c in by]).mean()
     rows = []
-    for (tag, *cell), g in both.groupby(["tag", *CELL]):
-        ex_a, ex_b = g.exec_time_a.to_numpy(float), g.exec_time_b.to_numpy(float)
-        fc_a, fc_b = g.fc_makespan_a.to_numpy(float), g.fc_makespan_b.to_numpy(float)
-        lo, hi = bootstrap_ci(ex_a, ex_b)
-        yield_share = ((g.exec_yield0_a + g.exec_yield1_a) / (2 * g.exec_time_a)).mean()
+    for e, f, s in zip(execution.itertuples(), fc.itertuples(), steps.itertuples()):
+        key = tuple(getattr(e, c) for c in by)
         rows.append(
             {
-                "timing": tag,
-                **{c.removeprefix("instance."): v for c, v in zip(CELL, cell)},
+                "timing": key[0],
+                **dict(zip(CELL, key[1:])),
                 "vs": other,
-                "paired": f"{len(g)}/{runs.get((tag, *cell), 0)}",
-                "step ratio": round(float((g.mc_makespan_a / g.mc_makespan_b).mean()), 3),
-                "FC saving": f"{1 - fc_a.sum() / fc_b.sum():.1%}",
-                "execution saving": f"{1 - ex_a.sum() / ex_b.sum():.1%}",
-                "95% CI": f"[{lo:.1%}, {hi:.1%}]",
-                f"{OURS} yield share": f"{yield_share:.1%}",
+                "paired": f"{e.pairs}/{e.runs_a}",
+                "step ratio": round(1 - s.paired_saving, 3),
+                "FC saving": pct(f.paired_saving, f.paired_lo, f.paired_hi),
+                "execution saving": pct(e.paired_saving, e.paired_lo, e.paired_hi),
+                f"{OURS} yield share": pct(share.get(key, float("nan"))),
             }
         )
     out = pd.DataFrame(rows)
     if len(out):
         out["timing"] = pd.Categorical(out.timing, TIMINGS, ordered=True)
-        cells = [c.removeprefix("instance.") for c in CELL]
-        out = out.sort_values(["vs", *cells[:-1], "timing", cells[-1]]).reset_index(drop=True)
+        out = out.sort_values(["vs", *CELL[:-1], "timing", CELL[-1]]).reset_index(drop=True)
     return out
 
 
-table = pd.concat([paired(df, other) for other in OTHERS], ignore_index=True)
+table = pd.concat([durations_table(df, other) for other in OTHERS], ignore_index=True)
 print(F.markdown_table(table))
 
 # %%
 out = Path(OUT)
 out.mkdir(parents=True, exist_ok=True)
 head = (
-    f"{EXPERIMENT}: {len(df)} runs; saving = 1 - sum({OURS}) / sum(other) over the paired instances "
-    "(both planners' plans valid and executed); 95% CI: percentile bootstrap over those instances "
-    "(2000 resamples, seed 0); FC saving: the same timing without conflicts (FC makespan); yield share: "
-    f"{OURS}'s yielding time per arm / execution time.\n\n"
+    f"{EXPERIMENT}: {len(df)} runs; saving = 1 - mean({OURS}) / mean(other) over the paired instances "
+    f"(both planners' plans valid and executed), with the {stats.CI_NOTE}; FC saving: the same timing "
+    f"without conflicts (FC makespan); step ratio: {OURS}'s MC makespan over the other's (paired means); "
+    f"yield share: {OURS}'s yielding time per arm over its execution time.\n\n"
 )
 atomic_write_bytes(out / "durations.md", (head + F.markdown_table(table) + "\n").encode())
 atomic_write_bytes(out / "durations.csv", table.to_csv(index=False).encode())

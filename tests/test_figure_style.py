@@ -153,3 +153,18 @@ def test_a_comparison_refuses_a_cell_of_two_table_sizes():
     )
     with pytest.raises(S.MixedCell, match="width"):
         S.compare(df, "t", "mchs", "split", by=["n"])
+
+
+def test_a_comparison_keeps_each_cell_key_of_its_own_type():
+    # a text key beside a number (a timing tag and n) stays text and number, and cells sort by n as numbers
+    rows = [
+        dict(planner=p, tag=tag, n=n, seed=s, status="success", t=1.0 + (p == "b"))
+        for p in ("a", "b")
+        for tag in ("paper", "ur5e")
+        for n in (5, 10)
+        for s in range(2)
+    ]
+    c = S.compare(pd.DataFrame(rows), "t", "a", "b", by=["tag", "n"])
+    assert c[["tag", "n"]].values.tolist() == [["paper", 5], ["paper", 10], ["ur5e", 5], ["ur5e", 10]]
+    assert all(isinstance(v, (int, np.integer)) for v in c.n)
+    assert c.paired_saving.tolist() == pytest.approx([0.5] * 4)

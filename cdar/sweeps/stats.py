@@ -49,6 +49,12 @@ class MixedCell(CdarError):
     """A cell of a comparison holds rows that differ in an instance column that is not a key."""
 
 
+def _key_tuple(key: object) -> tuple:
+    """A groupby key as a tuple of its values, each of its own type (``np.atleast_1d`` would turn
+    ``("paper", 10)`` into strings)."""
+    return key if isinstance(key, tuple) else (key,)
+
+
 def _resampled_means(x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return x[rng.integers(0, len(x), size=(RESAMPLES, len(x)))].mean(axis=1)
 
@@ -106,7 +112,7 @@ def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = Non
             values = g[c].round(9) if pd.api.types.is_float_dtype(g[c]) else g[c]  # realised densities
             if values.nunique() > 1:  # a row without the column (a killed job) fits any cell
                 where = ", ".join(
-                    f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in zip(by, np.atleast_1d(key))
+                    f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in zip(by, _key_tuple(key))
                 )
                 shown = ", ".join(map(str, sorted(values.dropna().unique().tolist())))
                 raise MixedCell(f"the cell {where or '(all rows)'} holds rows of {c} = {shown}: one cell at a time")
@@ -170,7 +176,7 @@ def compare(
             continue
         both = va.index.intersection(vb.index)
         pa, pb = va.loc[both].to_numpy(), vb.loc[both].to_numpy()
-        row = dict(zip(by, np.atleast_1d(key)))
+        row = dict(zip(by, _key_tuple(key)))
         row.update(runs_a=na, ok_a=len(va), runs_b=nb, ok_b=len(vb), pairs=len(both))
         for kind, xa, xb, paired in (("unpaired", va.to_numpy(), vb.to_numpy(), False), ("paired", pa, pb, True)):
             ratio = xa.mean() / xb.mean() if len(xa) and len(xb) and xb.mean() > 0 else np.nan
