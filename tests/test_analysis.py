@@ -178,7 +178,7 @@ def test_claims_refuse_an_experiment_of_two_code_versions(figure_sweeps, tmp_pat
 def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
     import jupytext  # the analysis extra, pulled by the test extra: a missing one must fail, not skip
 
-    for name in [*NOTEBOOKS, "claims", "bench_fchs"]:
+    for name in [*NOTEBOOKS, "claims", "bench_fchs", "durations"]:
         nb = jupytext.read(REPO / "analysis" / f"{name}.py")
         tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1 and "RESULTS" in tagged[0].source and "OUT" in tagged[0].source
@@ -217,3 +217,28 @@ def test_papermill_runs_a_notebook_in_a_kernel_with_the_results_path_as_a_parame
     printed = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
     assert "runs; D = [0.3]" in printed  # the fixture's table, not the default path's
     assert (out / "fig8.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    argv = ["experiment=fig11_durations", "progress=false", f"out={out}", "n_jobs=2", "planner.time_limit=5"]
+    assert sweep.main([*argv, "experiment.grid.instance.n=[5]", "experiment.grid.instance.seed=range(0,3)"]) == 0
+    rows = pd.read_parquet(out / "results.parquet")
+    assert len(rows) == 24 and set(rows.tag) == {"paper", "ur5e", "durations", "speed"}
+    # the planners do not read the FC model: one plan per (planner, seed) under every timing
+    assert (rows.groupby(["planner", "seed"]).mc_makespan.nunique() == 1).all()
+    text = run_notebook("durations", out / "results.parquet", tmp_path, capsys)
+    table = pd.read_csv(tmp_path / "durations.csv")
+    assert list(table.timing) == ["paper", "durations", "speed", "ur5e"] and (table.vs == "single").all()
+    assert (table.paired == "3/3").all() and (table.n == 5).all()
+    # without conflicts the dual-arm plan of half the steps saves time under every timing
+    assert all(float(v.split("%")[0]) > 0 for v in table["FC saving"])
+    assert "durations.md" in text
+    mixed = pd.concat([rows, rows.assign(experiment="fig11")])
+    mixed.to_parquet(tmp_path / "mixed.parquet")
+    done = subprocess.run(
+        [sys.executable, str(REPO / "analysis" / "durations.py"), str(tmp_path / "mixed.parquet"), str(tmp_path)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode != 0 and done.stderr.strip().startswith("error:") and "Traceback" not in done.stderr
