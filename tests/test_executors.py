@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from cdar.executors import PlanRefused, executor_names, get_executor, result_columns
+from cdar.executors import PlanRefused, executor_names, get_executor, kinematic, result_columns
 from cdar.executors.animate import animate_plan
 from cdar.executors.base import RESULT_COLUMNS, ExecutorError
 from cdar.executors.kinematic import KinematicExecutor, arm_clearance
@@ -19,6 +19,7 @@ from cdar.plan import Action, Plan
 from cdar.planners.fchs import FchsPlanner
 from cdar.planners.greedy import GreedyPlanner
 from cdar.planners.mchs import MchsPlanner
+from cdar.planners.split import SplitPlanner
 from cdar.results import RESULT_SCHEMA
 from cdar.run import build, run_job
 from cdar.timing import FCParams, fc_makespan, fc_schedule
@@ -262,3 +263,14 @@ def test_an_empty_plan_and_a_stall_are_results_not_hangs():
     stalled = KinematicExecutor(max_events=3).execute(*crossing())
     assert not stalled.success and "stalled" in stalled.message
     assert stalled.max_pose_error > 0  # objects left where they were
+
+
+def test_arms_that_give_way_to_each_other_at_one_instant_without_end_stop_at_once():
+    # split's plan of this instance brings both arms, each holding an object, 1.5 mm above the
+    # clearance, where every retreat of either comes closer first: each keeps giving way to the other
+    # at t = 9.84 s. The run ends there, a few dozen events in, not after thousands.
+    inst = random_instance(n=4, density=0.2, overlap=0.5, seed=0)
+    plan = SplitPlanner(time_limit=10).solve(inst).plan
+    res = KinematicExecutor().execute(inst, plan)
+    assert not res.success and "give way to each other" in res.message and "t=9.84" in res.message
+    assert res.n_yields < 2 * kinematic.MAX_EVENTS_AT_AN_INSTANT

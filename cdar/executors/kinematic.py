@@ -99,6 +99,10 @@ DEFAULT_DT = 0.01
 DETOUR_GRID = (7, 5)
 #: Retreat candidates: fractions of the way from the end-effector to the rest point.
 RETREAT_FRACTIONS = np.linspace(0.0, 1.0, 11)
+#: Events at one simulated instant beyond which the arms are taken to give way to each other in
+#: turn without end (an instant of a real execution has a handful: a phase ending, the next ones
+#: of length 0, a yield).
+MAX_EVENTS_AT_AN_INSTANT = 64
 #: Stride of the first, coarse pass of a conflict check (in samples; see ``_Simulation._check``).
 COARSE = 5
 
@@ -308,6 +312,7 @@ class _Simulation:
     def run(self) -> str:
         """Advance both arms to the end; return "" or the reason the execution stopped."""
         count = 0
+        instant, at_instant = -math.inf, 0  # events at one simulated instant
         while True:
             live = [a for a in self.arms if not a.done]
             if not live:
@@ -321,6 +326,12 @@ class _Simulation:
             count += 1
             if count > self.max_events:
                 return f"execution stalled at t={arm.next_t:.2f} s: more than {self.max_events} events"
+            instant, at_instant = (instant, at_instant + 1) if arm.next_t == instant else (arm.next_t, 1)
+            if at_instant > MAX_EVENTS_AT_AN_INSTANT:
+                return (
+                    f"execution stalled at t={instant:.2f} s: the arms give way to each other in turn "
+                    "(no motion of either clears the other)"
+                )
             self._advance(arm, arm.next_t)
 
     def _advance(self, arm: _Arm, t: float) -> None:
