@@ -4,10 +4,14 @@ Plans one generated instance (n = 40, D = 0.3, rho = 0.5, seed 0) with MCHS (exe
 kinematic executor) and with Greedy, writes the replay of the MCHS job and the side-by-side page of
 both (``cdar.view``), opens each in headless Chromium (Debian's, through selenium, as the browser
 tests do) and clicks slider steps: every step of the step-by-action slider and 40 steps of the time
-slider spread over the plan. A step's latency runs from the mouse press (a capture-phase listener)
-to plotly's ``plotly_animated`` event (the figure is updated) and to the paint after it (a task
-queued from the next animation frame: the redrawn figure is on screen). Prints a Markdown table for
-benchmarks/README.md, with the machine and its load.
+slider spread over the plan. A click is answered when the replay's plots (the traces: discs,
+arms, clock, cursor) change after it. Its latency runs from the mouse press to the last change of
+the plots it caused ("plots updated", a MutationObserver), and to the paint that shows it ("on
+screen": the press's duration as the browser's Event Timing API reports it, the measure behind
+Interaction to Next Paint: from the press to the next paint after its handlers and the animation
+frame they asked for, in steps of 8 ms; a press under 16 ms gets no entry and counts as 16 ms;
+never less than "plots updated"). Nothing in the measurement depends on how the page draws.
+Prints a Markdown table for benchmarks/README.md, with the machine and its load.
 
     python benchmarks/replay.py            # 2 to 5 minutes on 2 cores (each click is a WebDriver round trip)
 """
@@ -27,7 +31,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))  # the browser tests' helpers: the same Chromium, the same clicks
 
-from browser import chromium, open_page, slider_count  # noqa: E402
+from browser import chromium, open_page  # noqa: E402
 from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
 from selenium.webdriver.common.by import By  # noqa: E402
 
@@ -37,17 +41,31 @@ JOB = ("instance.n=40", "instance.density=0.3", "instance.overlap=0.5", "instanc
 TIME_STEPS = int(os.environ.get("BENCH_TIME_STEPS", 40))
 
 LISTEN = """
-window.__latencies = [];
-window.__updated = [];
-document.addEventListener('mousedown', () => { window.__down = performance.now(); }, true);
-document.getElementById('replay').on('plotly_animated', () => {
-  const t0 = window.__down;
-  window.__down = undefined;
-  if (t0 === undefined) return;
-  window.__updated.push(performance.now() - t0);
-  // The next animation frame paints the redrawn figure; a task queued from it runs after that paint.
-  requestAnimationFrame(() => setTimeout(() => window.__latencies.push(performance.now() - t0), 0));
+window.__presses = [];
+window.__timings = [];
+// Times from the press's own time stamp (where Event Timing starts too), so input queueing counts.
+document.addEventListener('mousedown', (e) => { window.__presses.push({down: e.timeStamp, last: null}); }, true);
+const changed = new MutationObserver(() => {
+  const press = window.__presses[window.__presses.length - 1];
+  if (press) press.last = performance.now();
 });
+for (const plots of document.querySelectorAll('#replay .cartesianlayer'))
+  changed.observe(plots, {subtree: true, childList: true, attributes: true, characterData: true});
+new PerformanceObserver((list) => {
+  for (const e of list.getEntries()) if (e.name === 'mousedown') window.__timings.push([e.startTime, e.duration]);
+}).observe({type: 'event', durationThreshold: 16});
+"""
+#: Per press: (ms to the last change of the plots it caused or null, ms to the paint per Event Timing or null).
+RESULTS = """
+return window.__presses.map((p) => {
+  const timing = window.__timings.find(([start]) => Math.abs(start - p.down) < 0.5);
+  return [p.last === null ? null : p.last - p.down, timing ? timing[1] : null];
+});
+"""
+#: How many frames the page's plotly figures hold (the one that has them).
+FRAMES = """
+return Math.max(...Array.from(document.querySelectorAll('.js-plotly-plot')).map(
+  (gd) => gd._transitionData && gd._transitionData._frames ? gd._transitionData._frames.length : 0));
 """
 
 
@@ -67,27 +85,28 @@ def _measure(driver, page: Path) -> dict:
     load = time.perf_counter() - started
     driver.execute_script(LISTEN)
     groups = driver.find_elements(By.CSS_SELECTOR, "#replay g.slider-group")
-    clicks = [(1, j) for j in range(1, slider_count(driver, 1))]
-    n_time = slider_count(driver, 0)
-    clicks += [(0, int(j)) for j in np.linspace(1, n_time - 1, TIME_STEPS)]
     ticks = {s: groups[s].find_elements(By.CSS_SELECTOR, ".slider-tick-rect") for s in (0, 1)}
+    clicks = [(1, j) for j in range(1, len(ticks[1]))]
+    clicks += [(0, int(j)) for j in np.linspace(1, len(ticks[0]) - 1, TIME_STEPS)]
     for slider, step in clicks:
         ActionChains(driver).move_to_element(ticks[slider][step]).click().perform()
         time.sleep(0.05)
     time.sleep(0.3)
-    lat = np.array(driver.execute_script("return window.__latencies"))
-    updated = np.array(driver.execute_script("return window.__updated"))
-    frames = driver.execute_script("return document.getElementById('replay')._transitionData._frames.length")
+    presses = driver.execute_script(RESULTS)
+    assert len(presses) == len(clicks), (len(presses), len(clicks))
+    updated = np.array([last for last, _ in presses if last is not None])
+    shown = np.array([max(last, paint or 16.0) for last, paint in presses if last is not None])
     return {
         "size": page.stat().st_size,
-        "frames": frames,
+        "frames": driver.execute_script(FRAMES),
         "load": load,
         "clicks": len(clicks),
-        "answered": len(lat),
-        "median": float(np.median(lat)),
-        "p90": float(np.percentile(lat, 90)),
-        "max": float(lat.max()),
+        "answered": len(updated),
+        "median": float(np.median(shown)),
+        "p90": float(np.percentile(shown, 90)),
+        "max": float(shown.max()),
         "updated": float(np.median(updated)),
+        "updated_max": float(updated.max()),
     }
 
 
@@ -115,14 +134,14 @@ def main() -> None:
         f"(headless), load average {load1:.1f} / {load5:.1f} (1 / 5 min); writing the replay took {write_one:.1f} s\n"
     )
     print(
-        "| page | size (MB) | frames | open (s) | slider clicks answered | figure updated, median (ms) "
+        "| page | size (MB) | frames | open (s) | slider clicks answered | plots updated, median / max (ms) "
         "| on screen, median / p90 / max (ms) |"
     )
     print("|---|---|---|---|---|---|---|")
     for name, r in results.items():
         print(
             f"| {name} | {r['size'] / 1e6:.2f} | {r['frames']} | {r['load']:.1f} | {r['answered']}/{r['clicks']} "
-            f"| {r['updated']:.0f} | {r['median']:.0f} / {r['p90']:.0f} / {r['max']:.0f} |"
+            f"| {r['updated']:.0f} / {r['updated_max']:.0f} | {r['median']:.0f} / {r['p90']:.0f} / {r['max']:.0f} |"
         )
 
 

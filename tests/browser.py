@@ -56,6 +56,14 @@ def open_page(driver: webdriver.Chrome, path: Path, timeout: float = 60) -> None
     WebDriverWait(driver, timeout).until(lambda d: d.execute_script("return document.body.dataset.ready") == "true")
 
 
+#: Page script defining ``figures()`` (the replay's plotly figures, top to bottom) and ``sliders()`` (their
+#: sliders in that order: 0 the time slider, 1 step by action).
+FIGURES = """
+const figures = () => Array.from(document.querySelectorAll('#replay .js-plotly-plot'));
+const sliders = () => figures().flatMap(gd => gd._fullLayout.sliders);
+"""
+
+
 def console_errors(driver: webdriver.Chrome) -> list[dict]:
     """The console's errors since the last call (each a selenium log entry)."""
     return [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
@@ -70,18 +78,21 @@ def click_slider_step(driver: webdriver.Chrome, slider: int, step: int) -> None:
 
 def slider_count(driver: webdriver.Chrome, slider: int) -> int:
     """How many steps slider ``slider`` has."""
-    return driver.execute_script(f"return document.getElementById('replay').layout.sliders[{slider}].steps.length")
+    return driver.execute_script(f"{FIGURES} return sliders()[{slider}].steps.length")
 
 
 def page_state(driver: webdriver.Chrome) -> dict[str, Any]:
-    """What the replay shows now: each trace's x, y and text by name, the sliders' current steps and labels."""
+    """What the replay shows now: each trace's x, y and text by name, the sliders' current steps, labels and values."""
     return driver.execute_script(
-        """
-        const gd = document.getElementById('replay');
+        FIGURES
+        + """
         const traces = {};
-        for (const t of gd.data) traces[t.name] = {x: t.x, y: t.y, text: t.text};
-        const sliders = gd._fullLayout.sliders.map(s => ({active: s.active, label: s.steps[s.active].label}));
-        return {traces: traces, sliders: sliders};
+        for (const gd of figures()) for (const t of gd.data) traces[t.name] = {x: t.x, y: t.y, text: t.text};
+        const shown = sliders().map(s => {
+            const step = s.steps[s.active];
+            return {active: s.active, label: step.label, value: step.value};
+        });
+        return {traces: traces, sliders: shown};
         """
     )
 
@@ -89,9 +100,10 @@ def page_state(driver: webdriver.Chrome) -> dict[str, Any]:
 def drawn_label_position(driver: webdriver.Chrome, trace: str, label: str) -> list[float]:
     """Where the page has drawn the text ``label`` of trace ``trace``, in the data coordinates of its axes."""
     return driver.execute_script(
-        """
+        FIGURES
+        + """
         const [name, label] = arguments;
-        const gd = document.getElementById('replay');
+        const gd = figures().find(g => g.data.some(t => t.name === name));
         const index = gd.data.findIndex(t => t.name === name);
         const trace = gd.data[index];
         const layer = Array.from(gd.querySelectorAll('.scatterlayer .trace')).find(g => g.__data__ &&

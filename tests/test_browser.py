@@ -84,7 +84,7 @@ def test_the_slider_puts_each_disc_at_its_actions_to_pose(view_folders, driver, 
     motion, _ = run_motion(load_run(run).instance, plan, load_run(run).row)
     steps = slider_count(driver, ACTION_SLIDER)
     assert steps == len(plan.actions) + 1
-    xr = driver.execute_script("return document.getElementById('replay').layout.xaxis.range")
+    xr = driver.execute_script("return document.getElementById('replay-table').layout.xaxis.range")
     pixel = (xr[1] - xr[0]) / TABLE_PX  # metres per screen pixel of the table
     for step in (1, steps - 1, steps // 2):  # the screenshot shows the middle of the plan
         _, action, obj = _step_to(driver, step)
@@ -132,6 +132,51 @@ def test_play_moves_the_clock_and_pause_stops_it(view_folders, driver):
     paused = page_state(driver)["sliders"][0]["active"]
     time.sleep(0.5)
     assert page_state(driver)["sliders"][0]["active"] == paused
+    assert console_errors(driver) == []
+
+
+def _assert_everything_agrees(driver, ends: list[float]) -> float:
+    """The time slider, the clock, the timeline's cursor and step by action show one instant; return it.
+
+    ``ends``: the instants where the replayed plan's actions end, sorted. Step by action is at the
+    last of them not after the clock (its step 0 is the start).
+    """
+    state = page_state(driver)
+    time_slider, action_slider = state["sliders"]
+    t = float(time_slider["value"])
+    assert state["traces"]["clock"]["text"][0].startswith(f"t = {t:.2f} s")
+    assert np.allclose(state["traces"]["now"]["x"], [t, t])
+    done = [e for e in ends if e <= t]
+    assert action_slider["active"] == len(done), (t, action_slider)
+    if done:
+        assert float(action_slider["value"]) == done[-1] and f"set down at {done[-1]:.1f} s" in action_slider["label"]
+    else:
+        assert action_slider["label"].startswith("nothing")
+    return t
+
+
+def test_step_by_action_follows_the_time_slider_and_play(view_folders, driver):
+    run = _open_replay(driver, view_folders["mchs"])
+    motion, _ = run_motion(load_run(run).instance, load_run(run).plan, load_run(run).row)
+    ends = sorted({round(a.end, 3) for a in motion.plan.actions})
+    n = slider_count(driver, 0)
+    for step in (n // 3, 2 * n // 3, 3, n - 1):  # forwards, backwards, to the end
+        click_slider_step(driver, 0, step)
+        assert page_state(driver)["sliders"][0]["active"] == step
+        _assert_everything_agrees(driver, ends)
+    click_slider_step(driver, ACTION_SLIDER, 2)  # the other way round: the clock follows step by action
+    assert _assert_everything_agrees(driver, ends) == ends[1]
+    buttons = driver.find_elements(By.CSS_SELECTOR, "#replay .updatemenu-button")
+    buttons[0].click()  # play
+    seen = set()
+    deadline = time.monotonic() + 20
+    while len(seen) < 3 and time.monotonic() < deadline:  # while playing, through three steps by action
+        seen.add(page_state(driver)["sliders"][ACTION_SLIDER]["active"])
+        _assert_everything_agrees(driver, ends)
+    buttons[1].click()  # pause
+    assert len(seen) >= 3, seen
+    time.sleep(0.3)
+    _assert_everything_agrees(driver, ends)
     assert console_errors(driver) == []
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -53,14 +54,29 @@ def test_every_action_lifts_its_object_at_from_and_sets_it_down_at_to_in_both_so
 def test_frames_include_every_set_down_and_the_action_slider_steps_on_them(view_folders):
     _, _, motions = _motions(view_folders["mchs"])
     fig = replay_figure([motions[1]])
-    names = [f["name"] for f in fig["frames"]]
+    timeline, table, steps = fig["timeline"], fig["table"], fig["steps"]
+    names = [f["name"] for f in timeline["frames"]]
     assert names == sorted(names, key=float) and len(set(names)) == len(names)
     for a in motions[1].plan.actions:
         assert f"{a.end:.3f}" in names
-    time_slider, action_slider = fig["layout"]["sliders"]
+    (time_slider,) = timeline["layout"]["sliders"]
     assert [s["args"][0][0] for s in time_slider["steps"]] == names
-    assert len(action_slider["steps"]) == len(motions[1].plan.actions) + 1  # and the start
+    (action_slider,) = steps["layout"]["sliders"]
+    ends = [f"{t:.3f}" for t in sorted({round(a.end, 3) for a in motions[1].plan.actions})]
+    assert [s["value"] for s in action_slider["steps"]] == ["0.000", *ends]  # the start, then one step per instant
     assert len(frame_times(motions)) >= len(names)
+    # Per frame: the step it is at or after, and the state of each changing trace of the table.
+    assert len(steps["frame_steps"]) == len(table["frame_states"]) == len(names)
+    step_times = [float(s["value"]) for s in action_slider["steps"]] + [math.inf]
+    for name, k in zip(names, steps["frame_steps"]):
+        assert step_times[k] <= float(name) < step_times[k + 1]
+    for j, trace in enumerate(table["dynamic"]):
+        shown = [table["states"][j][row[j]] for row in table["frame_states"]]
+        if table["data"][trace]["name"] == "discs":
+            last = names.index(f"{motions[1].end_time:.3f}")
+            assert np.allclose(
+                np.column_stack([shown[last]["x"], shown[last]["y"]]), motions[1].instance.goal, atol=1e-4
+            )
 
 
 def test_a_run_folder_gets_one_self_contained_replay(view_folders, capsys):
@@ -73,7 +89,7 @@ def test_a_run_folder_gets_one_self_contained_replay(view_folders, capsys):
     assert not re.search(r"<(script|link)[^>]*(src|href)=", page)
     assert 'id="plotly-gz"' in page
     fig = _figure(page)
-    names = [t["name"] for t in fig["data"]]
+    names = [t["name"] for part in ("table", "timeline") for t in fig[part]["data"]]
     assert {"discs", "arm 0", "arm 1", "goals", "starts", "now"} <= set(names)
     assert "kinematic execution" in page and "MC lower bound" in page and "gap (makespan / bound)" in page
 
@@ -90,7 +106,7 @@ def test_two_run_folders_of_one_instance_side_by_side(view_folders, tmp_path):
     assert main([str(view_folders["mchs"]), str(view_folders["greedy"]), "--out", str(out)]) == 0
     page = html.unescape(out.read_text())
     fig = _figure(out.read_text())
-    names = {t["name"] for t in fig["data"]}
+    names = {t["name"] for t in fig["table"]["data"]}
     assert {"discs A", "discs B", "arm 0 A", "arm 1 B", "clock A", "clock B"} <= names
     assert "A: mchs vs B: greedy" in page and ("The plans share their first" in page or "At once:" in page)
     assert len(page.encode()) < 5e6

@@ -35,6 +35,7 @@ Example
 from __future__ import annotations
 
 import base64
+import bisect
 import gzip
 import html
 import json
@@ -305,7 +306,6 @@ def _panel_state(panel: _Panel, ppm: float, t: float) -> list[dict]:
 def _timeline_traces(panels: Sequence[_Panel], frame_of: Mapping[float, str]) -> tuple[list[dict], dict]:
     """The timeline's bars (one trace per kind of action), yield marks, and the cursor trace."""
     traces: list[dict] = []
-    ax = {"xaxis": "x9", "yaxis": "y9"}
     by_kind: dict[str, dict[str, list]] = {}
     for p in panels:
         inst, plan = p.motion.instance, p.motion.plan
@@ -333,7 +333,6 @@ def _timeline_traces(panels: Sequence[_Panel], frame_of: Mapping[float, str]) ->
                     width=0.6,
                     hoverinfo="text",
                     **by_kind[kind],
-                    **ax,
                 )
             )
     ys, xs = [], []
@@ -352,7 +351,6 @@ def _timeline_traces(panels: Sequence[_Panel], frame_of: Mapping[float, str]) ->
                 y=ys,
                 line={"color": YIELD_COLOR, "width": 5},
                 hoverinfo="skip",
-                **ax,
             )
         )
     top = max(r for p in panels for r in p.rows)
@@ -365,14 +363,59 @@ def _timeline_traces(panels: Sequence[_Panel], frame_of: Mapping[float, str]) ->
         line={"color": "#222222", "width": 1.5},
         showlegend=False,
         hoverinfo="skip",
-        **ax,
     )
     return traces, cursor
 
 
-def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B")) -> dict[str, Any]:
-    """The replay figure of one motion, or of two side by side on one clock, as a plotly figure dict.
+def _deduplicated(updates: Sequence[Sequence[dict]]) -> tuple[list[list[dict]], list[list[int]]]:
+    """Per trace, its distinct updates; per frame, the index of each trace's update among them.
 
+    >>> _deduplicated([[{"x": 1}, {"t": "a"}], [{"x": 2}, {"t": "a"}], [{"x": 1}, {"t": "a"}]])
+    ([[{'x': 1}, {'x': 2}], [{'t': 'a'}]], [[0, 0], [1, 0], [0, 0]])
+    """
+    states: list[list[dict]] = [[] for _ in updates[0]] if updates else []
+    seen: list[dict[str, int]] = [{} for _ in states]
+    frames = []
+    for frame in updates:
+        row = []
+        for j, update in enumerate(frame):
+            key = json.dumps(update, sort_keys=True)
+            if key not in seen[j]:
+                seen[j][key] = len(states[j])
+                states[j].append(update)
+            row.append(seen[j][key])
+        frames.append(row)
+    return states, frames
+
+
+def _action_steps(panels: Sequence[_Panel]) -> list[tuple[float, str]]:
+    """The step-by-action slider's steps: the start, then each instant where an action ends, in time order.
+
+    Actions that end at one instant (side by side, often one of each plan) share a step, so every
+    step shows another frame. Each step is (time, label).
+    """
+    ends: dict[float, list[str]] = {}
+    for p in panels:
+        inst = p.motion.instance
+        for i, a in enumerate(p.motion.plan.actions):
+            kind = action_kind(inst, a)
+            dest = {"goal": "its goal", "buffer": "a buffer"}.get(kind, "a handoff")
+            ends.setdefault(round(a.end, TIME_DECIMALS), []).append(
+                f"{p.name('action')} {i} (object {a.object} to {dest})"
+            )
+    steps = [(0.0, "nothing: the start (t = 0 s)")]
+    steps += [(t, f"{' and '.join(what)}, set down at {t:.1f} s") for t, what in sorted(ends.items()) if t > 0]
+    return steps
+
+
+def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B")) -> dict[str, Any]:
+    """The replay of one motion, or of two side by side on one clock, as three plotly figure dicts.
+
+    ``table``: the table views (one per plan), with ``dynamic`` (the indices of their changing
+    traces), ``states`` (per changing trace, its distinct updates) and ``frame_states`` (per frame,
+    which of them it shows). ``timeline``: the per-arm timeline with the time slider, play / pause,
+    and one plotly frame per instant (the cursor). ``steps``: the step-by-action slider, with one
+    frame per step and ``frame_steps`` (per frame of the timeline, the step it is at or after).
     Two motions must be of one instance (the caller checks). Traces are named (``discs``, ``arm 0``,
     ``now``..., with `` A`` / `` B`` side by side) so the page and its tests can find them.
     """
@@ -380,99 +423,112 @@ def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B"))
         raise ValueError(f"a replay shows one or two plans, not {len(motions)}")
     pair = len(motions) == 2
     width_px = PAIR_TABLE_PX if pair else TABLE_PX
-    gap_px, margin = 30, {"l": 50, "r": 20, "t": 30, "b": 50}
+    gap_px, margin = 30, {"l": 50, "r": 20}
     xr, yr = _table_ranges(motions[0])
     ppm = width_px / (xr[1] - xr[0])
     table_h = ppm * (yr[1] - yr[0])
     rows = 2 * len(motions)
     timeline_h = ROW_PX * rows + 30
-    slider_h = 175
     plot_w = len(motions) * width_px + (gap_px if pair else 0)
-    plot_h = table_h + 60 + timeline_h + slider_h
+    width = plot_w + margin["l"] + margin["r"]
+    fixed = {"width": width, "autosize": False, "plot_bgcolor": "white", "dragmode": False}
 
     panels = []
     for j, m in enumerate(motions):
         label = labels[j] if pair else ""
         xa, ya = ("xaxis", "yaxis") if j == 0 else ("xaxis2", "yaxis2")
         panels.append(_Panel(m, label, xa, ya, (rows - 1 - 2 * j, rows - 2 - 2 * j)))
-
     times = frame_times(motions)
     frame_of = {t: _time_name(t) for t in times}
-    layout: dict[str, Any] = {
-        "width": plot_w + margin["l"] + margin["r"],
-        "height": round(plot_h + margin["t"] + margin["b"]),
-        "autosize": False,
-        "margin": margin,
-        "plot_bgcolor": "white",
-        "hovermode": "closest",
-        "barmode": "overlay",
-        "dragmode": False,
-        "legend": {"orientation": "h", "x": 0, "y": (slider_h + timeline_h + 8) / plot_h, "yanchor": "bottom"},
-        "shapes": [],
+
+    # The table views: their static traces, then their changing ones, whose updates the page sends itself.
+    table: dict[str, Any] = {
+        "layout": {**fixed, "height": round(table_h) + 55, "margin": {**margin, "t": 30, "b": 25}, "shapes": []},
+        "data": [],
+        "dynamic": [],
     }
-    top = (plot_h - table_h) / plot_h
+    table["layout"]["showlegend"] = False
     for j, p in enumerate(panels):
         x0 = j * (width_px + gap_px) / plot_w
         axis = {"range": xr, "fixedrange": True, "zeroline": False, "showgrid": False, "tickfont": {"size": 9}}
-        layout[p.xaxis] = {**axis, "domain": [x0, x0 + width_px / plot_w], "anchor": p.yaxis.replace("axis", "")}
-        layout[p.yaxis] = {
+        table["layout"][p.xaxis] = {
             **axis,
-            "range": yr,
-            "domain": [top, 1.0],
-            "anchor": p.xaxis.replace("axis", ""),
+            "domain": [x0, x0 + width_px / plot_w],
+            "anchor": p.yaxis.replace("axis", ""),
         }
-        layout["shapes"] += _static_shapes(p)
+        table["layout"][p.yaxis] = {**axis, "range": yr, "domain": [0.0, 1.0], "anchor": p.xaxis.replace("axis", "")}
+        table["layout"]["shapes"] += _static_shapes(p)
+        static, dynamic = _panel_traces(p, ppm, 0.0)
+        table["data"] += static
+        table["dynamic"] += list(range(len(table["data"]), len(table["data"]) + len(dynamic)))
+        table["data"] += dynamic
+    table["clocks"] = [table["data"].index(t) for t in table["data"] if t["name"].startswith("clock")]
+    table["states"], table["frame_states"] = _deduplicated(
+        [[u for p in panels for u in _panel_state(p, ppm, t)] for t in times]
+    )
+
+    # The timeline, the time slider and play / pause: plotly's own frames, one per instant.
     end = max(m.end_time for m in motions)
     row_names = [""] * rows
     for p in panels:
         for k in (0, 1):
             row_names[p.rows[k]] = p.name(f"arm {k}")
-    layout["xaxis9"] = {
-        "domain": [0, 1],
-        "anchor": "y9",
-        "range": [0, end * 1.01 if end > 0 else 1],
-        "title": {"text": "time (s), click an action to jump to its set-down", "font": {"size": 11}},
-        "fixedrange": True,
-    }
-    layout["yaxis9"] = {
-        "domain": [slider_h / plot_h, (slider_h + timeline_h) / plot_h],
-        "anchor": "x9",
-        "range": [-0.6, rows - 0.4],
-        "tickvals": list(range(rows)),
-        "ticktext": row_names,
-        "fixedrange": True,
-    }
-
-    data: list[dict] = []
-    dynamic_idx: list[int] = []
-    for p in panels:
-        static, dynamic = _panel_traces(p, ppm, 0.0)
-        data += static
-        dynamic_idx += list(range(len(data), len(data) + len(dynamic)))
-        data += dynamic
+    below = 120  # pixels under the timeline's axes: its ticks and title, then the time slider and the buttons
+    plot_h = timeline_h + below
     bars, cursor = _timeline_traces(panels, frame_of)
-    # Without a redraw plotly re-plots only the traces a frame names, and drops from the timeline's axes the
-    # bars it is not given: each frame names them too, with nothing to change (the table's static traces
-    # survive unnamed, and re-plotting their labels would cost a third more time per frame).
-    keep = list(range(len(data), len(data) + len(bars)))
-    data += bars
-    dynamic_idx.append(len(data))
-    data.append(cursor)
-    frames = [
-        {
-            "name": frame_of[t],
-            "data": [u for p in panels for u in _panel_state(p, ppm, t)] + [{"x": [t, t]}] + [{}] * len(keep),
-            "traces": dynamic_idx + keep,
-        }
-        for t in times
-    ]
+    timeline_layout = {
+        **fixed,
+        "height": plot_h + 40,
+        "margin": {**margin, "t": 30, "b": 10},
+        "hovermode": "closest",
+        "barmode": "overlay",
+        "legend": {"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom"},
+        "xaxis": {
+            "domain": [0, 1],
+            "range": [0, end * 1.01 if end > 0 else 1],
+            "title": {"text": "time (s), click an action to jump to its set-down", "font": {"size": 11}},
+            "fixedrange": True,
+        },
+        "yaxis": {
+            "domain": [below / plot_h, 1.0],
+            "range": [-0.6, rows - 0.4],
+            "tickvals": list(range(rows)),
+            "ticktext": row_names,
+            "fixedrange": True,
+        },
+        "sliders": [_time_slider(times, frame_of, (below - 60) / plot_h)],
+        "updatemenus": [_play_buttons((below - 60) / plot_h)],
+    }
+    # A frame names the bars too, with nothing to change: plotly re-plots only the traces a frame names
+    # and drops from their axes the traces of another kind (bars) that it is not given.
+    bar_idx = [j for j, t in enumerate(bars) if t["type"] == "bar"]
+    timeline = {
+        "data": bars + [cursor],
+        "layout": timeline_layout,
+        "frames": [
+            {"name": frame_of[t], "data": [{"x": [t, t]}] + [{}] * len(bar_idx), "traces": [len(bars)] + bar_idx}
+            for t in times
+        ],
+    }
 
-    layout["sliders"] = [
-        _time_slider(times, frame_of, (slider_h - 45) / plot_h),
-        _action_slider(panels, frame_of, (slider_h - 110) / plot_h),
-    ]
-    layout["updatemenus"] = [_play_buttons((slider_h - 45) / plot_h)]
-    return {"data": data, "layout": layout, "frames": frames}
+    # Step by action: a slider that follows the clock (the page moves it through its empty frames).
+    steps = _action_steps(panels)
+    step_times = [t for t, _ in steps]
+    slider = _action_slider(steps, frame_of)
+    steps_fig = {
+        "data": [],
+        "layout": {
+            **fixed,
+            "height": 70,
+            "margin": {**margin, "t": 0, "b": 0},
+            "xaxis": {"visible": False, "fixedrange": True},
+            "yaxis": {"visible": False, "fixedrange": True},
+            "sliders": [slider],
+        },
+        "frames": [{"name": str(k), "data": [], "traces": []} for k in range(len(steps))],
+        "frame_steps": [bisect.bisect_right(step_times, t) - 1 for t in times],
+    }
+    return {"table": table, "timeline": timeline, "steps": steps_fig}
 
 
 def _step(name: str, label: str) -> dict:
@@ -488,7 +544,7 @@ def _step(name: str, label: str) -> dict:
 def _time_slider(times: Sequence[float], frame_of: Mapping[float, str], y: float) -> dict:
     return {
         "name": "time",
-        "steps": [_step(frame_of[t], f"{t:.2f}") for t in times],
+        "steps": [{**_step(frame_of[t], f"{t:.2f}"), "value": frame_of[t]} for t in times],
         "active": 0,
         "x": 0.24,
         "len": 0.76,
@@ -502,25 +558,21 @@ def _time_slider(times: Sequence[float], frame_of: Mapping[float, str], y: float
     }
 
 
-def _action_slider(panels: Sequence[_Panel], frame_of: Mapping[float, str], y: float) -> dict:
-    """Step by action: one step per action's set-down, in time order (both plans' side by side)."""
-    events = []
-    for p in panels:
-        inst = p.motion.instance
-        for i, a in enumerate(p.motion.plan.actions):
-            kind = action_kind(inst, a)
-            dest = {"goal": "its goal", "buffer": "a buffer"}.get(kind, "a handoff")
-            label = f"{p.name('action')} {i} (object {a.object} to {dest}, set down at {a.end:.1f} s)"
-            events.append((round(a.end, TIME_DECIMALS), label))
-    events.sort()
-    events.insert(0, (0.0, "nothing: the start (t = 0 s)"))
+def _action_slider(steps: Sequence[tuple[float, str]], frame_of: Mapping[float, str]) -> dict:
+    """Step by action: one step per instant where actions end, its ``value`` the timeline frame it shows.
+
+    A step names its own (empty) frame, so that showing that frame moves the slider there; it
+    does not execute it: the page moves the clock to the step's ``value`` instead.
+    """
     return {
         "name": "action",
-        "steps": [_step(frame_of[t], label) for t, label in events],
+        "steps": [
+            {**_step(str(k), label), "value": frame_of[t], "execute": False} for k, (t, label) in enumerate(steps)
+        ],
         "active": 0,
         "x": 0.0,
         "len": 1.0,
-        "y": y,
+        "y": 1.0,
         "yanchor": "top",
         "pad": {"t": 0, "b": 0},
         "ticklen": 4,
@@ -748,7 +800,7 @@ def replay_page(
 {note_html}
 <p class="note legend">discs: {legend}; a disc in a buffer is outlined thick; a yellow arm is yielding.</p>
 <main>
-<div id="replay"></div>
+<div id="replay"><div id="replay-table"></div><div id="replay-timeline"></div><div id="replay-steps"></div></div>
 <aside>{_metrics_table(rows, heads)}<div id="dependency"></div></aside>
 </main>
 {bundle}
