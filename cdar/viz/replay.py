@@ -1,19 +1,38 @@
 """The interactive replay of one plan, or of two plans of one instance on a shared clock (plotly).
 
-:func:`replay_figure` turns one or two :class:`~cdar.viz.motion.Motion` into a plotly figure (a
-plain JSON-ready dict): per plan a top view of the table (reach strips, start rings, goal discs,
-the numbered discs, both arms as capsules, a disc in a buffer outlined, a yielding arm in yellow),
-and below them one timeline with a row per arm and plan (a bar per action, coloured as in
-:func:`cdar.viz.figures.draw_plan_timeline`, the yields underlined, a cursor at the current time).
-Animation frames carry the changing traces at every instant where something happens (each
-arm's bends, lifts, hand-overs, set-downs) and on an even grid between them; a time slider, an
-"after action" slider (step by action), and play / pause buttons move through them. Everything
-interactive is plotly's own (frames, sliders, buttons); the page's script only loads the bundle,
-draws the figure and makes a click on a timeline bar jump to that action's set-down.
+:func:`replay_figure` turns one or two :class:`~cdar.viz.motion.Motion` into three plotly figures
+(plain JSON-ready dicts) that the page draws one above the other:
 
-A frame is shown without plotly's full redraw (which re-lays the whole figure, the sliders' hundreds
-of steps included: several hundred milliseconds for 40 objects): plotly then re-plots only the
-traces a frame names, so each frame names the table's changing traces and the timeline's bars.
+* ``table``: per plan a top view of the table (reach strips, start rings, goal discs, the numbered
+  discs, both arms as capsules, a disc in a buffer outlined, a yielding arm in yellow, a clock);
+* ``timeline``: one timeline with a row per arm and plan (a bar per action, coloured as in
+  :func:`cdar.viz.figures.draw_plan_timeline`, the yields underlined, a cursor at the current
+  time), the time slider and play / pause;
+* ``steps``: the step-by-action slider ("after action 12 ...").
+
+The clock is the timeline's: its animation frames, one at every instant where something happens
+(each arm's bends, lifts, hand-overs, set-downs) and on an even grid between them, are moved by
+plotly's own time slider, play / pause buttons and animation. The page's script (``replay.js``)
+passes each frame shown on to the other two figures: the table gets the traces that change at that
+instant, the step-by-action slider the last step at or before it; moving that slider, or clicking a
+timeline bar, shows the frame of that set-down. So both sliders, the clocks and the cursor always
+show one instant. Actions that end at one instant share a step, so every step shows another instant.
+
+Why this way (measured in headless Chromium with ``benchmarks/replay.py`` and CPU profiles of
+slider clicks, 2 cores at load 2 to 6). Every plotly call on a figure first re-derives the defaults
+of everything in it (each trace, each slider step) and re-computes every trace, then re-plots the
+traces it names; a frame without plotly's full redraw is its fastest update. ``Plotly.restyle``
+re-plots the whole figure (50-90 ms a call for the table), a frame with a full redraw takes 400-800
+ms, scattergl traces are not animatable (their frames would need that redraw), and moving a slider
+with ``Plotly.relayout`` takes 80 ms. So a slider follows the clock through frames of its own
+figure, which plotly's sliders track at no cost: the step-by-action slider, which must stop at the
+last set-down before the clock, has a figure of its own with one empty frame per step. A table
+trace is sent only when it differs from the one shown. What a click still costs is mostly the
+table's: re-plotting the numbered discs (plotly re-renders every number of a trace it re-plots,
+about 16 ms of the side-by-side page's median at load 3) and the browser's re-layout of those
+numbers; the timeline and both sliders alone answer a side-by-side click in 24 ms (median, load 6).
+Plotly re-plots only the traces a frame names and drops from an axes pair the traces of a kind it
+names none of: each table update names every plan's clock, each timeline frame its bars.
 
 Disc sizes are in screen pixels (plotly markers), so the table's axes are drawn at a fixed scale
 (:data:`TABLE_PX` wide, no zoom) and every disc is exactly its radius on the table.
@@ -28,7 +47,7 @@ Example
 >>> from cdar.viz.motion import motion_from_timeline
 >>> inst = load_instance_file("fig2_left")
 >>> fig = replay_figure([motion_from_timeline(inst, MchsPlanner(time_limit=10).solve(inst).plan)])
->>> [t["name"] for t in fig["data"]][2:4], len(fig["frames"]) > 10
+>>> [t["name"] for t in fig["table"]["data"]][2:4], len(fig["timeline"]["frames"]) > 10
 (['discs', 'arm 0'], True)
 """
 
@@ -412,10 +431,11 @@ def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B"))
     """The replay of one motion, or of two side by side on one clock, as three plotly figure dicts.
 
     ``table``: the table views (one per plan), with ``dynamic`` (the indices of their changing
-    traces), ``states`` (per changing trace, its distinct updates) and ``frame_states`` (per frame,
-    which of them it shows). ``timeline``: the per-arm timeline with the time slider, play / pause,
-    and one plotly frame per instant (the cursor). ``steps``: the step-by-action slider, with one
-    frame per step and ``frame_steps`` (per frame of the timeline, the step it is at or after).
+    traces), ``clocks`` (those of the clocks), ``states`` (per changing trace, its distinct updates)
+    and ``frame_states`` (per frame of the timeline, which of them it shows). ``timeline``: the
+    per-arm timeline with the time slider, play / pause, and one plotly frame per instant (the
+    cursor). ``steps``: the step-by-action slider, with one frame per step and ``frame_steps`` (per
+    frame of the timeline, the step it is at or after).
     Two motions must be of one instance (the caller checks). Traces are named (``discs``, ``arm 0``,
     ``now``..., with `` A`` / `` B`` side by side) so the page and its tests can find them.
     """
@@ -462,7 +482,7 @@ def replay_figure(motions: Sequence[Motion], labels: Sequence[str] = ("A", "B"))
         table["data"] += static
         table["dynamic"] += list(range(len(table["data"]), len(table["data"]) + len(dynamic)))
         table["data"] += dynamic
-    table["clocks"] = [table["data"].index(t) for t in table["data"] if t["name"].startswith("clock")]
+    table["clocks"] = [j for j, t in enumerate(table["data"]) if t["name"].startswith("clock")]
     table["states"], table["frame_states"] = _deduplicated(
         [[u for p in panels for u in _panel_state(p, ppm, t)] for t in times]
     )
