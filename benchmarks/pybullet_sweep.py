@@ -1,13 +1,17 @@
-"""Robustness of the PyBullet executor: MCHS and Greedy plans over overlaps, sizes and seeds.
+"""Robustness of the PyBullet executor: plans of several planners over sizes, densities, overlaps and seeds.
 
 Each cell (n, D, rho, planner, seed) plans a generated instance and executes the
 plan with ``executor=pybullet``; one Markdown row per plan, then the count of
-successful executions. Plans the planner could not make are listed, not counted.
+successful executions and a list of the failures. Plans the planner could not
+make are listed, not counted. ``--plans DIR`` keeps every plan as a
+``cdar-plan/1`` file there and reuses it on the next run, so two versions of the
+executor can be compared on the very same plans.
 
 Usage::
 
     python benchmarks/pybullet_sweep.py                 # n = 10 (D = 0.3), 20 (D = 0.4), 30 (D = 0.3)
-    python benchmarks/pybullet_sweep.py --seeds 2 --sizes 10:0.3
+    python benchmarks/pybullet_sweep.py --seeds 2 --sizes 10:0.2,10:0.3,20:0.4 \\
+        --overlaps 0.25,0.5,0.75,1 --planners mchs,greedy,split --plans /tmp/plans
 """
 
 from __future__ import annotations
@@ -15,8 +19,10 @@ from __future__ import annotations
 import argparse
 import itertools
 import sys
+from pathlib import Path
 
 from cdar.executors.pybullet_exec import PybulletExecutor
+from cdar.formats import load_plan, save_plan
 from cdar.generators import random_instance
 from cdar.planners import get_planner
 
@@ -27,32 +33,49 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default="10:0.3,20:0.4,30:0.3", help="n:D pairs")
     ap.add_argument("--overlaps", default="0,0.25,0.5,1")
     ap.add_argument("--planners", default="mchs,greedy")
+    ap.add_argument("--time-limit", type=float, default=60.0, help="planning budget per plan (s)")
+    ap.add_argument("--plans", type=Path, default=None, help="folder of plan files: reused when present")
     args = ap.parse_args(argv)
     sizes = [(int(a), float(b)) for a, b in (s.split(":") for s in args.sizes.split(","))]
     overlaps = [float(x) for x in args.overlaps.split(",")]
+    if args.plans:
+        args.plans.mkdir(parents=True, exist_ok=True)
     print(
         "| n | D | rho | planner | seed | actions | handoffs | executed | max error (mm) | yields "
         "| conflict | arm contact (s) | simulated (s) | wall (s) |"
     )
     print("|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
     done = ok = 0
+    failures = []
     for (n, D), rho, planner, seed in itertools.product(sizes, overlaps, args.planners.split(","), range(args.seeds)):
         inst = random_instance(n=n, density=D, overlap=rho, seed=seed)
-        result = get_planner(planner)(time_limit=60).solve(inst)
-        if result.plan is None:
-            print(f"| {n} | {D:g} | {rho:g} | {planner} | {seed} | no plan ({result.status}) | | | | | | | | |")
-            continue
-        res = PybulletExecutor().execute(inst, result.plan)
+        cell = f"| {n} | {D:g} | {rho:g} | {planner} | {seed} |"
+        path = args.plans / f"n{n}_D{D:g}_rho{rho:g}_{planner}_s{seed}.json" if args.plans else None
+        if path is not None and path.exists():
+            plan = load_plan(path)
+        else:
+            result = get_planner(planner)(time_limit=args.time_limit).solve(inst)
+            if result.plan is None:
+                print(f"{cell} no plan ({result.status}) | | | | | | | | |", flush=True)
+                continue
+            plan = result.plan
+            if path is not None:
+                save_plan(plan, path)
+        res = PybulletExecutor().execute(inst, plan)
         done += 1
         ok += res.success
+        if not res.success:
+            failures.append(f"{cell.strip('| ').replace(' | ', ', ')}: {res.message}")
+        handoffs = sum(len(a.arms) == 2 for a in plan.actions)
         print(
-            f"| {n} | {D:g} | {rho:g} | {planner} | {seed} | {result.metrics['n_actions']} | "
-            f"{result.metrics['handoffs']} | {'yes' if res.success else 'no: ' + res.message} | "
+            f"{cell} {len(plan.actions)} | {handoffs} | {'yes' if res.success else 'no: ' + res.message} | "
             f"{1000 * max(res.pose_errors):.1f} | {res.n_yields} | {res.conflict_proportion:.3f} | "
             f"{res.meta['arm_contact_time']:.2f} | {res.execution_time:.1f} | {res.wall_time:.1f} |",
             flush=True,
         )
     print(f"\n{ok} of {done} plans executed successfully")
+    for line in failures:
+        print(f"- {line}")
     return 0
 
 
