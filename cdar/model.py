@@ -245,20 +245,99 @@ def distance(p: Iterable[float], q: Iterable[float]) -> float:
     return float(np.hypot(px - qx, py - qy))
 
 
-# -- the robot cell: where the arms rest and hand over -----------------------------
-#: Default distance of the rest points beyond the table edges, metres (the arms' bases stand
-#: beside the left and right edges; the greedy baseline's end-effectors start there too).
+# -- the robot cell: where the arms stand, rest and hand over ------------------------
+#: Horizontal distance of an arm's base axis outside the table edge it stands beside, metres (a
+#: project choice: the UR5e's base, 7.5 cm in radius, stands clear of the table, and object
+#: centres next to that edge, BASE_OFFSET + r from the axis, stay beyond ARM_REACH[0]).
+BASE_OFFSET = 0.17
+#: Height of an arm's base (the top of its pedestal) above the table top, metres (a project choice).
+BASE_HEIGHT = 0.1
+#: Horizontal distances from the base axis at which a UR5e on that pedestal puts its tool point,
+#: pointing down with the elbow up, at grasp and at carry height (0.06 and 0.15 m), metres:
+#: measured with :func:`cdar.executors.ur5e.ik` (the UR5e's published DH table and cdar's 0.12 m
+#: suction tool) in 5 mm steps from the elbow-up posture (at carry height from 0.15 m on).
+#: ``tests/test_pybullet.py`` checks the cells this module places against the IK itself.
+ARM_REACH = (0.185, 0.92)
+#: Default distance of the FC model's rest points beyond the table edge an arm stands beside,
+#: metres (the greedy baseline's end-effectors start there too).
 DEFAULT_REST_MARGIN = 0.1
 
 
+@dataclass(frozen=True)
+class ArmMount:
+    """Where one arm stands, seen from above: the single definition every executor and the FC model use.
+
+    ``edge`` is the point of the table edge the base stands beside, ``facing``
+    the unit normal of that edge into the table (the arm faces the table
+    along it), ``aside`` the unit direction along the edge in which the arm
+    turns its tool off the table to rest. The base axis stands
+    :data:`BASE_OFFSET` outside the edge (:attr:`base`); the FC model's rest
+    point lies ``margin`` outside it (:meth:`rest`).
+    """
+
+    edge: Point
+    facing: Point
+    aside: Point
+
+    @property
+    def base(self) -> Point:
+        """(x, y) of the base axis."""
+        return (self.edge[0] - BASE_OFFSET * self.facing[0], self.edge[1] - BASE_OFFSET * self.facing[1])
+
+    def rest(self, margin: float = DEFAULT_REST_MARGIN) -> Point:
+        """The FC model's rest point: ``margin`` outside the table, between the edge and the base."""
+        return (self.edge[0] - margin * self.facing[0], self.edge[1] - margin * self.facing[1])
+
+    def farthest(self, strip: tuple[float, float], height: float) -> float:
+        """Horizontal distance from the base axis to the farthest corner of ``x in strip``, ``y in [0, height]``."""
+        bx, by = self.base
+        return max(float(np.hypot(x - bx, y - by)) for x in strip for y in (0.0, height))
+
+
+def arm_mounts(instance: Instance) -> tuple[ArmMount, ArmMount]:
+    """Where the two arms stand: beside the left and right edges where that reaches, else beside the long edges.
+
+    By default arm 0 stands beside the left edge (``x = 0``) and arm 1 beside
+    the right edge (``x = W``), both at mid height (paper, Fig. 1 and Fig. 10),
+    resting with the tool turned towards ``y = 0`` and ``y = H``. From there a
+    UR5e reaches a strip ``[0, b]`` of a table ``H`` deep only while the far
+    corners lie within :data:`ARM_REACH` (on the 0.9 x 0.6 m table: rho up to
+    0.55). An arm whose strip lies beyond that stands instead beside the front
+    edge (arm 0, ``y = 0``) or the back edge (arm 1, ``y = H``), at the middle
+    of its strip, so that it reaches the whole strip up to the 0.9 x 0.6 m
+    table's full width; it rests with its tool turned along that edge,
+    towards ``x = 0`` (arm 0) or ``x = W`` (arm 1). The instance is not
+    changed: where the arms stand follows from its table and reach strips.
+
+    >>> side = arm_mounts(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
+    >>> [m.base for m in side], [m.rest() for m in side]
+    ([(-0.17, 0.3), (1.07, 0.3)], [(-0.1, 0.3), (1.0, 0.3)])
+    >>> wide = arm_mounts(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 1.0), [[0.1, 0.1]], [[0.2, 0.1]]))
+    >>> [tuple(round(c, 9) for c in m.base) for m in wide], [tuple(round(c, 9) for c in m.rest()) for m in wide]
+    ([(0.45, -0.17), (0.45, 0.77)], [(0.45, -0.1), (0.45, 0.7)])
+    """
+    W, H = instance.width, instance.height
+    mounts = []
+    for k, strip in enumerate(instance.reach):
+        if k == 0:
+            side = ArmMount((0.0, H / 2.0), (1.0, 0.0), (0.0, -1.0))
+            long = ArmMount(((strip[0] + strip[1]) / 2.0, 0.0), (0.0, 1.0), (-1.0, 0.0))
+        else:
+            side = ArmMount((W, H / 2.0), (-1.0, 0.0), (0.0, 1.0))
+            long = ArmMount(((strip[0] + strip[1]) / 2.0, H), (0.0, -1.0), (1.0, 0.0))
+        far_side, far_long = side.farthest(strip, H), long.farthest(strip, H)
+        mounts.append(side if far_side <= ARM_REACH[1] or far_side <= far_long else long)
+    return (mounts[0], mounts[1])
+
+
 def rest_points(instance: Instance, margin: float = DEFAULT_REST_MARGIN) -> tuple[Point, Point]:
-    """The arms' rest points: beside the left and right table edges at mid height.
+    """The FC model's rest points of the two arms: ``margin`` outside the table, in front of each base.
 
     >>> rest_points(Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.1, 0.1]], [[0.2, 0.1]]))
     ((-0.1, 0.3), (1.0, 0.3))
     """
-    y = instance.height / 2.0
-    return ((-float(margin), y), (instance.width + float(margin), y))
+    m0, m1 = arm_mounts(instance)
+    return (m0.rest(float(margin)), m1.rest(float(margin)))
 
 
 def default_handoff_point(instance: Instance) -> Point:

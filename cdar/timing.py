@@ -6,8 +6,10 @@ quantity is a field of :class:`FCParams`.
 
 Motion
     Each arm's end-effector moves in the horizontal plane, on straight lines at
-    speed ``s``, between its rest point (arm 0 at ``(-m, H/2)``, arm 1 at
-    ``(W + m, H/2)``, ``m = rest_margin``), the poses it picks and places at,
+    speed ``s``, between its rest point (``m = rest_margin`` outside the table
+    in front of the arm's base, :func:`cdar.model.rest_points`: with the arms
+    beside the left and right edges, arm 0 at ``(-m, H/2)`` and arm 1 at
+    ``(W + m, H/2)``), the poses it picks and places at,
     and the handoff point (default: centre of the shared strip at ``y = H/2``;
     for rho = 0 the dividing line ``x = reach[0][1]``). Both arms start at rest.
 
@@ -51,7 +53,7 @@ Example
 -------
 >>> from cdar.model import Instance, strip_reach
 >>> from cdar.plan import Action, Plan
->>> inst = Instance(1.0, 0.6, 0.05, strip_reach(1.0, 0.5), [[0.2, 0.3]], [[0.6, 0.3]])
+>>> inst = Instance(0.9, 0.6, 0.05, strip_reach(0.9, 0.5), [[0.2, 0.3]], [[0.6, 0.3]])
 >>> step = Plan("steps", (Action(0, (0,), (0.2, 0.3), (0.6, 0.3), 0, 1),))
 >>> timed, makespan = fc_schedule(inst, step, FCParams(speed=1.0, t_grasp=1.0, t_release=1.0, t_handoff=1.0))
 >>> a = timed.actions[0]
@@ -124,8 +126,11 @@ class FCParams:
 
     ``speed`` in m/s (instance units per second); ``t_grasp``, ``t_release``,
     ``t_handoff`` in seconds (``None``: ``t_d``, the diagonal time);
-    ``rest_margin`` in metres; ``handoff_point`` as ``(x, y)`` (``None``:
-    :func:`cdar.model.default_handoff_point`). Instance-free checks run here, the rest
+    ``rest_margin`` in metres; ``rest_points`` as two ``(x, y)`` points
+    (``None``: :func:`cdar.model.rest_points`, ``rest_margin`` outside the
+    table in front of each arm's base where :func:`cdar.model.arm_mounts`
+    stands it, the placement the executors use); ``handoff_point`` as
+    ``(x, y)`` (``None``: :func:`cdar.model.default_handoff_point`). Instance-free checks run here, the rest
     in :meth:`resolve`; both raise :class:`TimingError`.
 
     >>> FCParams(speed=0)
@@ -140,6 +145,7 @@ class FCParams:
     t_handoff: Optional[float] = None
     rest_margin: float = DEFAULT_REST_MARGIN
     handoff_point: Optional[tuple[float, float]] = None
+    rest_points: Optional[tuple[Point, Point]] = None
 
     def __post_init__(self) -> None:
         _positive("speed", self.speed)
@@ -154,6 +160,11 @@ class FCParams:
             raise TimingError(f"FC parameter rest_margin = {self.rest_margin!r} must be a finite number >= 0")
         if self.handoff_point is not None:
             _point("handoff_point", self.handoff_point)
+        if self.rest_points is not None:
+            rests = self.rest_points
+            if not isinstance(rests, (list, tuple)) or len(rests) != 2:
+                raise TimingError(f"FC parameter rest_points = {rests!r} must be two (x, y) points")
+            object.__setattr__(self, "rest_points", tuple(_point(f"rest_points[{k}]", p) for k, p in enumerate(rests)))
 
     def resolve(self, instance: Instance) -> "ResolvedFC":
         """The concrete numbers on ``instance``: durations, rest points, handoff point.
@@ -193,7 +204,8 @@ class FCParams:
         t_grasp, t_release, t_handoff = (
             t_d if v is None else float(v) for v in (self.t_grasp, self.t_release, self.t_handoff)
         )
-        return ResolvedFC(speed, t_grasp, t_release, t_handoff, rest_points(instance, self.rest_margin), hand)
+        rests = rest_points(instance, self.rest_margin) if self.rest_points is None else self.rest_points
+        return ResolvedFC(speed, t_grasp, t_release, t_handoff, rests, hand)
 
 
 @dataclass(frozen=True)

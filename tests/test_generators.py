@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 
@@ -12,6 +13,7 @@ from hypothesis import strategies as st
 
 from cdar import generators as gen
 from cdar.errors import CdarError, FormatError, GenerationError
+from cdar.formats import instance_to_dict
 from cdar.model import instance_problems, overlapping_pairs, strip_reach
 
 GAP = gen.DEFAULT_MIN_GAP
@@ -235,6 +237,37 @@ def test_same_seed_same_instance_other_seed_other_instance(n, density, seed, goa
     assert not np.array_equal(a.start, c.start)
     if goal == "random":
         assert not np.array_equal(a.goal, c.goal)
+
+
+#: sha256 (first 16 hex digits) of ``json.dumps(instance_to_dict(random_instance(n, D, rho, seed)), sort_keys=True)``,
+#: recorded before the arms could stand beside the long edges: the cells whose arms stood beside the
+#: left and right edges (rho <= 0.55 on the 0.9 x 0.6 table, rho = 1 on the 0.6 x 0.6 square) must
+#: generate exactly what they did.
+REACHING_CELLS = {
+    (10, 0.2, 0.25, 2): "84227798e0f6b356",
+    (10, 0.2, 0.5, 2): "ab09e277490106bb",
+    (20, 0.3, 0.0, 1): "e1d2da5b0f963e74",
+    (20, 0.4, 0.55, 3): "1a2251bd2187a76c",
+    (15, 0.3, 0.5, 7): "231ba55094cd3b62",
+    (10, 0.3, 1.0, 0): "a0f2bb4fec5cb328",
+    (20, 0.4, 1.0, 4): "8db5eac8e75549b8",
+    (30, 0.2, 0.35, 5): "6d56d021c405244c",
+}
+
+
+@pytest.mark.parametrize("cell", sorted(REACHING_CELLS))
+def test_instances_of_the_cells_that_reached_before_are_unchanged(cell):
+    n, density, overlap, seed = cell
+    doc = instance_to_dict(gen.random_instance(n=n, density=density, overlap=overlap, seed=seed))
+    assert hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16] == REACHING_CELLS[cell]
+
+
+def test_the_table_does_not_follow_rho_beyond_the_reach_of_the_side_placement():
+    """rho = 0.75 is generated on the same 0.9 x 0.6 table: the arms move (cdar.model.arm_mounts), not the table."""
+    assert (gen.random_instance(10, 0.3, 0.75, seed=0).width, gen.random_instance(10, 0.3, 0.75, seed=0).height) == (
+        0.9,
+        0.6,
+    )
 
 
 # -- parameters ------------------------------------------------------------------------

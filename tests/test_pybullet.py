@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import hydra
@@ -11,8 +12,11 @@ import pybullet as p
 import pytest
 
 from cdar.executors import PlanRefused, get_executor, result_columns, ur5e
+from cdar.executors.kinematic import KinematicExecutor
 from cdar.executors.pybullet_exec import PybulletExecutor
-from cdar.model import Instance, strip_reach
+from cdar.executors.pybullet_sim.sim import _Sim
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT
+from cdar.model import Instance, arm_mounts, rest_points, strip_reach
 from cdar.plan import Action, Plan
 
 pytestmark = pytest.mark.pybullet
@@ -83,6 +87,66 @@ def _handoff_plan():
     )
 
 
+#: The smallest object radius of the paper's grids is about 0.028 m (n = 30, D = 0.2 on the 0.6 m
+#: square): a grid of centres inset by less covers every instance's centres.
+REACH_INSET = 0.025
+
+
+@pytest.mark.parametrize(
+    "width, height, rho",
+    [(0.9, 0.6, 0.0), (0.9, 0.6, 0.25), (0.9, 0.6, 0.5), (0.9, 0.6, 0.75), (0.9, 0.6, 1.0), (0.6, 0.6, 1.0)],
+)
+def test_the_cell_reaches_both_strips_at_grasp_and_carry_height(width, height, rho):
+    """IK (the executor's own, elbow up, tool down) within tolerance on a 15 x 11 grid of each strip's centres."""
+    inst = Instance(width, height, REACH_INSET, strip_reach(width, rho), [[0.3, 0.3]], [[0.3, 0.3]])
+    ex = PybulletExecutor()
+    sim = _Sim(ex, inst, Plan("steps", ()))
+    try:
+        sim.build()  # the rest poses are solved here (and fail the build if unreachable)
+        worst = {}
+        for arm, (a, b) in zip(sim.arms, inst.reach):
+            xs = np.linspace(max(a, REACH_INSET), min(b, width - REACH_INSET), 15)
+            ys = np.linspace(REACH_INSET, height - REACH_INSET, 11)
+            for z in (ex.object_height, CARRY_HEIGHT):
+                for x in xs:
+                    for y in ys:
+                        local = sim._to_base(arm, np.array([x, y, z]))
+                        q, res = ur5e.ik(local, arm.q_rest, tol=ex.ik_tolerance / 10, yaw=-arm.base_yaw)
+                        if res > ex.ik_tolerance or not ur5e.elbow_up(q):
+                            q = sim._ik(arm, np.array([x, y, z]), arm.q_rest, "reach check")
+                            res = 0.0
+                        assert ur5e.elbow_up(q), (arm.k, x, y, z)
+                        worst[arm.k] = max(worst.get(arm.k, 0.0), res)
+            sim._ik(arm, np.array([*sim.hand, HANDOFF_HEIGHT]), arm.q_rest, "handoff pose")
+        assert max(worst.values()) <= ex.ik_tolerance
+    finally:
+        sim.close()
+
+
+def test_one_placement_of_the_bases_for_pybullet_the_kinematic_executor_and_the_fc_rest_points():
+    for rho in (0.5, 1.0):
+        inst = Instance(0.9, 0.6, 0.04, strip_reach(0.9, rho), [[0.2, 0.3]], [[0.3, 0.3]])
+        mounts = arm_mounts(inst)
+        sim = _Sim(PybulletExecutor(), replace(inst, goal=inst.start), Plan("steps", ()))
+        try:
+            sim.build()
+            assert [tuple(a.base_pos[:2]) for a in sim.arms] == [m.base for m in mounts]
+        finally:
+            sim.close()
+        plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (0.3, 0.3), 0, 1),))
+        _, trace = KinematicExecutor(conflicts=False).run(inst, plan)
+        assert trace.bases == tuple(m.base for m in mounts)
+        assert rest_points(inst) == tuple(m.rest() for m in mounts)
+
+    # Beside the left and right edges up to rho = 0.55 on the 0.9 x 0.6 table, beside the long edges beyond.
+    def facing(rho):
+        return [
+            m.facing for m in arm_mounts(Instance(0.9, 0.6, 0.04, strip_reach(0.9, rho), [[0.2, 0.3]], [[0.3, 0.3]]))
+        ]
+
+    assert facing(0.55) == [(1.0, 0.0), (-1.0, 0.0)] and facing(0.6) == [(0.0, 1.0), (0.0, -1.0)]
+
+
 def test_valid_plan_leaves_every_object_at_its_goal_within_5mm(compose_executor):
     ex = compose_executor()
     assert isinstance(ex, PybulletExecutor) and ex.tolerance == 0.005
@@ -104,9 +168,9 @@ def test_invalid_plan_is_refused_before_execution():
 
 
 def test_unreachable_target_is_a_failed_execution_with_a_reason():
-    # rho = 0.9 on the 0.9 m table: the strip reaches x = 0.855, which the UR5e cannot at 0.16 m.
-    inst = Instance(0.9, 0.6, 0.04, strip_reach(0.9, 0.9), [[0.2, 0.3]], [[0.84, 0.55]])
-    plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (0.84, 0.55), 0, 1),))
+    # rho = 0.9 on a 1.4 m table: arm 0's strip is 1.33 m wide, beyond a UR5e from either edge.
+    inst = Instance(1.4, 0.6, 0.04, strip_reach(1.4, 0.9), [[0.2, 0.3]], [[1.3, 0.55]])
+    plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (1.3, 0.55), 0, 1),))
     res = PybulletExecutor(time_limit=30.0).execute(inst, plan)
     assert not res.success
     assert "IK residual" in res.message and "arm 0" in res.message

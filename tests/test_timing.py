@@ -31,8 +31,12 @@ from cdar.timing import (
 )
 from cdar.validate import validate_plan
 
-UNIT = FCParams(speed=1.0, t_grasp=1.0, t_release=1.0, t_handoff=1.0)
 Y = 0.3  # every hand-made pose is on the table's mid line
+#: Rest points 0.1 m beside the left and right edges of the 1.0 x 0.6 table, given explicitly: at
+#: rho = 0.5 a UR5e could not reach its strip from there (cdar.model.arm_mounts stands the arms
+#: beside the long edges), but these hand-computed timelines are about the FC arithmetic.
+SIDE_RESTS = ((-0.1, Y), (1.1, Y))
+UNIT = FCParams(speed=1.0, t_grasp=1.0, t_release=1.0, t_handoff=1.0, rest_points=SIDE_RESTS)
 
 
 def table(starts, goals, rho=0.5):
@@ -189,17 +193,22 @@ def test_default_durations_are_the_diagonal_time():
     assert (fc.speed, fc.t_grasp, fc.t_release, fc.t_handoff) == pytest.approx((DEFAULT_SPEED, t_d, t_d, t_d))
     assert FCParams(speed=2.0, t_release=0.5).resolve(inst).t_grasp == pytest.approx(math.hypot(1.0, 0.6) / 2.0)
     assert FCParams(speed=2.0, t_release=0.5).resolve(inst).t_release == 0.5
-    plan, makespan = fc_schedule(inst, Plan("steps", (act(0, (0,), 0.2, 0.6, 0, 1),)))
+    plan, makespan = fc_schedule(inst, Plan("steps", (act(0, (0,), 0.2, 0.6, 0, 1),)), FCParams(rest_points=SIDE_RESTS))
     assert plan.actions[0].start == pytest.approx(0.3 / DEFAULT_SPEED + t_d)
     assert makespan == pytest.approx(1.4 / DEFAULT_SPEED + 2 * t_d)
 
 
-def test_rest_margin_and_handoff_point_are_configurable():
-    inst = table([0.1], [0.9])
-    fc = FCParams(rest_margin=0.0, handoff_point=(0.3, 0.2)).resolve(inst)
-    assert fc.rest_points == ((0.0, 0.3), (1.0, 0.3)) and fc.handoff_point == (0.3, 0.2)
-    assert FCParams().resolve(table([0.1], [0.9], rho=0.0)).handoff_point == (0.5, 0.3)  # the dividing line
-    tl = timed(inst, [act(0, (0, 1), 0.1, 0.9, 0, 1)], params=FCParams(1, 1, 1, 1, 0.1, (0.3, 0.3)))
+def test_rest_margin_rest_points_and_handoff_point_are_configurable():
+    inst = table([0.1], [0.9], rho=0.0)  # arms beside the left and right edges (cdar.model.arm_mounts)
+    fc = FCParams(rest_margin=0.0, handoff_point=(0.5, 0.2)).resolve(inst)
+    assert fc.rest_points == ((0.0, 0.3), (1.0, 0.3)) and fc.handoff_point == (0.5, 0.2)
+    assert FCParams().resolve(inst).handoff_point == (0.5, 0.3)  # the dividing line
+    wide = table([0.1], [0.9])  # rho = 0.5: beside the long edges, the rest points in front of the bases
+    assert FCParams(rest_margin=0.0).resolve(wide).rest_points == ((0.375, 0.0), (0.625, 0.6))
+    assert FCParams(rest_points=[[-0.2, 0.1], [1.2, 0.5]]).resolve(wide).rest_points == ((-0.2, 0.1), (1.2, 0.5))
+    with pytest.raises(TimingError, match="rest_points"):
+        FCParams(rest_points=[[0.0, 0.0]])
+    tl = timed(wide, [act(0, (0, 1), 0.1, 0.9, 0, 1)], params=FCParams(1, 1, 1, 1, 0.1, (0.3, 0.3), SIDE_RESTS))
     assert times(tl, 0) == pytest.approx((1.2, 1.4, 2.4, 4.0))  # receiver: 0.8 to the point, 0.6 to place
 
 
@@ -255,7 +264,7 @@ def test_makespan_is_recomputable_from_the_two_files(tmp_path):
         (act(0, (0,), 0.7, 0.1, 0, 1), act(1, (1,), 0.9, 0.7, 0, 1), act(2, (1, 0), 0.4, 0.3, 1, 2)),
         {"planner": "hand"},
     )
-    plan, makespan = fc_schedule(inst, step, FCParams(speed=0.7))
+    plan, makespan = fc_schedule(inst, step, FCParams(speed=0.7, rest_points=SIDE_RESTS))
     fc = plan.meta["fc"]
     assert plan.meta["planner"] == "hand" and fc["makespan"] == makespan
     assert fc["rest_points"] == [[-0.1, 0.3], [1.1, 0.3]] and fc["handoff_point"] == [0.5, 0.3]
@@ -264,7 +273,7 @@ def test_makespan_is_recomputable_from_the_two_files(tmp_path):
     back_inst, back = load_instance(tmp_path / "i.json"), load_plan(tmp_path / "p.json")
     assert validate_plan(back_inst, back).ok
     assert fc_makespan_from_meta(back_inst, back) == pytest.approx(makespan, rel=1e-12)
-    assert ResolvedFC.from_meta(back.meta["fc"]) == FCParams(speed=0.7).resolve(inst)
+    assert ResolvedFC.from_meta(back.meta["fc"]) == FCParams(speed=0.7, rest_points=SIDE_RESTS).resolve(inst)
 
 
 def test_recomputing_needs_a_seconds_plan_with_meta_fc():

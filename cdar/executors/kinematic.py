@@ -6,9 +6,11 @@ Model
     its base to its end-effector. Arm ``k`` is therefore a *capsule*: the
     segment from its base to its end-effector, ``arm_radius`` wide on each
     side, plus a disc of radius ``max(arm_radius, r)`` at the end-effector
-    for the gripper and the object it holds. The bases are the FC model's
-    rest points (:func:`cdar.model.rest_points`, beside the left and right
-    table edges): at rest the end-effector is tucked above the base.
+    for the gripper and the object it holds. The bases stand where the
+    PyBullet executor's do (:func:`cdar.model.arm_mounts`, beside the left
+    and right table edges, or beside the long edges for strips the UR5e
+    cannot reach from there); at rest the end-effector is at the FC model's
+    rest point in front of the base, and a yielding arm retreats towards it.
 
 Motion
     The end-effector follows the FC model (:mod:`cdar.timing`): straight lines
@@ -84,7 +86,7 @@ import numpy as np
 from cdar.executors.base import ExecutionResult, Executor, ExecutorError, check_plan, conflict_proportion, register
 from cdar.executors.geometry import arm_clearance, path_positions, separation
 from cdar.executors.trace import KinematicTrace, breakpoints
-from cdar.model import Instance, Point
+from cdar.model import Instance, Point, arm_mounts
 from cdar.plan import Plan
 from cdar.timing import FCParams, plan_orders  # the executor keeps exactly the FC model's orders
 
@@ -154,6 +156,7 @@ class _Arm:
     base: Point
     program: deque
     pos: Point
+    rest: Point
     next_t: float = 0.0
     cur: Optional[_Phase] = None
     segs: list = field(default_factory=list)
@@ -302,7 +305,7 @@ class _Simulation:
             dep = None
         if prog:
             prog.append(_Phase("return", None, target=home, dep=dep, begins=True))
-        return _Arm(k, home, prog, home)
+        return _Arm(k, arm_mounts(self.inst)[k].base, prog, home, home)
 
     # -- the event loop ----------------------------------------------------------------
     def run(self) -> str:
@@ -612,7 +615,7 @@ class _Simulation:
         q, ok, _ = self._retreat_points(arm, ph, t)
         if not ok.any():
             self.unresolved += 1  # not even the rest point clears in time: go there anyway
-            point = tuple(map(float, arm.base))
+            point = tuple(map(float, arm.rest))
         else:
             point = tuple(map(float, q[int(np.argmax(ok))]))
         if point != arm.pos:
@@ -649,7 +652,7 @@ class _Simulation:
         line itself passes the other arm, the via points of the arm's reach strip
         (nearest first): stepping aside.
         """
-        p0, home = np.asarray(arm.pos), np.asarray(arm.base)
+        p0, home = np.asarray(arm.pos), np.asarray(arm.rest)
         aside = self.via[arm.k][np.argsort(np.hypot(*(self.via[arm.k] - p0).T), kind="stable")]
         q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
         paths = np.stack([np.broadcast_to(p0, q.shape), q], axis=1)

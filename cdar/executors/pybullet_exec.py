@@ -3,17 +3,22 @@
 The scene (world frame: the table top is ``z = 0``, the table spans
 ``x in [0, W]``, ``y in [0, H]``, as in the instance):
 
-* two UR5e arms (:mod:`cdar.executors.ur5e`) on ``base_height`` (0.1 m)
-  pedestals beside the left and right table edges at mid height (paper,
-  Fig. 1; for rho = 1 the same on the 0.6 x 0.6 table, Fig. 10),
-  ``base_offset`` (0.17 m) outside the edge. Placement check (the reach
-  study in ``benchmarks/README.md``): with the tool pointing down and the
-  elbow up, IK reaches every centre of arm 0's strip ``x <= 0.70`` of the
-  0.9 x 0.6 table (so rho <= 0.55) and the whole 0.6 x 0.6 table, at grasp
-  and carry height; a target the arm cannot reach (e.g. rho = 0.75 on the
-  0.9 m table) ends the execution as failed, with the IK residual in the
-  message. Each arm rests with its tool turned aside, off the table
-  (:data:`REST_OFFSET` from its base axis, :data:`REST_HEIGHT` up);
+* two UR5e arms (:mod:`cdar.executors.ur5e`) on
+  :data:`~cdar.model.BASE_HEIGHT` (0.1 m) pedestals
+  :data:`~cdar.model.BASE_OFFSET` (0.17 m) outside the table, where
+  :func:`cdar.model.arm_mounts` stands them (the one placement the
+  kinematic executor and the FC model use too): beside the left and right
+  edges at mid height (paper, Fig. 1; for rho = 1 on the 0.6 x 0.6 table,
+  Fig. 10) wherever the UR5e reaches its whole strip from there (on the
+  0.9 x 0.6 table: rho <= 0.55), else beside the front and back edges at
+  the middle of each strip (rho up to 1 on the 0.9 x 0.6 table). With the
+  tool pointing down and the elbow up, IK reaches every object centre of
+  either strip at grasp and carry height (``tests/test_pybullet.py``
+  checks rho = 0, 0.25, 0.5, 0.75, 1); a target the arm cannot reach (a
+  larger table) ends the execution as failed, with the IK residual in the
+  message. Each arm rests with its tool turned aside along its edge, off
+  the table (:data:`REST_OFFSET` from its base axis, :data:`REST_HEIGHT`
+  up);
 * each object a dynamic cylinder (the instance's radius, ``object_height``
   tall, ``object_mass``), upright at its start pose; the table collides as a
   plane and objects still for 0.1 s are put to sleep (they wake on contact),
@@ -138,8 +143,6 @@ class PybulletExecutor(Executor):
         tolerance: float = 0.005,
         physics_dt: float = 1.0 / 240.0,
         solver_iterations: int = 10,
-        base_offset: float = 0.17,
-        base_height: float = 0.1,
         grip_time: float = 0.3,
         tcp_speed: float = ur5e.TCP_SPEED,
         joint_speed_deg: float = 180.0,
@@ -161,7 +164,6 @@ class PybulletExecutor(Executor):
         self.object_height, self.object_mass = float(object_height), float(object_mass)
         self.tolerance = float(tolerance)
         self.dt, self.solver_iterations = float(physics_dt), int(solver_iterations)
-        self.base_offset, self.base_height = float(base_offset), float(base_height)
         self.grip_time, self.tcp_speed = float(grip_time), float(tcp_speed)
         self.joint_speed = math.radians(float(joint_speed_deg))
         self.check_every, self.lookahead, self.margin = int(check_every), float(lookahead), float(safety_margin)

@@ -51,8 +51,8 @@ class _Motion:
     def _plan_move(self, arm: _Arm, target: np.ndarray, label: str, via_high: bool = False) -> None:
         """Joint path and times of a straight tool-point line from where ``arm`` is to ``target``."""
         start = self._tool(arm, arm.q)
-        W = self.inst.width
-        if not (0.0 <= start[0] <= W and 0.0 <= target[0] <= W):
+        W, H = self.inst.width, self.inst.height
+        if not all(0.0 <= pt[0] <= W and 0.0 <= pt[1] <= H for pt in (start, target)):
             # To or from the rest pose beside the table: a joint-space move (a straight line could pass
             # the base axis, where the tool cannot point down); both ends are above carry height.
             what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label

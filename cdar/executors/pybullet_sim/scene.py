@@ -11,6 +11,7 @@ import numpy as np
 
 from cdar.executors import ur5e
 from cdar.executors.pybullet_sim.state import REST_HEIGHT, REST_OFFSET, _Arm
+from cdar.model import BASE_HEIGHT, arm_mounts
 
 
 class _Scene:
@@ -53,10 +54,11 @@ class _Scene:
             )
             self.objects.append(b)
         path = ur5e.urdf_path()
-        for k in (0, 1):
-            bx = -ex.base_offset if k == 0 else W + ex.base_offset
-            yaw = math.pi if k == 0 else 0.0  # the DH arm stretches along -x of its base at q = 0
-            pos = np.array([bx, H / 2, ex.base_height])
+        for k, mount in enumerate(arm_mounts(inst)):
+            bx, by = mount.base
+            # The DH arm stretches along -x of its base at q = 0: turned so that this faces the table.
+            yaw = math.atan2(mount.facing[1], mount.facing[0]) + math.pi
+            pos = np.array([bx, by, BASE_HEIGHT])
             orn = p.getQuaternionFromEuler([0, 0, yaw])
             body = p.loadURDF(path, pos.tolist(), orn, useFixedBase=True, physicsClientId=c)
             ghost = p.loadURDF(path, pos.tolist(), orn, useFixedBase=True, physicsClientId=self.gid)
@@ -65,15 +67,15 @@ class _Scene:
             for b in self.objects:  # the wrist and the suction tool pass over and touch tops: no contacts
                 for link in (4, 5, 6, 7):
                     p.setCollisionFilterPair(body, b, link, -1, 0, physicsClientId=c)
-            self.arms.append(_Arm(k, body, ghost, pos, yaw, ghost_object=ghost_object))
+            self.arms.append(_Arm(k, body, ghost, pos, yaw, ghost_object=ghost_object, aside=np.array(mount.aside)))
             ped = p.createVisualShape(
                 p.GEOM_CYLINDER,
                 radius=0.08,
-                length=ex.base_height + 0.02,
+                length=BASE_HEIGHT + 0.02,
                 rgbaColor=[0.2, 0.2, 0.25, 1],
                 physicsClientId=c,
             )
-            p.createMultiBody(0, -1, ped, [bx, H / 2, ex.base_height / 2 - 0.01], physicsClientId=c)
+            p.createMultiBody(0, -1, ped, [bx, by, BASE_HEIGHT / 2 - 0.01], physicsClientId=c)
         # The arms are kinematic: no contacts between them in the physics world (conflicts are the
         # look-ahead checks' job).
         a0, a1 = self.arms[0].body, self.arms[1].body
@@ -82,9 +84,9 @@ class _Scene:
                 p.setCollisionFilterPair(a0, a1, i, j, 0, physicsClientId=c)
         fc = self.tl.fc
         for arm in self.arms:
-            # Rest: the tool turned aside, off the table (arm 0 towards y = 0, arm 1 towards y = H),
+            # Rest: the tool turned aside along the table edge, off the table (arm_mounts: ``aside``),
             # REST_OFFSET from the base axis (the UR5e cannot point down within ~0.13 m of it).
-            rest = arm.base_pos[:2] + np.array([0.0, -REST_OFFSET if arm.k == 0 else REST_OFFSET])
+            rest = arm.base_pos[:2] + REST_OFFSET * arm.aside
             rest = np.array([*rest, REST_HEIGHT])
             local = self._to_base(arm, rest)
             seed = np.array([math.atan2(-local[1], -local[0]), -2.0, 2.0, -1.57, -1.57, 0.0])

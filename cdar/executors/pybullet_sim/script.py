@@ -25,12 +25,14 @@ class _Script:
         """Where arm ``k`` grasps the object of action ``i``, from the centre of its top.
 
         Centred, except in a handoff: there the two tools share one top, ``r/2`` off centre
-        each, arm 0 towards y = 0 and arm 1 towards y = H (across the line between the
-        bases, so that neither offset takes a tool nearer its own base, where reach ends).
+        each, towards the side the arm rests on (``aside`` of :func:`cdar.model.arm_mounts`:
+        with the arms beside the left and right edges arm 0 towards y = 0 and arm 1 towards
+        y = H), across the line between the bases, so that neither offset takes a tool
+        nearer its own base, where reach ends.
         """
         if not self.acts[i].is_handoff:
             return np.zeros(2)
-        return np.array([0.0, (-0.5 if k == 0 else 0.5) * self.inst.radius])
+        return 0.5 * self.inst.radius * self.arms[k].aside
 
     def _script(self, k: int) -> list[_Op]:
         h, acts = self.ex.object_height, self.acts

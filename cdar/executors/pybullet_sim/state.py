@@ -57,6 +57,7 @@ class _Arm:
     ghost: int
     base_pos: np.ndarray
     base_yaw: float
+    aside: np.ndarray = field(default_factory=lambda: np.zeros(2))  # unit direction of the rest pose from the base
     ops: list = field(default_factory=list)
     q: np.ndarray = field(default_factory=lambda: np.zeros(6))
     path: Optional[np.ndarray] = None  # (m, 6) joint waypoints of the current move
