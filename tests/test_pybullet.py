@@ -265,12 +265,81 @@ def test_a_knocked_over_or_lost_object_is_a_failed_execution():
             sim.objects[1], [0.4, 0.4, 0.04], p.getQuaternionFromEuler([1.5, 0, 0]), physicsClientId=sim.cid
         )
         res = sim.result("", 0.0)
-        assert not res.success and res.message == "object 1 knocked over"
+        assert not res.success and res.message == "object 1 knocked over; touched by no arm and no held object"
         p.resetBasePositionAndOrientation(sim.objects[1], [0.7, 0.4, 0.03], [0, 0, 0, 1], physicsClientId=sim.cid)
         res = sim.result("", 0.0)
         assert not res.success and res.message.startswith("object 1 off the table")
     finally:
         sim.close()
+
+
+@pytest.mark.parametrize("planner", ["mchs", "greedy", "split"])
+def test_objects_set_down_a_fraction_of_a_mm_from_a_neighbour_do_not_push_it(planner):
+    """n = 10, D = 0.2, rho = 0.5, seed 2: object 5 is set down 0.24 mm from object 3 (a hanging grasp
+    pushed object 3 46 mm away and failed the pick after it); every planner's plan executes within 5 mm."""
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.2, overlap=0.5, seed=2)
+    plan = get_planner(planner)(time_limit=60).solve(inst).plan
+    res = PybulletExecutor().execute(inst, plan)
+    assert res.success, res.message
+    assert max(res.pose_errors) < 0.005
+    assert not [t for t in res.meta["touches"] if " held by " not in t["by"]]  # no arm touched a resting object
+
+
+def test_what_touched_a_resting_object_is_named_with_its_action():
+    """A grasp 5 mm off towards the neighbour: the held object's descent touches it, and the record says so."""
+    from cdar.executors.pybullet_sim.script import _Script
+
+    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.2, 0.2], [0.4, 0.3]], [[0.32, 0.3], [0.4, 0.3]])
+    plan = Plan("steps", (Action(0, (0,), (0.2, 0.2), (0.32, 0.3), 0, 1),))  # sets object 0 down 0 mm from object 1
+    attach = _Script._attach
+
+    def off_centre(self, k, obj):
+        attach(self, k, obj)
+        self.arms[k].grasp = self.arms[k].grasp + np.array([0.005, 0.0, 0.0])  # held 5 mm towards +x
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(_Script, "_attach", off_centre)
+    try:
+        res = PybulletExecutor().execute(inst, plan)
+    finally:
+        mp.undo()
+    touches = [t for t in res.meta["touches"] if t["obj"] == 1]
+    assert touches and touches[0]["by"] == "object 0 held by arm 0" and touches[0]["action"] == 0
+    assert touches[0]["label"] == "descend" and touches[0]["depth"] > 0.001
+    assert not res.success and "object 1" in res.message and "touched by object 0 held by arm 0" in res.message
+
+
+def test_contacts_of_an_arm_link_and_of_resting_objects_are_told_apart():
+    from cdar.executors.pybullet_sim.contacts import _Contacts
+    from cdar.executors.pybullet_sim.state import _Arm, _Op
+
+    class FakeP:
+        def getContactPoints(self, bodyA, physicsClientId):
+            # arm 0 (body 1) touches resting object 12 with its forearm (link 2), 2 mm deep, and object 11 not
+            # at all (positive distance); its held object 10 touches object 12 too.
+            return {
+                1: [(0, 1, 12, 2, -1, 0, 0, 0, -0.002), (0, 1, 11, 2, -1, 0, 0, 0, 0.001)],
+                10: [(0, 10, 12, -1, -1, 0, 0, 0, 0.0)],
+            }.get(bodyA, [])
+
+    rec = _Contacts()
+    rec.p, rec.cid, rec.objects, rec.t, rec.touches, rec._body_object = FakeP(), 0, [10, 11, 12], 1.5, {}, {}
+    arm = _Arm(0, 1, 0, np.zeros(3), 0.0, holding=0)
+    arm.ops = [_Op("move", 4, "carry")]
+    rec.arms = [arm, _Arm(1, 2, 0, np.zeros(3), 0.0)]
+    rec._record_contacts()
+    assert sorted((t.obj, t.by, t.action, t.label) for t in rec.touches.values()) == [
+        (2, "arm 0 forearm", 4, "carry"),
+        (2, "object 0 held by arm 0", 4, "carry"),
+    ]
+    assert [t.by for t in rec.touched_by_arm()] == ["arm 0 forearm"]
+    assert rec.touch_report(2).startswith(
+        "touched by arm 0 forearm (carry of action 4) at t = 1.50-1.50 s, 2.0 mm deep"
+    )
+    assert rec.touch_report(1) == "touched by no arm and no held object"
 
 
 def test_a_giver_yielding_away_from_the_handoff_pose_is_not_there_for_the_receiver():

@@ -37,16 +37,21 @@ been lifted; a handoff's exchange waits for both arms):
 * pick: above the object at :data:`CARRY_HEIGHT`, straight down to its top
   (the object's *current* pose: the arm sees where it is; an object more than
   :data:`PICK_SLACK` or ``r/2`` from where the plan picks it fails the
-  execution), ``grip_time``, a fixed constraint attaches it, straight up;
+  execution, naming what touched it), ``grip_time``, then the grasp holds it
+  rigidly (its pose relative to the tool is kept every physics step, as a
+  suction cup holds it: a grasp on a constraint let the object lag and tilt
+  and push a neighbour it was set down a fraction of a millimetre from),
+  straight up;
 * place: above the target, down until the object's bottom is 2 mm above the
   table, release, up;
 * handoff: the giver carries the object to the FC model's handoff point
   raised to :data:`HANDOFF_HEIGHT`; the receiver grasps its top beside the
-  giver's tool (handoff grasps are ``r/2`` off centre, arm 0 towards y = 0,
-  arm 1 towards y = H, so the two tools fit on one top; other grasps are
+  giver's tool (handoff grasps are ``r/2`` off centre, each towards the side
+  its arm rests on, so the two tools fit on one top; other grasps are
   centred); ``grip_time`` later the giver lets go.
 
-Motion: straight tool-point lines sampled every 5 cm, IK at each point (damped
+Motion: straight tool-point lines sampled every 5 cm (every 1 cm for descents
+and ascents, near the objects), IK at each point (damped
 least squares seeded from the previous one, :func:`cdar.executors.ur5e.ik`,
 elbow up, constant tool heading, residual checked against ``ik_tolerance``),
 joint-space interpolation between them, timed so that no joint exceeds the
@@ -83,7 +88,10 @@ horizontal distance to its goal; success = every error <= ``tolerance``
 table. A simulated-time limit (default: 3 x the FC makespan + 60 s) and a
 wall-time limit turn a stuck execution into a failed one. ``meta["op_log"]``
 lists every finished move and grip (what ``benchmarks/calibrate_ur5e.py``
-measures).
+measures). ``meta["touches"]`` lists every contact of an arm link or a held
+object with a resting object (:mod:`cdar.executors.pybullet_sim.contacts`:
+which object, what touched it, during which action and op, when, how deep),
+and a failure's message names what touched the object that failed it.
 
 ``video=PATH`` renders ``video_fps`` frames per simulated second with
 PyBullet's TinyRenderer (works headless) and writes a GIF atomically;

@@ -1,5 +1,9 @@
 # Paper Fig. 9 (Sec. VI): MCHS at D = 0.3 as the overlap ratio rho varies (steps, execution
 # time, conflict proportion). The paper's text does not list its rho values; these span (0, 1).
+# Every rho is compared on the one 0.9 x 0.6 m table: the arms move with rho, not the table
+# (cdar.model.arm_mounts: beside the left and right edges up to rho = 0.55, beside the long edges
+# beyond). rho = 1 on that table needs instance.width=0.9 instance.height=0.6, since the default
+# table of rho = 1 is the 0.6 m square of Figs. 10 and 11.
 defaults:
   - base_experiment
 

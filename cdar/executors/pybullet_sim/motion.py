@@ -10,7 +10,7 @@ from typing import Optional
 import numpy as np
 
 from cdar.executors import ur5e
-from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, WAYPOINT_SPACING, _Abort, _Arm
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, LOW_WAYPOINT_SPACING, WAYPOINT_SPACING, _Abort, _Arm
 
 
 class _Motion:
@@ -72,8 +72,11 @@ class _Motion:
             legs = [(start, lift), (lift, above), (above, target)]
         else:
             legs = [(start, target)]
+        # Near the objects (descents and ascents) the joint-space interpolation between waypoints must
+        # not stray from the vertical line: a held object set down beside a neighbour clears it by mm.
+        spacing = LOW_WAYPOINT_SPACING if arm.op is not None and arm.op.low else WAYPOINT_SPACING
         for a, b in legs:
-            n = max(1, int(math.ceil(np.linalg.norm(b - a) / WAYPOINT_SPACING)))
+            n = max(1, int(math.ceil(np.linalg.norm(b - a) / spacing)))
             points += [a + (b - a) * (j / n) for j in range(1, n + 1)]
         qs, q = [arm.q.copy()], arm.q.copy()
         what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label

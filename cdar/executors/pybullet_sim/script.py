@@ -4,7 +4,10 @@ Each arm works through its actions in the order of the plan's FC timeline:
 travel above the object, wait for its precedences, descend, grip, ascend, carry,
 wait until the target is vacated, descend, release, ascend; a handoff's giver
 carries to the handoff point and holds, its receiver meets it there and takes
-the object over. Grasping attaches an object to the tool with a fixed constraint."""
+the object over. A grasp is rigid: from the grip on, the held object keeps its
+pose relative to the tool (:meth:`_Script._carry`, every physics step), as a
+suction cup holds it, instead of hanging from the tool on a constraint that lets
+it lag and tilt into its neighbours when it is set down beside them."""
 
 from __future__ import annotations
 
@@ -153,7 +156,7 @@ class _Script:
         if off > max(PICK_SLACK, self.inst.radius / 2):
             raise _Abort(
                 f"object {a.object} is {off * 1000:.0f} mm from ({a.from_[0]:g}, {a.from_[1]:g}), "
-                f"where action {i} picks it (pushed by an arm or another object)"
+                f"where action {i} picks it ({self.touch_report(a.object)})"
             )
         return xy
 
@@ -164,34 +167,34 @@ class _Script:
     def _attach(self, k: int, obj: int) -> None:
         p, arm = self.p, self.arms[k]
         tool = self._tool(arm, arm.q)
-        p.changeDynamics(self.objects[obj], -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.cid)
-        pos, orn = p.getBasePositionAndOrientation(self.objects[obj], physicsClientId=self.cid)
-        ls = p.getLinkState(arm.body, 7, computeForwardKinematics=True, physicsClientId=self.cid)
-        inv_pos, inv_orn = p.invertTransform(
-            ls[0], ls[1]
-        )  # constraint frames are relative to the link's centre of mass
-        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        arm.constraint = p.createConstraint(
-            arm.body,
-            7,
-            self.objects[obj],
-            -1,
-            p.JOINT_FIXED,
-            [0, 0, 0],
-            rel_pos,
-            [0, 0, 0],
-            rel_orn,
-            physicsClientId=self.cid,
-        )
-        p.changeConstraint(arm.constraint, maxForce=200, physicsClientId=self.cid)
+        b = self.objects[obj]
+        p.changeDynamics(b, -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.cid)
+        pos, orn = p.getBasePositionAndOrientation(b, physicsClientId=self.cid)
         arm.holding = obj
+        arm.grasp, arm.grasp_orn, arm.carried_at = np.array(pos) - tool, orn, np.array(pos)
         arm.offset = tool[:2] - np.array(pos[:2])
+
+    def _carry(self, dt: float) -> None:
+        """Put each held object where its grasp holds it, moving as the tool moves (for the contacts it makes)."""
+        p = self.p
+        for arm in self.arms:
+            if arm.holding is None:
+                continue
+            b = self.objects[arm.holding]
+            pos = self._tool(arm, arm.q) + arm.grasp
+            velocity = (pos - arm.carried_at) / dt
+            arm.carried_at = pos
+            p.resetBasePositionAndOrientation(b, pos.tolist(), arm.grasp_orn, physicsClientId=self.cid)
+            p.resetBaseVelocity(b, velocity.tolist(), [0.0, 0.0, 0.0], physicsClientId=self.cid)
 
     def _detach(self, k: int) -> None:
         arm = self.arms[k]
-        if arm.constraint is not None:
-            self.p.removeConstraint(arm.constraint, physicsClientId=self.cid)
-        arm.constraint, arm.holding = None, None
+        if arm.holding is not None:  # let go at rest where the grasp holds it: it drops its 2 mm straight down
+            b = self.objects[arm.holding]
+            pos = self._tool(arm, arm.q) + arm.grasp
+            self.p.resetBasePositionAndOrientation(b, pos.tolist(), arm.grasp_orn, physicsClientId=self.cid)
+            self.p.resetBaseVelocity(b, [0.0] * 3, [0.0] * 3, physicsClientId=self.cid)
+        arm.holding = None
 
     def _release(self, k: int, i: int) -> None:
         self._detach(k)

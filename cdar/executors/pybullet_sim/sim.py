@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Optional
 from cdar.errors import MissingExtraError
 from cdar.executors.base import ExecutionResult
 from cdar.executors.pybullet_sim.conflicts import _Conflicts
+from cdar.executors.pybullet_sim.contacts import Touch, _Contacts
 from cdar.executors.pybullet_sim.motion import _Motion
 from cdar.executors.pybullet_sim.scene import _Scene
 from cdar.executors.pybullet_sim.script import _Script
@@ -48,7 +49,7 @@ def import_pybullet():
     return pybullet
 
 
-class _Sim(_Scene, _Motion, _Script, _Conflicts):
+class _Sim(_Scene, _Motion, _Script, _Conflicts, _Contacts):
     """One execution: the PyBullet worlds, the two arms' scripts and the clock."""
 
     def __init__(self, ex: PybulletExecutor, instance: Instance, plan: Plan):
@@ -69,6 +70,8 @@ class _Sim(_Scene, _Motion, _Script, _Conflicts):
         self.placed: set[int] = set()
         self.at_hand: dict[int, set[int]] = {}
         self.exchanged: set[int] = set()
+        self.touches: dict[tuple, Touch] = {}  # (resting object, toucher, action) -> its contacts
+        self._body_object: dict[int, int] = {}
         if ex.gui and not os.environ.get("DISPLAY"):
             raise ExecutorConfigError(
                 "pybullet executor: gui=true needs a display ($DISPLAY is not set); "
@@ -108,7 +111,9 @@ class _Sim(_Scene, _Motion, _Script, _Conflicts):
                 self._step_arm(arm, dt)
                 # Every step, even when q is unchanged: the reset also holds the arm against gravity.
                 self._set(arm.body, arm.q, self.cid)
+            self._carry(dt)
             p.stepSimulation(physicsClientId=self.cid)
+            self._record_contacts()
             self.t += dt
             step += 1
             if ex.gui:  # watching: no faster than real time

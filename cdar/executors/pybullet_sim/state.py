@@ -24,8 +24,11 @@ SEPARATION = 1.0
 PICK_SLACK = 0.02
 #: Every so many physics steps, objects slower than STILL_SPEED (m/s; 10x that in rad/s) are put to sleep.
 SLEEP_EVERY, STILL_SPEED = 24, 0.002
-#: Spacing of the Cartesian waypoints of a straight move (m).
+#: Spacing of the Cartesian waypoints of a straight move (m), and of a move near the objects (a descent
+#: or an ascent): at 5 cm a held object set down strayed about 0.75 mm sideways between waypoints
+#: (measured: n = 20, D = 0.3, rho = 1, seed 2), enough to touch a neighbour the plan clears by 0.2 mm.
 WAYPOINT_SPACING = 0.05
+LOW_WAYPOINT_SPACING = 0.01
 
 
 class ExecutorConfigError(CdarError):
@@ -80,7 +83,9 @@ class _Arm:
     op_p0: Optional[np.ndarray] = None
     wait_pos: Optional[np.ndarray] = None  # where the last move ended (a wait resumes from there)
     holding: Optional[int] = None  # object index
-    constraint: Optional[int] = None
+    grasp: np.ndarray = field(default_factory=lambda: np.zeros(3))  # held: object position - tool point
+    grasp_orn: tuple = (0.0, 0.0, 0.0, 1.0)  # held: the object's orientation, kept while held
+    carried_at: np.ndarray = field(default_factory=lambda: np.zeros(3))  # held: where it was put last step
     offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # held: tool xy - object xy
     busy: float = 0.0
     yield_time: float = 0.0

@@ -32,20 +32,20 @@ def execution_result(sim: _Sim, message: str, wall: float) -> ExecutionResult:
         errors.append(float(np.hypot(*(pos[:2] - inst.goal[i]))))
         zaxis = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
         if zaxis[2] < math.cos(math.radians(10)):
-            problems.append(f"object {i} knocked over")
+            problems.append((f"object {i} knocked over", i))
         elif not (0.0 <= pos[0] <= inst.width and 0.0 <= pos[1] <= inst.height):
-            problems.append(f"object {i} off the table at ({pos[0]:.3f}, {pos[1]:.3f})")
+            problems.append((f"object {i} off the table at ({pos[0]:.3f}, {pos[1]:.3f})", i))
         elif pos[2] < 0 or abs(pos[2] - ex.object_height / 2) > 0.01:
-            problems.append(f"object {i} not resting on the table (z = {pos[2]:.3f} m)")
+            problems.append((f"object {i} not resting on the table (z = {pos[2]:.3f} m)", i))
     if not message:
         far = [i for i, e in enumerate(errors) if e > ex.tolerance]
         if problems:
-            message = problems[0]
+            message = f"{problems[0][0]}; {sim.touch_report(problems[0][1])}"
         elif far:
             worst = max(far, key=lambda i: errors[i])
             message = (
                 f"{len(far)} object(s) off goal by more than {ex.tolerance * 1000:g} mm "
-                f"(object {worst}: {errors[worst] * 1000:.1f} mm)"
+                f"(object {worst}: {errors[worst] * 1000:.1f} mm; {sim.touch_report(worst)})"
             )
     T = sim.t
     busy = tuple(a.busy for a in sim.arms)
@@ -70,6 +70,7 @@ def execution_result(sim: _Sim, message: str, wall: float) -> ExecutionResult:
             "sim_steps": int(round(T / ex.dt)),
             "realtime_factor": (T / wall) if wall > 0 else None,
             "yields": sim.yield_log,
+            "touches": [vars(t).copy() for t in sim.touches.values()],
             "op_log": [(k, lab, i, t0, t1, p0.tolist(), p1.tolist()) for k, lab, i, t0, t1, p0, p1 in sim.log],
         },
     )
