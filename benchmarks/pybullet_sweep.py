@@ -2,8 +2,10 @@
 
 Each cell (n, D, rho, planner, seed) plans a generated instance and executes the
 plan with ``executor=pybullet``; one Markdown row per plan, then the count of
-successful executions and a list of the failures. Plans the planner could not
-make are listed, not counted. ``--plans DIR`` keeps every plan as a
+successful executions and a list of the failures (each names what touched the
+object that failed it), and how often an arm's own links or an object an arm
+holds touched a resting object (``meta["touches"]`` of the PyBullet result).
+Plans the planner could not make are listed, not counted. ``--plans DIR`` keeps every plan as a
 ``cdar-plan/1`` file there and reuses it on the next run, so two versions of the
 executor can be compared on the very same plans.
 
@@ -42,11 +44,12 @@ def main(argv=None) -> int:
         args.plans.mkdir(parents=True, exist_ok=True)
     print(
         "| n | D | rho | planner | seed | actions | handoffs | executed | max error (mm) | yields "
-        "| conflict | arm contact (s) | simulated (s) | wall (s) |"
+        "| conflict | arm contact (s) | touches: arm, held | simulated (s) | wall (s) |"
     )
-    print("|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|---:|---:|")
     done = ok = 0
     failures = []
+    touched = {"arm": [0, 0], "held": [0, 0]}  # plans with such a touch, touches
     for (n, D), rho, planner, seed in itertools.product(sizes, overlaps, args.planners.split(","), range(args.seeds)):
         inst = random_instance(n=n, density=D, overlap=rho, seed=seed)
         cell = f"| {n} | {D:g} | {rho:g} | {planner} | {seed} |"
@@ -56,7 +59,7 @@ def main(argv=None) -> int:
         else:
             result = get_planner(planner)(time_limit=args.time_limit).solve(inst)
             if result.plan is None:
-                print(f"{cell} no plan ({result.status}) | | | | | | | | |", flush=True)
+                print(f"{cell} no plan ({result.status}) | | | | | | | | | |", flush=True)
                 continue
             plan = result.plan
             if path is not None:
@@ -67,13 +70,24 @@ def main(argv=None) -> int:
         if not res.success:
             failures.append(f"{cell.strip('| ').replace(' | ', ', ')}: {res.message}")
         handoffs = sum(len(a.arms) == 2 for a in plan.actions)
+        kinds = {"arm": 0, "held": 0}
+        for touch in res.meta["touches"]:
+            kinds["held" if " held by " in touch["by"] else "arm"] += 1
+        for kind, count in kinds.items():
+            touched[kind][0] += count > 0
+            touched[kind][1] += count
         print(
             f"{cell} {len(plan.actions)} | {handoffs} | {'yes' if res.success else 'no: ' + res.message} | "
             f"{1000 * max(res.pose_errors):.1f} | {res.n_yields} | {res.conflict_proportion:.3f} | "
-            f"{res.meta['arm_contact_time']:.2f} | {res.execution_time:.1f} | {res.wall_time:.1f} |",
+            f"{res.meta['arm_contact_time']:.2f} | {kinds['arm']}, {kinds['held']} | {res.execution_time:.1f} | "
+            f"{res.wall_time:.1f} |",
             flush=True,
         )
     print(f"\n{ok} of {done} plans executed successfully")
+    print(
+        f"resting objects touched by an arm's links: in {touched['arm'][0]} plans ({touched['arm'][1]} touches); "
+        f"by a held object: in {touched['held'][0]} plans ({touched['held'][1]} touches)"
+    )
     for line in failures:
         print(f"- {line}")
     return 0
