@@ -50,7 +50,7 @@ been lifted; a handoff's exchange waits for both arms):
   its arm rests on, so the two tools fit on one top; other grasps are
   centred); ``grip_time`` later the giver lets go.
 
-Motion: straight tool-point lines sampled every 5 cm (every 1 cm for descents
+Motion: straight tool-point lines sampled every 5 cm (every 2 cm for descents
 and ascents, near the objects), IK at each point (damped
 least squares seeded from the previous one, :func:`cdar.executors.ur5e.ik`,
 elbow up, constant tool heading, residual checked against ``ik_tolerance``),
