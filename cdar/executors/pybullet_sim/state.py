@@ -27,8 +27,8 @@ SLEEP_EVERY, STILL_SPEED = 24, 0.002
 #: Spacing of the Cartesian waypoints of a straight move (m), and of a move near the objects (a descent
 #: or an ascent): at 5 cm a held object set down strayed about 0.75 mm sideways between waypoints
 #: (measured: n = 20, D = 0.3, rho = 1, seed 2), enough to touch a neighbour the plan clears by 0.2 mm;
-#: the stray shrinks with the square of the spacing (at 2 cm that case touches nothing), and 1 cm
-#: cost 10% more simulation time for no fewer touches.
+#: the stray shrinks with the square of the spacing (at 2 cm that case touches nothing); 1 cm cost
+#: about 5% of the simulation speed and left 11 grazes under 0.3 mm in 211 plans, against 12 at 2 cm.
 WAYPOINT_SPACING = 0.05
 LOW_WAYPOINT_SPACING = 0.02
 
