@@ -22,6 +22,7 @@ import argparse
 import itertools
 import sys
 from pathlib import Path
+from typing import Optional
 
 from cdar.executors.pybullet_exec import PybulletExecutor
 from cdar.formats import load_plan, save_plan
@@ -29,7 +30,7 @@ from cdar.generators import random_instance
 from cdar.planners import get_planner
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--sizes", default="10:0.3,20:0.4,30:0.3", help="n:D pairs")
