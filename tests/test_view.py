@@ -42,9 +42,9 @@ def test_every_action_lifts_its_object_at_from_and_sets_it_down_at_to_in_both_so
             assert np.allclose(m.object_positions(a.start - 1e-9)[a.object], a.from_)
             assert m.holder(a.object, (a.start + a.end) / 2) in a.arms
             assert np.allclose(m.object_positions(a.end)[a.object], a.to)
-        for k in (0, 1):
-            assert np.allclose(m.arm_position(k, 0.0), m.bases[k])
-            assert np.allclose(m.arm_position(k, m.end_time), m.bases[k])
+        for k in (0, 1):  # both start and end at the FC rest point (the FC motion's bases), in front of the base
+            assert np.allclose(m.arm_position(k, 0.0), motions[0].bases[k])
+            assert np.allclose(m.arm_position(k, m.end_time), motions[0].bases[k])
         assert np.allclose(m.object_positions(m.end_time), inst.goal)
     fc, kin = motions
     assert not any(fc.yields) and any(kin.yields)  # the kinematic execution of this plan has the arms yield
