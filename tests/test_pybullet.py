@@ -123,6 +123,20 @@ def test_the_cell_reaches_both_strips_at_grasp_and_carry_height(width, height, r
         sim.close()
 
 
+@pytest.mark.parametrize("overlap", [0.75, 1.0])
+def test_plans_beyond_the_side_placement_execute_on_the_strip_table(overlap):
+    """n = 10, D = 0.3, seed 0 on the 0.9 x 0.6 table: at rho = 0.75 the arms beside the left and right
+    edges stopped at the first far target (IK residual 0.006 m); beside the long edges the plan executes."""
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.3, overlap=overlap, seed=0, width=0.9, height=0.6)
+    assert [m.facing for m in arm_mounts(inst)] == [(0.0, 1.0), (0.0, -1.0)]
+    res = PybulletExecutor().execute(inst, get_planner("mchs")(time_limit=60).solve(inst).plan)
+    assert res.success, res.message
+    assert max(res.pose_errors) < 0.005
+
+
 def test_one_placement_of_the_bases_for_pybullet_the_kinematic_executor_and_the_fc_rest_points():
     for rho in (0.5, 1.0):
         inst = Instance(0.9, 0.6, 0.04, strip_reach(0.9, rho), [[0.2, 0.3]], [[0.3, 0.3]])
