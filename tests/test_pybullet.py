@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import hydra
@@ -11,8 +12,11 @@ import pybullet as p
 import pytest
 
 from cdar.executors import PlanRefused, get_executor, result_columns, ur5e
+from cdar.executors.kinematic import KinematicExecutor
 from cdar.executors.pybullet_exec import PybulletExecutor
-from cdar.model import Instance, strip_reach
+from cdar.executors.pybullet_sim.sim import _Sim
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT
+from cdar.model import Instance, arm_mounts, rest_points, strip_reach
 from cdar.plan import Action, Plan
 
 pytestmark = pytest.mark.pybullet
@@ -83,6 +87,80 @@ def _handoff_plan():
     )
 
 
+#: The smallest object radius of the paper's grids is about 0.028 m (n = 30, D = 0.2 on the 0.6 m
+#: square): a grid of centres inset by less covers every instance's centres.
+REACH_INSET = 0.025
+
+
+@pytest.mark.parametrize(
+    "width, height, rho",
+    [(0.9, 0.6, 0.0), (0.9, 0.6, 0.25), (0.9, 0.6, 0.5), (0.9, 0.6, 0.75), (0.9, 0.6, 1.0), (0.6, 0.6, 1.0)],
+)
+def test_the_cell_reaches_both_strips_at_grasp_and_carry_height(width, height, rho):
+    """IK (the executor's own, elbow up, tool down) within tolerance on a 15 x 11 grid of each strip's centres."""
+    inst = Instance(width, height, REACH_INSET, strip_reach(width, rho), [[0.3, 0.3]], [[0.3, 0.3]])
+    ex = PybulletExecutor()
+    sim = _Sim(ex, inst, Plan("steps", ()))
+    try:
+        sim.build()  # the rest poses are solved here (and fail the build if unreachable)
+        worst = {}
+        for arm, (a, b) in zip(sim.arms, inst.reach):
+            xs = np.linspace(max(a, REACH_INSET), min(b, width - REACH_INSET), 15)
+            ys = np.linspace(REACH_INSET, height - REACH_INSET, 11)
+            for z in (ex.object_height, CARRY_HEIGHT):
+                for x in xs:
+                    for y in ys:
+                        local = sim._to_base(arm, np.array([x, y, z]))
+                        q, res = ur5e.ik(local, arm.q_rest, tol=ex.ik_tolerance / 10, yaw=-arm.base_yaw)
+                        if res > ex.ik_tolerance or not ur5e.elbow_up(q):
+                            q = sim._ik(arm, np.array([x, y, z]), arm.q_rest, "reach check")
+                            res = 0.0
+                        assert ur5e.elbow_up(q), (arm.k, x, y, z)
+                        worst[arm.k] = max(worst.get(arm.k, 0.0), res)
+            sim._ik(arm, np.array([*sim.hand, HANDOFF_HEIGHT]), arm.q_rest, "handoff pose")
+        assert max(worst.values()) <= ex.ik_tolerance
+    finally:
+        sim.close()
+
+
+@pytest.mark.parametrize("overlap", [0.75, 1.0])
+def test_plans_beyond_the_side_placement_execute_on_the_strip_table(overlap):
+    """n = 10, D = 0.3, seed 0 on the 0.9 x 0.6 table: at rho = 0.75 the arms beside the left and right
+    edges stopped at the first far target (IK residual 0.006 m); beside the long edges the plan executes."""
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.3, overlap=overlap, seed=0, width=0.9, height=0.6)
+    assert [m.facing for m in arm_mounts(inst)] == [(0.0, 1.0), (0.0, -1.0)]
+    res = PybulletExecutor().execute(inst, get_planner("mchs")(time_limit=60).solve(inst).plan)
+    assert res.success, res.message
+    assert max(res.pose_errors) < 0.005
+
+
+def test_one_placement_of_the_bases_for_pybullet_the_kinematic_executor_and_the_fc_rest_points():
+    for rho in (0.5, 1.0):
+        inst = Instance(0.9, 0.6, 0.04, strip_reach(0.9, rho), [[0.2, 0.3]], [[0.3, 0.3]])
+        mounts = arm_mounts(inst)
+        sim = _Sim(PybulletExecutor(), replace(inst, goal=inst.start), Plan("steps", ()))
+        try:
+            sim.build()
+            assert [tuple(a.base_pos[:2]) for a in sim.arms] == [m.base for m in mounts]
+        finally:
+            sim.close()
+        plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (0.3, 0.3), 0, 1),))
+        _, trace = KinematicExecutor(conflicts=False).run(inst, plan)
+        assert trace.bases == tuple(m.base for m in mounts)
+        assert rest_points(inst) == tuple(m.rest() for m in mounts)
+
+    # Beside the left and right edges up to rho = 0.55 on the 0.9 x 0.6 table, beside the long edges beyond.
+    def facing(rho):
+        return [
+            m.facing for m in arm_mounts(Instance(0.9, 0.6, 0.04, strip_reach(0.9, rho), [[0.2, 0.3]], [[0.3, 0.3]]))
+        ]
+
+    assert facing(0.55) == [(1.0, 0.0), (-1.0, 0.0)] and facing(0.6) == [(0.0, 1.0), (0.0, -1.0)]
+
+
 def test_valid_plan_leaves_every_object_at_its_goal_within_5mm(compose_executor):
     ex = compose_executor()
     assert isinstance(ex, PybulletExecutor) and ex.tolerance == 0.005
@@ -104,9 +182,9 @@ def test_invalid_plan_is_refused_before_execution():
 
 
 def test_unreachable_target_is_a_failed_execution_with_a_reason():
-    # rho = 0.9 on the 0.9 m table: the strip reaches x = 0.855, which the UR5e cannot at 0.16 m.
-    inst = Instance(0.9, 0.6, 0.04, strip_reach(0.9, 0.9), [[0.2, 0.3]], [[0.84, 0.55]])
-    plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (0.84, 0.55), 0, 1),))
+    # rho = 0.9 on a 1.4 m table: arm 0's strip is 1.33 m wide, beyond a UR5e from either edge.
+    inst = Instance(1.4, 0.6, 0.04, strip_reach(1.4, 0.9), [[0.2, 0.3]], [[1.3, 0.55]])
+    plan = Plan("steps", (Action(0, (0,), (0.2, 0.3), (1.3, 0.55), 0, 1),))
     res = PybulletExecutor(time_limit=30.0).execute(inst, plan)
     assert not res.success
     assert "IK residual" in res.message and "arm 0" in res.message
@@ -201,12 +279,81 @@ def test_a_knocked_over_or_lost_object_is_a_failed_execution():
             sim.objects[1], [0.4, 0.4, 0.04], p.getQuaternionFromEuler([1.5, 0, 0]), physicsClientId=sim.cid
         )
         res = sim.result("", 0.0)
-        assert not res.success and res.message == "object 1 knocked over"
+        assert not res.success and res.message == "object 1 knocked over; touched by no arm and no held object"
         p.resetBasePositionAndOrientation(sim.objects[1], [0.7, 0.4, 0.03], [0, 0, 0, 1], physicsClientId=sim.cid)
         res = sim.result("", 0.0)
         assert not res.success and res.message.startswith("object 1 off the table")
     finally:
         sim.close()
+
+
+@pytest.mark.parametrize("planner", ["mchs", "greedy", "split"])
+def test_objects_set_down_a_fraction_of_a_mm_from_a_neighbour_do_not_push_it(planner):
+    """n = 10, D = 0.2, rho = 0.5, seed 2: object 5 is set down 0.24 mm from object 3 (a hanging grasp
+    pushed object 3 46 mm away and failed the pick after it); every planner's plan executes within 5 mm."""
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.2, overlap=0.5, seed=2)
+    plan = get_planner(planner)(time_limit=60).solve(inst).plan
+    res = PybulletExecutor().execute(inst, plan)
+    assert res.success, res.message
+    assert max(res.pose_errors) < 0.005
+    assert not [t for t in res.meta["touches"] if " held by " not in t["by"]]  # no arm touched a resting object
+
+
+def test_what_touched_a_resting_object_is_named_with_its_action():
+    """A grasp 5 mm off towards the neighbour: the held object's descent touches it, and the record says so."""
+    from cdar.executors.pybullet_sim.script import _Script
+
+    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.2, 0.2], [0.4, 0.3]], [[0.32, 0.3], [0.4, 0.3]])
+    plan = Plan("steps", (Action(0, (0,), (0.2, 0.2), (0.32, 0.3), 0, 1),))  # sets object 0 down 0 mm from object 1
+    attach = _Script._attach
+
+    def off_centre(self, k, obj):
+        attach(self, k, obj)
+        self.arms[k].grasp = self.arms[k].grasp + np.array([0.005, 0.0, 0.0])  # held 5 mm towards +x
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(_Script, "_attach", off_centre)
+    try:
+        res = PybulletExecutor().execute(inst, plan)
+    finally:
+        mp.undo()
+    touches = [t for t in res.meta["touches"] if t["obj"] == 1]
+    assert touches and touches[0]["by"] == "object 0 held by arm 0" and touches[0]["action"] == 0
+    assert touches[0]["label"] == "descend" and touches[0]["depth"] > 0.001
+    assert not res.success and "object 1" in res.message and "touched by object 0 held by arm 0" in res.message
+
+
+def test_contacts_of_an_arm_link_and_of_resting_objects_are_told_apart():
+    from cdar.executors.pybullet_sim.contacts import _Contacts
+    from cdar.executors.pybullet_sim.state import _Arm, _Op
+
+    class FakeP:
+        def getContactPoints(self, bodyA, physicsClientId):
+            # arm 0 (body 1) touches resting object 12 with its forearm (link 2), 2 mm deep, and object 11 not
+            # at all (positive distance); its held object 10 touches object 12 too.
+            return {
+                1: [(0, 1, 12, 2, -1, 0, 0, 0, -0.002), (0, 1, 11, 2, -1, 0, 0, 0, 0.001)],
+                10: [(0, 10, 12, -1, -1, 0, 0, 0, 0.0)],
+            }.get(bodyA, [])
+
+    rec = _Contacts()
+    rec.p, rec.cid, rec.objects, rec.t, rec.touches, rec._body_object = FakeP(), 0, [10, 11, 12], 1.5, {}, {}
+    arm = _Arm(0, 1, 0, np.zeros(3), 0.0, holding=0)
+    arm.ops = [_Op("move", 4, "carry")]
+    rec.arms = [arm, _Arm(1, 2, 0, np.zeros(3), 0.0)]
+    rec._record_contacts()
+    assert sorted((t.obj, t.by, t.action, t.label) for t in rec.touches.values()) == [
+        (2, "arm 0 forearm", 4, "carry"),
+        (2, "object 0 held by arm 0", 4, "carry"),
+    ]
+    assert [t.by for t in rec.touched_by_arm()] == ["arm 0 forearm"]
+    assert rec.touch_report(2).startswith(
+        "touched by arm 0 forearm (carry of action 4) at t = 1.50-1.50 s, 2.0 mm deep"
+    )
+    assert rec.touch_report(1) == "touched by no arm and no held object"
 
 
 def test_a_giver_yielding_away_from_the_handoff_pose_is_not_there_for_the_receiver():

@@ -3,17 +3,22 @@
 The scene (world frame: the table top is ``z = 0``, the table spans
 ``x in [0, W]``, ``y in [0, H]``, as in the instance):
 
-* two UR5e arms (:mod:`cdar.executors.ur5e`) on ``base_height`` (0.1 m)
-  pedestals beside the left and right table edges at mid height (paper,
-  Fig. 1; for rho = 1 the same on the 0.6 x 0.6 table, Fig. 10),
-  ``base_offset`` (0.17 m) outside the edge. Placement check (the reach
-  study in ``benchmarks/README.md``): with the tool pointing down and the
-  elbow up, IK reaches every centre of arm 0's strip ``x <= 0.70`` of the
-  0.9 x 0.6 table (so rho <= 0.55) and the whole 0.6 x 0.6 table, at grasp
-  and carry height; a target the arm cannot reach (e.g. rho = 0.75 on the
-  0.9 m table) ends the execution as failed, with the IK residual in the
-  message. Each arm rests with its tool turned aside, off the table
-  (:data:`REST_OFFSET` from its base axis, :data:`REST_HEIGHT` up);
+* two UR5e arms (:mod:`cdar.executors.ur5e`) on
+  :data:`~cdar.model.BASE_HEIGHT` (0.1 m) pedestals
+  :data:`~cdar.model.BASE_OFFSET` (0.17 m) outside the table, where
+  :func:`cdar.model.arm_mounts` stands them (the one placement the
+  kinematic executor and the FC model use too): beside the left and right
+  edges at mid height (paper, Fig. 1; for rho = 1 on the 0.6 x 0.6 table,
+  Fig. 10) wherever the UR5e reaches its whole strip from there (on the
+  0.9 x 0.6 table: rho <= 0.55), else beside the front and back edges at
+  the middle of each strip (rho up to 1 on the 0.9 x 0.6 table). With the
+  tool pointing down and the elbow up, IK reaches every object centre of
+  either strip at grasp and carry height (``tests/test_pybullet.py``
+  checks rho = 0, 0.25, 0.5, 0.75, 1); a target the arm cannot reach (a
+  larger table) ends the execution as failed, with the IK residual in the
+  message. Each arm rests with its tool turned aside along its edge, off
+  the table (:data:`REST_OFFSET` from its base axis, :data:`REST_HEIGHT`
+  up);
 * each object a dynamic cylinder (the instance's radius, ``object_height``
   tall, ``object_mass``), upright at its start pose; the table collides as a
   plane and objects still for 0.1 s are put to sleep (they wake on contact),
@@ -32,16 +37,21 @@ been lifted; a handoff's exchange waits for both arms):
 * pick: above the object at :data:`CARRY_HEIGHT`, straight down to its top
   (the object's *current* pose: the arm sees where it is; an object more than
   :data:`PICK_SLACK` or ``r/2`` from where the plan picks it fails the
-  execution), ``grip_time``, a fixed constraint attaches it, straight up;
+  execution, naming what touched it), ``grip_time``, then the grasp holds it
+  rigidly (its pose relative to the tool is kept every physics step, as a
+  suction cup holds it: a grasp on a constraint let the object lag and tilt
+  and push a neighbour it was set down a fraction of a millimetre from),
+  straight up;
 * place: above the target, down until the object's bottom is 2 mm above the
   table, release, up;
 * handoff: the giver carries the object to the FC model's handoff point
   raised to :data:`HANDOFF_HEIGHT`; the receiver grasps its top beside the
-  giver's tool (handoff grasps are ``r/2`` off centre, arm 0 towards y = 0,
-  arm 1 towards y = H, so the two tools fit on one top; other grasps are
+  giver's tool (handoff grasps are ``r/2`` off centre, each towards the side
+  its arm rests on, so the two tools fit on one top; other grasps are
   centred); ``grip_time`` later the giver lets go.
 
-Motion: straight tool-point lines sampled every 5 cm, IK at each point (damped
+Motion: straight tool-point lines sampled every 5 cm (every 2 cm for descents
+and ascents, near the objects), IK at each point (damped
 least squares seeded from the previous one, :func:`cdar.executors.ur5e.ik`,
 elbow up, constant tool heading, residual checked against ``ik_tolerance``),
 joint-space interpolation between them, timed so that no joint exceeds the
@@ -78,7 +88,10 @@ horizontal distance to its goal; success = every error <= ``tolerance``
 table. A simulated-time limit (default: 3 x the FC makespan + 60 s) and a
 wall-time limit turn a stuck execution into a failed one. ``meta["op_log"]``
 lists every finished move and grip (what ``benchmarks/calibrate_ur5e.py``
-measures).
+measures). ``meta["touches"]`` lists every contact of an arm link or a held
+object with a resting object (:mod:`cdar.executors.pybullet_sim.contacts`:
+which object, what touched it, during which action and op, when, how deep),
+and a failure's message names what touched the object that failed it.
 
 ``video=PATH`` renders ``video_fps`` frames per simulated second with
 PyBullet's TinyRenderer (works headless) and writes a GIF atomically;
@@ -138,8 +151,6 @@ class PybulletExecutor(Executor):
         tolerance: float = 0.005,
         physics_dt: float = 1.0 / 240.0,
         solver_iterations: int = 10,
-        base_offset: float = 0.17,
-        base_height: float = 0.1,
         grip_time: float = 0.3,
         tcp_speed: float = ur5e.TCP_SPEED,
         joint_speed_deg: float = 180.0,
@@ -161,7 +172,6 @@ class PybulletExecutor(Executor):
         self.object_height, self.object_mass = float(object_height), float(object_mass)
         self.tolerance = float(tolerance)
         self.dt, self.solver_iterations = float(physics_dt), int(solver_iterations)
-        self.base_offset, self.base_height = float(base_offset), float(base_height)
         self.grip_time, self.tcp_speed = float(grip_time), float(tcp_speed)
         self.joint_speed = math.radians(float(joint_speed_deg))
         self.check_every, self.lookahead, self.margin = int(check_every), float(lookahead), float(safety_margin)

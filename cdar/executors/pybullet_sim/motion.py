@@ -10,7 +10,7 @@ from typing import Optional
 import numpy as np
 
 from cdar.executors import ur5e
-from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, WAYPOINT_SPACING, _Abort, _Arm
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, LOW_WAYPOINT_SPACING, WAYPOINT_SPACING, _Abort, _Arm
 
 
 class _Motion:
@@ -51,8 +51,8 @@ class _Motion:
     def _plan_move(self, arm: _Arm, target: np.ndarray, label: str, via_high: bool = False) -> None:
         """Joint path and times of a straight tool-point line from where ``arm`` is to ``target``."""
         start = self._tool(arm, arm.q)
-        W = self.inst.width
-        if not (0.0 <= start[0] <= W and 0.0 <= target[0] <= W):
+        W, H = self.inst.width, self.inst.height
+        if not all(0.0 <= pt[0] <= W and 0.0 <= pt[1] <= H for pt in (start, target)):
             # To or from the rest pose beside the table: a joint-space move (a straight line could pass
             # the base axis, where the tool cannot point down); both ends are above carry height.
             what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label
@@ -72,8 +72,11 @@ class _Motion:
             legs = [(start, lift), (lift, above), (above, target)]
         else:
             legs = [(start, target)]
+        # Near the objects (descents and ascents) the joint-space interpolation between waypoints must
+        # not stray from the vertical line: a held object set down beside a neighbour clears it by mm.
+        spacing = LOW_WAYPOINT_SPACING if arm.op is not None and arm.op.low else WAYPOINT_SPACING
         for a, b in legs:
-            n = max(1, int(math.ceil(np.linalg.norm(b - a) / WAYPOINT_SPACING)))
+            n = max(1, int(math.ceil(np.linalg.norm(b - a) / spacing)))
             points += [a + (b - a) * (j / n) for j in range(1, n + 1)]
         qs, q = [arm.q.copy()], arm.q.copy()
         what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label
