@@ -72,7 +72,7 @@ class Motion:
     yields: tuple[tuple[tuple[float, float], ...], tuple[tuple[float, float], ...]]
 
     def arm_position(self, k: int, t: float) -> np.ndarray:
-        """Arm ``k``'s end-effector at ``t`` (its base before it moves and after it is back)."""
+        """Arm ``k``'s end-effector at ``t`` (at its rest point before it moves and after it is back)."""
         times, points = self.paths[k]
         return np.array([np.interp(t, times, points[:, 0]), np.interp(t, times, points[:, 1])])
 
