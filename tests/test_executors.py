@@ -265,12 +265,21 @@ def test_an_empty_plan_and_a_stall_are_results_not_hangs():
     assert stalled.max_pose_error > 0  # objects left where they were
 
 
-def test_arms_that_give_way_to_each_other_at_one_instant_without_end_stop_at_once():
-    # split's plan of this instance brings both arms, each holding an object, 1.5 mm above the
-    # clearance, where every retreat of either comes closer first: each keeps giving way to the other
-    # at t = 9.84 s. The run ends there, a few dozen events in, not after thousands.
-    inst = random_instance(n=4, density=0.2, overlap=0.5, seed=0)
-    plan = SplitPlanner(time_limit=10).solve(inst).plan
-    res = KinematicExecutor().execute(inst, plan)
-    assert not res.success and "give way to each other" in res.message and "t=9.84" in res.message
-    assert res.n_yields < 2 * kinematic.MAX_EVENTS_AT_AN_INSTANT
+def test_arms_trapped_just_outside_the_clearance_get_out_without_touching():
+    # split's plan of this instance brings both arms, each holding an object, 1.5 mm outside the
+    # clearance of each other at t = 9.84 s, where every retreat of either comes closer first; and
+    # MCHS's of the second leaves both arms waiting for each other at one instant. Each used to give
+    # way to the other in turn until the event cap.
+    cases = [(random_instance(n=4, density=0.2, overlap=0.5, seed=0), SplitPlanner(time_limit=10))]
+    cases.append((random_instance(n=25, density=0.3, overlap=1.0, seed=2), MchsPlanner(time_limit=30)))
+    for inst, planner in cases:
+        plan = planner.solve(inst).plan
+        res = KinematicExecutor().execute(inst, plan)
+        assert res.success and res.meta["contact_time"] == 0.0, res.message
+        assert res.n_yields < 2 * kinematic.MAX_EVENTS_AT_AN_INSTANT
+
+
+def test_arms_that_give_way_to_each_other_at_one_instant_without_end_stop_there(monkeypatch):
+    monkeypatch.setattr(kinematic, "MAX_EVENTS_AT_AN_INSTANT", 1)  # two arms starting at t = 0 exceed it
+    res = KinematicExecutor().execute(*crossing())
+    assert not res.success and "t=0.00 s: the arms give way to each other" in res.message

@@ -47,9 +47,13 @@ Priority (paper, Sec. VI)
     the nearest grid point that clears), waits there until the other arm's
     current phase ends, and then resumes. If the arm that must give way
     cannot clear in time, the other one waits for its retreat instead (both
-    yield). Later motions shift accordingly; the plan's orders with the other
-    arm's actions are kept, because every wait of the plan is on an event (a
-    lift, a set-down, an arrival at the handoff point), not on a clock time.
+    yield); where no retreat keeps the clearance (two arms just outside it,
+    each about to pass through the other's pose), the arm giving way retreats
+    inside it, never into contact, while the other waits. Two arms waiting for
+    each other at one instant take turns to try their motions. Later motions
+    shift accordingly; the plan's orders with the other arm's actions are
+    kept, because every wait of the plan is on an event (a lift, a set-down,
+    an arrival at the handoff point), not on a clock time.
     An execution that still has the arms touching (checked afterwards every
     ``dt`` over the whole run, ``meta["contact_time"]``) is reported as failed.
 
@@ -168,6 +172,7 @@ class _Arm:
     window: Optional[tuple[float, float]] = None  # yield window: (start, straight-line seconds still owed)
     credit: float = 0.0
     done: bool = False
+    turn: int = 0  # the event count when the arm was last advanced
 
     @property
     def blocked(self) -> bool:
@@ -240,6 +245,12 @@ class KinematicExecutor(Executor):
         message = sim.run()
         wall = time.perf_counter() - started
         return sim.result(message, wall), sim.trace()
+
+
+def _order(arm: _Arm) -> tuple[float, bool, int, int]:
+    """The event loop's order of arms ready at the same time (see :meth:`_Simulation.run`)."""
+    waits = arm.cur is not None and arm.cur.kind == "yield-wait"
+    return (arm.next_t, waits, arm.turn if waits else 0, arm.k)
 
 
 class _Simulation:
@@ -324,9 +335,12 @@ class _Simulation:
             if not ready:
                 t = max(a.segs[-1].t0 for a in live if a.segs)
                 return f"execution stalled at t={t:.2f} s: both arms wait for each other"
-            # Earliest first; at a tie an arm that only waits for the other goes last, then arm 0.
-            arm = min(ready, key=lambda a: (a.next_t, a.cur is not None and a.cur.kind == "yield-wait", a.k))
+            # Earliest first; at a tie an arm that only waits for the other goes last, then arm 0; two
+            # arms that both wait for each other take turns (the one advanced longer ago first), so
+            # each tries its own motion.
+            arm = min(ready, key=_order)
             count += 1
+            arm.turn = count
             if count > self.max_events:
                 return f"execution stalled at t={arm.next_t:.2f} s: more than {self.max_events} events"
             instant, at_instant = (instant, at_instant + 1) if arm.next_t == instant else (arm.next_t, 1)
@@ -517,8 +531,13 @@ class _Simulation:
         paths: np.ndarray,
         durations: np.ndarray,
         known: Optional["_Known"] = None,
+        limit: Optional[float] = None,
     ) -> np.ndarray:
-        """Per candidate polyline (``(c, v, 2)``, from ``t``): whether it clears the other arm's known motion."""
+        """Per candidate polyline (``(c, v, 2)``, from ``t``): whether it clears the other arm's known motion.
+
+        Clearing means a gap of at least ``limit`` throughout (default: the executor's ``clearance``).
+        """
+        limit = self.ex.clearance if limit is None else limit
         other = known if known is not None else self._known(self.arms[1 - arm.k], t)
         t_end = max(t + float(np.max(durations)), other.horizon)
         times = self._sample_times(t, t_end)
@@ -533,9 +552,9 @@ class _Simulation:
             gaps = self._gaps(
                 arm, ph, self._sample(t, paths, coarse), coarse, other, self._sample_other(other, coarse), until
             ).min(axis=1)
-            sure = gaps >= self.ex.clearance + self.speed * COARSE * self.ex.dt
+            sure = gaps >= limit + self.speed * COARSE * self.ex.dt
             ok[sure] = True
-            todo = np.flatnonzero(~sure & (gaps >= self.ex.clearance))
+            todo = np.flatnonzero(~sure & (gaps >= limit))
         if len(todo):
             gaps = self._gaps(
                 arm,
@@ -546,7 +565,7 @@ class _Simulation:
                 self._sample_other(other, times),
                 until[todo],
             ).min(axis=1)
-            ok[todo] = gaps >= self.ex.clearance
+            ok[todo] = gaps >= limit
         return ok
 
     def _sample(self, t: float, paths: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -655,7 +674,7 @@ class _Simulation:
         )
 
     def _retreat_points(
-        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None
+        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None, limit: Optional[float] = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Retreat candidates, whether each clears the other arm, their durations.
 
@@ -668,8 +687,40 @@ class _Simulation:
         q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
         paths = np.stack([np.broadcast_to(p0, q.shape), q], axis=1)
         durations = np.hypot(*(q - p0).T) / self.speed
-        ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known)
+        ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known, limit)
         return q, ok, durations
+
+    def _trapped_retreat(
+        self,
+        arm: _Arm,
+        rph: _Phase,
+        t: float,
+        q: np.ndarray,
+        durations: np.ndarray,
+        by: _Arm,
+        by_ph: _Phase,
+        by_path: np.ndarray,
+    ) -> Optional[int]:
+        """The first retreat candidate of ``q`` (not staying put) that gets ``arm`` out of ``by``'s way
+        by coming inside the clearance, never into contact, while ``by`` waits; or None.
+
+        Two arms left just outside the clearance of each other, each about to move through the
+        other's pose, can have no retreat that keeps the clearance (the way to rest starts towards
+        the other arm): each would give way to the other in turn without end. This one retreats
+        anyway, keeping the arms apart (gap at least 0) while ``by`` holds its pose, to a point from
+        which ``by``'s motion keeps the full clearance.
+        """
+        for j in range(1, len(q)):
+            d = float(durations[j])
+            path = np.stack([np.asarray(arm.pos), q[j]])[None]
+            hold = self._proposed(by, by_ph, t, t + d, by_path[:1])
+            if not self._check(arm, rph, t, path, durations[j : j + 1], hold, limit=0.0)[0]:
+                continue
+            still = np.stack([q[j], q[j]])[None]
+            after = self._proposed(by, by_ph, t + d, t + d, by_path)
+            if self._check(arm, rph, t + d, still, np.zeros(1), after)[0]:
+                return j
+        return None
 
     def _interrupt(self, arm: _Arm, t: float, by: _Arm, by_ph: _Phase, by_path: np.ndarray, by_dur: float) -> bool:
         """``arm`` gives way at ``t`` to ``by``, which is about to drive ``by_ph`` along ``by_path``.
@@ -720,6 +771,8 @@ class _Simulation:
                 )[0]:
                     late = j
                     break
+            if late is None:
+                late = self._trapped_retreat(arm, rph, t, q, durations, by, by_ph, by_path)
             if late is None:
                 # No way out while `by` comes: stay, and let `by` give way instead (it retries the
                 # interrupted motion right after `by` has committed its yield).
