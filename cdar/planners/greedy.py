@@ -93,8 +93,8 @@ Example
 >>> inst = Instance(0.9, 0.6, 0.05, strip_reach(0.9, 1.0),
 ...                 start=[[0.2, 0.3], [0.3, 0.3]], goal=[[0.3, 0.3], [0.2, 0.3]])
 >>> result = GreedyPlanner().solve(inst)
+>>> result.status, [(a.object, a.arms, a.start) for a in result.plan.actions]
 ('success', [(0, (0,), 0), (1, (1,), 0)])
-('success', [(1, (0,), 0), (0, (1,), 0)])
 """
 
 from __future__ import annotations
