@@ -242,6 +242,21 @@ def test_planner_file_without_a_path_is_a_clean_error(cli, tmp_path):
 
 
 # -- the animation without the CLI --------------------------------------------------------------------
+def test_the_animation_shows_both_arm_bases_wherever_the_arms_stand():
+    from cdar.viz.animate import view_extent
+
+    for inst in (
+        random_instance(n=6, density=0.3, overlap=0.5, seed=1),  # beside the left and right edges
+        random_instance(n=6, density=0.3, overlap=1.0, seed=1, width=0.9, height=0.6),  # the long edges
+    ):
+        _, trace = KinematicExecutor().run(inst, MchsPlanner(time_limit=10).solve(inst).plan)
+        x0, x1, y0, y1 = view_extent(trace)
+        assert x0 < 0 < inst.width < x1 and y0 < 0 < inst.height < y1
+        for bx, by in trace.bases:
+            assert x0 + trace.arm_radius <= bx <= x1 - trace.arm_radius
+            assert y0 + trace.arm_radius <= by <= y1 - trace.arm_radius
+
+
 def test_animate_plan_writes_a_gif_with_several_frames(tmp_path):
     inst, plan = crossing()
     res = animate_plan(inst, plan, tmp_path / "x" / "crossing.gif", frames=6, fps=5)

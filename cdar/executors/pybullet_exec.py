@@ -94,7 +94,10 @@ which object, what touched it, during which action and op, when, how deep),
 and a failure's message names what touched the object that failed it.
 
 ``video=PATH`` renders ``video_fps`` frames per simulated second with
-PyBullet's TinyRenderer (works headless) and writes a GIF atomically;
+PyBullet's TinyRenderer (works headless) and writes the video atomically (by
+default 640 x 480 at 10 frames per second: on the 2-core x86_64 machine a
+13 s execution of 10 objects rendered in 10 s, 1.9 MB as a GIF, against 2 s
+at 320 x 240 and 4 fps);
 ``gui=true`` opens PyBullet's window and runs no faster than real time.
 
 Example
@@ -143,9 +146,9 @@ class PybulletExecutor(Executor):
         fc: Any = None,
         gui: bool = False,
         video: Optional[str] = None,
-        video_fps: float = 4.0,
-        video_width: int = 320,
-        video_height: int = 240,
+        video_fps: float = 10.0,
+        video_width: int = 640,
+        video_height: int = 480,
         object_height: float = 0.06,
         object_mass: float = 0.1,
         tolerance: float = 0.005,

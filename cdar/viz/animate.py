@@ -38,17 +38,27 @@ def frame_times(trace: KinematicTrace, frames: int) -> np.ndarray:
     return np.linspace(0.0, float(trace.end_time), max(1, int(frames)))
 
 
+def view_extent(trace: KinematicTrace) -> tuple[float, float, float, float]:
+    """``(x0, x1, y0, y1)`` of the animation's view: the table and both arm bases (beside the left and
+    right edges, or the front and back ones), with room for the arms' width."""
+    inst = trace.instance
+    pad = trace.arm_radius + 0.02
+    xs = [0.0, inst.width, *(b[0] for b in trace.bases)]
+    ys = [0.0, inst.height, *(b[1] for b in trace.bases)]
+    return min(xs) - pad, max(xs) + pad, min(ys) - pad, max(ys) + pad
+
+
 def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fps: int = 10, dpi: int = 80) -> None:
     """Write the GIF of ``trace`` to ``path`` atomically (``frames`` evenly spaced instants, ``fps``)."""
     inst = trace.instance
     W, H = inst.width, inst.height
-    fig = Figure(figsize=(6.4, max(3.0, 6.4 * (H + 0.2) / (W + 0.5))), layout="constrained")
+    x0, x1, y0, y1 = view_extent(trace)
+    fig = Figure(figsize=(6.4, max(3.0, 6.4 * (y1 - y0 + 0.1) / (x1 - x0 + 0.1))), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     ax.add_patch(Rectangle((0, 0), W, H, facecolor="#f7f4ee", edgecolor="#555555", linewidth=1.2, zorder=0))
-    margin = max(abs(trace.bases[0][0]), abs(trace.bases[1][0] - W)) + trace.arm_radius + 0.02
-    ax.set_xlim(-margin, W + margin)
-    ax.set_ylim(-0.05 * H, 1.05 * H)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
     ax.tick_params(labelsize=7)
     (_, b0), (a1, _) = inst.reach
