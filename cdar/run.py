@@ -205,13 +205,17 @@ def viz_outputs(value: Any) -> tuple[bool, bool]:
     return choices[key]
 
 
+#: Executor keys that name files the execution writes (a relative path is inside the job's folder).
+OUTPUT_PATHS = ("video", "storyboard")
+
+
 def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[str, Any]:
     """Execute a successful plan with the configured executor: the row's execution columns.
 
     ``executor=none`` or no plan: no columns (they stay null). A relative
-    ``executor.video`` path is put inside the job's folder. A plan the executor refuses is bad input
-    (raised); an executor that crashes is recorded as a failed execution with
-    the exception as its message.
+    ``executor.video`` or ``executor.storyboard`` path is put inside the job's folder. A plan the
+    executor refuses is bad input (raised); an executor that crashes is recorded as a failed
+    execution with the exception as its message.
     """
     name = str(cfg.executor.get("name", NO_EXECUTOR))
     if plan is None or name == NO_EXECUTOR:
@@ -219,10 +223,11 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
     from cdar.executors.base import result_columns
 
     overrides = {}
-    video = cfg.executor.get("video")
-    if video:
-        path = Path(str(video)).expanduser()
-        overrides["video"] = str(path if path.is_absolute() else out_dir / path)
+    for key in OUTPUT_PATHS:
+        value = cfg.executor.get(key)
+        if value:
+            path = Path(str(value)).expanduser()
+            overrides[key] = str(path if path.is_absolute() else out_dir / path)
     executor = build(cfg.executor, "executor", **overrides)
     try:
         return result_columns(executor.execute(instance, plan))

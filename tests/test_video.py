@@ -1,5 +1,5 @@
 """The PyBullet video: goal markers that change no physics, a clock on every frame, MP4 where an
-encoder is installed and a GIF otherwise."""
+encoder is installed and a GIF otherwise; the storyboard of keyframes."""
 
 import numpy as np
 import pytest
@@ -59,3 +59,28 @@ def test_an_mp4_goes_through_the_encoder_into_place(tmp_path, monkeypatch):
     frames = [np.zeros((48, 64, 3), np.uint8) for _ in range(3)]
     assert video.write_gif(str(out), frames, fps=2) == str(out)
     assert out.stat().st_size == 3 * 48 * 64 * 3 and [p.name for p in out.parent.iterdir()] == ["run.mp4"]
+
+
+def test_a_storyboard_is_one_png_of_evenly_spaced_keyframes_with_their_clocks(tmp_path):
+    plain = PybulletExecutor().execute(INST, PLAN)
+    board = tmp_path / "board" / "run.png"
+    ex = PybulletExecutor(storyboard=str(board), storyboard_frames=6, video_fps=4, video_width=64, video_height=48)
+    res = ex.execute(INST, PLAN)
+    assert res.success and res.execution_time == plain.execution_time  # frames change nothing
+    with Image.open(board) as im:
+        assert im.format == "PNG"
+        w, h = im.size
+        pixels = np.asarray(im.convert("RGB"))
+    cols, gap = video.STORYBOARD_COLUMNS, 2
+    assert (w, h) == (cols * 64 + (cols - 1) * gap, 2 * 48 + gap)  # 6 frames: a row of 4, then 2
+    tiles = [
+        pixels[r * (48 + gap) : r * (48 + gap) + 48, c * (64 + gap) : c * (64 + gap) + 64] for r, c in ((0, 0), (1, 1))
+    ]
+    assert orange_pixels(tiles[0]) > 0  # the first keyframe shows the goal marker
+    assert not (tiles[0][:10] == tiles[1][:10]).all()  # different clocks at the top
+    assert (pixels[48 + gap :, 2 * (64 + gap) :] == 255).all()  # the second row's empty places stay white
+
+
+def test_storyboard_frames_must_be_at_least_one():
+    with pytest.raises(Exception, match="storyboard_frames"):
+        PybulletExecutor(storyboard="x.png", storyboard_frames=0)

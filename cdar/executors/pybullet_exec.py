@@ -97,7 +97,8 @@ and a failure's message names what touched the object that failed it.
 PyBullet's TinyRenderer (works headless) and writes the video atomically (by
 default 640 x 480 at 10 frames per second: on the 2-core x86_64 machine a
 13 s execution of 10 objects rendered in 10 s, 1.9 MB as a GIF, against 2 s
-at 320 x 240 and 4 fps);
+at 320 x 240 and 4 fps). ``storyboard=PATH`` writes a PNG of ``storyboard_frames`` of those
+frames, evenly spaced from the start to the end, each with its clock and the goals marked;
 ``gui=true`` opens PyBullet's window and runs no faster than real time.
 
 Example
@@ -129,7 +130,7 @@ from cdar.executors.pybullet_sim.state import (  # noqa: F401  (the cell's const
     _Arm,
     _Op,
 )
-from cdar.executors.pybullet_sim.video import write_gif
+from cdar.executors.pybullet_sim.video import write_gif, write_storyboard
 from cdar.model import Instance
 from cdar.plan import Plan
 from cdar.timing import FCParams
@@ -149,6 +150,8 @@ class PybulletExecutor(Executor):
         video_fps: float = 10.0,
         video_width: int = 640,
         video_height: int = 480,
+        storyboard: Optional[str] = None,
+        storyboard_frames: int = 8,
         object_height: float = 0.06,
         object_mass: float = 0.1,
         tolerance: float = 0.005,
@@ -171,6 +174,9 @@ class PybulletExecutor(Executor):
                 **{k: (tuple(v) if isinstance(v, list) else v) for k, v in dict(fc).items() if k != "_target_"}
             )
         self.gui, self.video = bool(gui), video
+        self.storyboard, self.storyboard_frames = storyboard, int(storyboard_frames)
+        if self.storyboard_frames < 1:
+            raise ExecutorConfigError(f"pybullet executor: storyboard_frames = {storyboard_frames!r} must be >= 1")
         self.video_fps, self.video_size = float(video_fps), (int(video_width), int(video_height))
         self.object_height, self.object_mass = float(object_height), float(object_mass)
         self.tolerance = float(tolerance)
@@ -227,4 +233,6 @@ class PybulletExecutor(Executor):
             sim.close()
         if self.video and sim.frames:
             write_gif(self.video, sim.frames, self.video_fps)
+        if self.storyboard and sim.frames:
+            write_storyboard(self.storyboard, sim.frames, self.video_fps, self.storyboard_frames)
         return res

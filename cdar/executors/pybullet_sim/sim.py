@@ -89,7 +89,7 @@ class _Sim(_Scene, _Motion, _Script, _Conflicts, _Contacts):
     def run(self) -> None:
         p, ex = self.p, self.ex
         dt = ex.dt
-        frame_every = (1.0 / ex.video_fps) if ex.video else math.inf
+        frame_every = (1.0 / ex.video_fps) if ex.video or ex.storyboard else math.inf
         next_frame = 0.0
         wall0 = time.perf_counter()
         step = 0
@@ -123,7 +123,7 @@ class _Sim(_Scene, _Motion, _Script, _Conflicts, _Contacts):
             if self.t >= next_frame:
                 self._frame()
                 next_frame += frame_every
-        if ex.video:
+        if ex.video or ex.storyboard:
             self._frame()
 
     def _sleep_still(self) -> None:

@@ -5,7 +5,8 @@ an MP4 where an encoder is installed and the path asks for one, else as a loopin
 The goal markers are flat orange discs of the objects' radius lying on the table, visual shapes
 only (no collision shape, no mass), so they change nothing of the physics; they are added to the
 world at its first frame. Frames are rendered every ``1 / fps`` simulated seconds from t = 0, and
-the last one when the execution ends, which sets the clock of each.
+the last one when the execution ends, which sets the clock of each. A *storyboard* is one PNG of
+a few of those frames, evenly spaced from the first to the last, in rows, each with its clock.
 """
 
 from __future__ import annotations
@@ -132,3 +133,40 @@ def write_gif(path: str, frames: list, fps: float) -> str:
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
     atomic_write_bytes(target, buf.getvalue())
     return str(target)
+
+
+#: Frames per row of a storyboard.
+STORYBOARD_COLUMNS = 4
+
+
+def storyboard_picks(count: int, frames: int) -> list[int]:
+    """Indices of ``count`` frames of ``frames``, evenly spaced, the first and the last included.
+
+    >>> storyboard_picks(4, 10), storyboard_picks(8, 3)
+    ([0, 3, 6, 9], [0, 1, 2])
+    """
+    if frames <= count:
+        return list(range(frames))
+    return sorted({round(k * (frames - 1) / (count - 1)) for k in range(count)})
+
+
+def write_storyboard(path: str, frames: list, fps: float, count: int = 8) -> str:
+    """Write ``count`` of ``frames`` (:func:`storyboard_picks`), each with its clock, as one PNG at
+    ``path`` (atomically), :data:`STORYBOARD_COLUMNS` to a row; returns the path."""
+    from PIL import Image
+
+    from cdar.formats import atomic_write_bytes
+
+    images = _with_clock(frames, fps)
+    picked = [images[k] for k in storyboard_picks(max(1, int(count)), len(images))]
+    w, h = picked[0].size
+    cols = min(STORYBOARD_COLUMNS, len(picked))
+    rows = -(-len(picked) // cols)
+    gap = max(2, w // 100)
+    board = Image.new("RGB", (cols * w + (cols - 1) * gap, rows * h + (rows - 1) * gap), (255, 255, 255))
+    for k, im in enumerate(picked):
+        board.paste(im, ((k % cols) * (w + gap), (k // cols) * (h + gap)))
+    buf = io.BytesIO()
+    board.save(buf, format="PNG")
+    atomic_write_bytes(Path(path), buf.getvalue())
+    return str(path)
