@@ -242,3 +242,8 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
         text=True,
     )
     assert done.returncode != 0 and done.stderr.strip().startswith("error:") and "Traceback" not in done.stderr
+    # the claims read one run per planner and instance: four timings of each are refused, naming them
+    proc = run_claims([out / "results.parquet"], tmp_path / "claims")
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and "more than once" in lines[0] and "tag" in lines[0]
+    assert not (tmp_path / "claims" / "claims.md").exists()

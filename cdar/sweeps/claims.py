@@ -87,8 +87,33 @@ def experiments_by_figure(tables: dict[str, pd.DataFrame]) -> tuple[dict[str, tu
                 )
             # the realised density differs from the grid's value in its last digits: cells by the grid value
             rows = rows.assign(density=rows["density"].round(3), overlap=rows["overlap"].round(3))
+            _one_row_per_instance(path, str(experiment), rows)
             found[fig] = (str(experiment), path, rows)
     return {fig: (exp, rows) for fig, (exp, _, rows) in found.items()}, notes
+
+
+#: The columns that name one planner's run on one instance of a figure's grid.
+RUN_KEY = ("planner", "instance_kind", "n", "density", "overlap", "goal", "width", "height", "seed")
+
+
+def _one_row_per_instance(path: str, experiment: str, rows: pd.DataFrame) -> None:
+    """Raise :class:`PooledExperiments` where ``rows`` hold several runs of one planner on one instance
+    (an experiment that varies something else too, e.g. the FC durations), naming what differs."""
+    key = [c for c in RUN_KEY if c in rows]
+    repeated = rows[rows.duplicated(key, keep=False)]
+    if not len(repeated):
+        return
+    differ = [
+        c
+        for c in rows.columns
+        if (c == "tag" or c.split(".")[0] in ("fc", "planner", "executor"))
+        and repeated.groupby(key, dropna=False)[c].nunique(dropna=False).gt(1).any()
+    ]
+    raise PooledExperiments(
+        f"{path}: experiment {experiment} runs each planner on each instance more than once "
+        f"(the runs differ in {', '.join(differ) or 'their configuration'}): a claim reads one run per "
+        "planner and instance; give it the figure's own experiment"
+    )
 
 
 def protocol(df: pd.DataFrame) -> dict[str, object]:
