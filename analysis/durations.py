@@ -54,8 +54,11 @@ OTHERS = [p for p in ("single", "split", "greedy") if p in set(df.planner)]
 # A cell: the generator's density (where the grid has several) and n.
 CELL = ["density", "n"] if df["instance.density"].nunique() > 1 else ["n"]
 df["density"] = df["instance.density"]
-# Execution time counts only where the execution succeeded.
-df["exec_time"] = df["exec_time"].where(df["exec_success"] == True)  # noqa: E712 - a nullable column
+# Only executed runs count: their execution time, and the FC and MC makespans compared beside it.
+METRICS = ("exec_time", "fc_makespan", "mc_makespan")
+executed = df["exec_success"] == True  # noqa: E712 - a nullable column
+for metric in METRICS:
+    df[metric] = df[metric].where(executed)
 print(f"{EXPERIMENT}: {len(df)} runs, timings {sorted(df.tag.unique())}, {OURS} against {OTHERS}, cells by {CELL}")
 
 
@@ -63,15 +66,8 @@ print(f"{EXPERIMENT}: {len(df)} runs, timings {sorted(df.tag.unique())}, {OURS} 
 def durations_table(df: pd.DataFrame, other: str) -> pd.DataFrame:
     """One row per timing and cell: ``OURS`` against ``other``, paired on the instances both executed."""
     by = ["tag", *CELL]
-    done = df[(df.status == "success") & df.exec_time.notna()]
-    execution = stats.compare(df, "exec_time", OURS, other, by=by)
-    fc = stats.compare(
-        df.assign(fc_makespan=df.fc_makespan.where(df.exec_time.notna())), "fc_makespan", OURS, other, by=by
-    )
-    steps = stats.compare(
-        df.assign(mc_makespan=df.mc_makespan.where(df.exec_time.notna())), "mc_makespan", OURS, other, by=by
-    )
-    ours = done[done.planner == OURS]
+    execution, fc, steps = (stats.compare(df, metric, OURS, other, by=by) for metric in METRICS)
+    ours = df[(df.status == "success") & df.exec_time.notna() & (df.planner == OURS)]
     share = ((ours.exec_yield0 + ours.exec_yield1) / (2 * ours.exec_time)).groupby([ours[c] for c in by]).mean()
     rows = []
     for e, f, s in zip(execution.itertuples(), fc.itertuples(), steps.itertuples()):

@@ -43,7 +43,7 @@ def test_every_frame_carries_its_clock_and_the_last_says_end():
 def test_an_mp4_without_an_encoder_is_a_gif_beside_it(tmp_path, monkeypatch):
     monkeypatch.setattr(video, "_mp4_encoder", lambda: None)
     frames = [np.zeros((48, 64, 3), np.uint8) for _ in range(2)]
-    written = video.write_gif(str(tmp_path / "run.mp4"), frames, fps=2)
+    written = video.write_video(str(tmp_path / "run.mp4"), frames, fps=2)
     assert written == str(tmp_path / "run.gif") and [p.name for p in tmp_path.iterdir()] == ["run.gif"]
     with Image.open(written) as gif:
         assert gif.format == "GIF" and gif.n_frames == 2
@@ -57,7 +57,7 @@ def test_an_mp4_goes_through_the_encoder_into_place(tmp_path, monkeypatch):
     monkeypatch.setattr(video, "_mp4_encoder", lambda: str(fake))
     out = tmp_path / "v" / "run.mp4"
     frames = [np.zeros((48, 64, 3), np.uint8) for _ in range(3)]
-    assert video.write_gif(str(out), frames, fps=2) == str(out)
+    assert video.write_video(str(out), frames, fps=2) == str(out)
     assert out.stat().st_size == 3 * 48 * 64 * 3 and [p.name for p in out.parent.iterdir()] == ["run.mp4"]
 
 

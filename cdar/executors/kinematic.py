@@ -674,7 +674,7 @@ class _Simulation:
         )
 
     def _retreat_points(
-        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None, limit: Optional[float] = None
+        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Retreat candidates, whether each clears the other arm, their durations.
 
@@ -687,7 +687,7 @@ class _Simulation:
         q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
         paths = np.stack([np.broadcast_to(p0, q.shape), q], axis=1)
         durations = np.hypot(*(q - p0).T) / self.speed
-        ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known, limit)
+        ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known)
         return q, ok, durations
 
     def _trapped_retreat(

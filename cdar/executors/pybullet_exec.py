@@ -130,7 +130,7 @@ from cdar.executors.pybullet_sim.state import (  # noqa: F401  (the cell's const
     _Arm,
     _Op,
 )
-from cdar.executors.pybullet_sim.video import write_gif, write_storyboard
+from cdar.executors.pybullet_sim.video import write_storyboard, write_video
 from cdar.model import Instance
 from cdar.plan import Plan
 from cdar.timing import FCParams
@@ -232,7 +232,7 @@ class PybulletExecutor(Executor):
         finally:
             sim.close()
         if self.video and sim.frames:
-            write_gif(self.video, sim.frames, self.video_fps)
+            write_video(self.video, sim.frames, self.video_fps)
         if self.storyboard and sim.frames:
             write_storyboard(self.storyboard, sim.frames, self.video_fps, self.storyboard_frames)
         return res

@@ -1431,7 +1431,7 @@ class FchsPlanner(LazyPlanner):
         """
         for attempt, stay_weight in enumerate(self.stay_weights, 1):
             last = attempt == len(self.stay_weights)
-            schedule = FchsScheduler(self.fc, self.max_states, stay_weight=stay_weight, weight=weight)
+            schedule = replace(self.scheduler(weight), stay_weight=stay_weight)
             outcome = plan_lazily(
                 instance,
                 schedule,

@@ -11,9 +11,11 @@ it lag and tilt into its neighbours when it is set down beside them."""
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
-from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT, PICK_SLACK, _Abort, _Op
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT, PICK_SLACK, _Abort, _Arm, _Op
 
 
 class _Script:
@@ -174,26 +176,26 @@ class _Script:
         arm.grasp, arm.grasp_orn, arm.carried_at = np.array(pos) - tool, orn, np.array(pos)
         arm.offset = tool[:2] - np.array(pos[:2])
 
+    def _hold(self, arm: _Arm, dt: Optional[float]) -> None:
+        """Put ``arm``'s held object where its grasp holds it, moving as the tool has moved over the last
+        ``dt`` seconds (for the contacts it makes), or at rest (``dt`` None)."""
+        b = self.objects[arm.holding]  # type: ignore[index]  # called only while holding
+        pos = self._tool(arm, arm.q) + arm.grasp
+        velocity = [0.0] * 3 if dt is None else ((pos - arm.carried_at) / dt).tolist()
+        arm.carried_at = pos
+        self.p.resetBasePositionAndOrientation(b, pos.tolist(), arm.grasp_orn, physicsClientId=self.cid)
+        self.p.resetBaseVelocity(b, velocity, [0.0, 0.0, 0.0], physicsClientId=self.cid)
+
     def _carry(self, dt: float) -> None:
-        """Put each held object where its grasp holds it, moving as the tool moves (for the contacts it makes)."""
-        p = self.p
+        """Put each held object where its grasp holds it, moving as the tool moves (every physics step)."""
         for arm in self.arms:
-            if arm.holding is None:
-                continue
-            b = self.objects[arm.holding]
-            pos = self._tool(arm, arm.q) + arm.grasp
-            velocity = (pos - arm.carried_at) / dt
-            arm.carried_at = pos
-            p.resetBasePositionAndOrientation(b, pos.tolist(), arm.grasp_orn, physicsClientId=self.cid)
-            p.resetBaseVelocity(b, velocity.tolist(), [0.0, 0.0, 0.0], physicsClientId=self.cid)
+            if arm.holding is not None:
+                self._hold(arm, dt)
 
     def _detach(self, k: int) -> None:
         arm = self.arms[k]
         if arm.holding is not None:  # let go at rest where the grasp holds it: it drops its 2 mm straight down
-            b = self.objects[arm.holding]
-            pos = self._tool(arm, arm.q) + arm.grasp
-            self.p.resetBasePositionAndOrientation(b, pos.tolist(), arm.grasp_orn, physicsClientId=self.cid)
-            self.p.resetBaseVelocity(b, [0.0] * 3, [0.0] * 3, physicsClientId=self.cid)
+            self._hold(arm, None)
         arm.holding = None
 
     def _release(self, k: int, i: int) -> None:

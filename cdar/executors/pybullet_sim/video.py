@@ -69,14 +69,15 @@ def render_frame(p: Any, cid: int, instance: Instance, size: tuple[int, int]) ->
     return np.reshape(np.asarray(img[2], dtype=np.uint8), (h, w, 4))[:, :, :3]
 
 
-def _with_clock(frames: list, fps: float) -> list:
-    """PIL images of ``frames``, each with its simulated time ``t = k / fps`` in the top-left corner
-    (the last frame, rendered when the execution ended, is labelled as the end)."""
+def _with_clock(frames: list, fps: float, picks: Optional[list[int]] = None) -> list:
+    """PIL images of ``frames`` (those of ``picks`` only, if given), each with its simulated time
+    ``t = k / fps`` in the top-left corner (the last frame, rendered when the execution ended, is
+    labelled as the end)."""
     from PIL import Image, ImageDraw, ImageFont
 
     images = []
-    for k, f in enumerate(frames):
-        im = Image.fromarray(f)
+    for k in range(len(frames)) if picks is None else picks:
+        im = Image.fromarray(frames[k])
         size = max(8, im.height // 18)
         font = ImageFont.load_default(size=size)
         text = f"t = {k / fps:.1f} s" if k < len(frames) - 1 else "end"
@@ -112,7 +113,7 @@ def _write_mp4(path: Path, images: list, fps: float, ffmpeg: str) -> None:
         tmp_path.unlink(missing_ok=True)
 
 
-def write_gif(path: str, frames: list, fps: float) -> str:
+def write_video(path: str, frames: list, fps: float) -> str:
     """Write ``frames`` (RGB arrays), each with its clock, as a video at ``path``, atomically: an MP4
     when ``path`` ends in ``.mp4`` and an encoder (ffmpeg) is installed, else a looping GIF (at
     ``path``, or beside it with the suffix ``.gif`` when an MP4 was asked for). Returns the path written.
@@ -157,8 +158,7 @@ def write_storyboard(path: str, frames: list, fps: float, count: int = 8) -> str
 
     from cdar.formats import atomic_write_bytes
 
-    images = _with_clock(frames, fps)
-    picked = [images[k] for k in storyboard_picks(max(1, int(count)), len(images))]
+    picked = _with_clock(frames, fps, storyboard_picks(max(1, int(count)), len(frames)))
     w, h = picked[0].size
     cols = min(STORYBOARD_COLUMNS, len(picked))
     rows = -(-len(picked) // cols)
