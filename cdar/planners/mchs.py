@@ -34,17 +34,17 @@ Example
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Optional
+from dataclasses import dataclass, field, replace
+from typing import Any, Optional
 
 from cdar.model import Instance
 from cdar.planners.actions import Problem, Step
 from cdar.planners.base import Budget, register
 from cdar.planners.buffers import steps_to_timed
-from cdar.planners.heuristic import CyclePackingBound, HeuristicOfCounts, h_of_counts
+from cdar.planners.heuristic import HeuristicOfCounts, h_of_counts
 from cdar.planners.lazy import FALLBACK_WEIGHT, LazyPlanner, Schedule
 from cdar.planners.room import BufferRoom, place_stays, schedule_stays
-from cdar.planners.search import astar
+from cdar.planners.search import SearchSetup, astar
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,9 @@ class StepScheduler:
     weight: float = 1.0
     max_states: int = 2_000_000
     repairable: bool = True
+    #: Set-ups of earlier searches (problem, operator table, cycle bound), by arms and arrangements:
+    #: the rounds and repairs of one solve search the same (sub-)instances again.
+    setups: Optional[dict[Any, SearchSetup]] = field(default=None, compare=False, repr=False)
 
     def __call__(
         self,
@@ -78,7 +81,13 @@ class StepScheduler:
         below: Optional[int] = None,
         cap: Optional[int] = None,
     ) -> Schedule:
-        prob = Problem.from_instance(instance, arms=self.arms)
+        key = (self.arms, instance.start.tobytes(), instance.goal.tobytes())
+        setup = None if self.setups is None else self.setups.get(key)
+        if setup is None:
+            setup = SearchSetup.of(Problem.from_instance(instance, arms=self.arms))
+            if self.setups is not None:
+                self.setups[key] = setup
+        prob = setup.prob
 
         def placeable(steps: list[Step]) -> bool:
             assert room is not None  # passed to the search only with a room
@@ -90,7 +99,8 @@ class StepScheduler:
             budget,
             h_counts=self.h_counts,
             max_states=self.max_states,
-            cycle_bound=CyclePackingBound(prob),
+            cycle_bound=setup.cycle_bound,
+            ops=setup.ops,
             room=room,
             forbid=forbid,
             weight=self.weight,
@@ -111,4 +121,4 @@ class MchsPlanner(LazyPlanner):
     name = "mchs"
 
     def scheduler(self, weight: float) -> StepScheduler:
-        return StepScheduler(arms=(0, 1), weight=weight, max_states=self.max_states)
+        return StepScheduler(arms=(0, 1), weight=weight, max_states=self.max_states, setups=self.setups)

@@ -115,6 +115,11 @@ class RoomGrid:
         gx, gy = np.meshgrid(xs, ys)
         self.points = np.column_stack([gx.ravel(), gy.ravel()])
         self.size = len(self.points)
+        self.shape = (len(ys), len(xs))  # point k is row k // len(xs), column k % len(xs)
+        # Caches of what depends on the grid alone, shared by every BufferRoom of the grid: the near
+        # mask of each grid point, and whether sets of poses can be chosen apart.
+        self._near: dict[int, int] = {}
+        self.packed: dict[tuple[int, ...], bool] = {}
 
     def near(self, centres: np.ndarray) -> list[int]:
         """For each centre, the mask of grid points closer than ``clearance`` to it."""
@@ -124,6 +129,29 @@ class RoomGrid:
             d = np.hypot(self.points[:, 0] - c[0], self.points[:, 1] - c[1])
             out.append(mask_of(d < self.clearance))
         return out
+
+    def near_point(self, k: int) -> int:
+        """The mask of grid points closer than ``clearance`` to grid point ``k`` (cached).
+
+        The same as ``near(points[k])``: the distances are computed for the
+        points of a window around ``k`` only, as every point outside it is
+        more than a pitch farther than the clearance.
+        """
+        hit = self._near.get(k)
+        if hit is not None:
+            return hit
+        rows, cols = self.shape
+        row, col = divmod(k, cols)
+        reach = int(self.clearance / self.pitch) + 2 if self.pitch > 0 else max(rows, cols)
+        r0, r1 = max(row - reach, 0), min(row + reach + 1, rows)
+        c0, c1 = max(col - reach, 0), min(col + reach + 1, cols)
+        window = self.points.reshape(rows, cols, 2)[r0:r1, c0:c1]
+        x, y = self.points[k]
+        close = np.hypot(window[..., 0] - x, window[..., 1] - y) < self.clearance
+        flags = np.zeros((r1 - r0, cols), dtype=bool)
+        flags[:, c0:c1] = close
+        hit = self._near[k] = mask_of(flags.ravel()) << (r0 * cols)
+        return hit
 
     def in_reach(self, arms: Sequence[int]) -> int:
         """The mask of grid points every arm of ``arms`` reaches."""
@@ -150,16 +178,16 @@ class BufferRoom:
         self.goal_cover = tuple(self.grid.near(instance.goal))
         region = {B0: self.grid.in_reach((0,)), B1: self.grid.in_reach((1,)), BS: self.grid.in_reach((0, 1))}
         self.region = (0, 0, region[B0], region[B1], region[BS])  # indexed by status
-        self._near: dict[int, int] = {}
-        self._packable: dict[tuple[int, ...], bool] = {}
+        self._packable = self.grid.packed
         self._occupied: dict[State, int] = {}
+        self._buffered: dict[State, list[int]] = {}
+        # (key, the key it was stepped from, its masks, the masks that differ from that key's): the
+        # last key :meth:`step` built, which a search tests with :meth:`resting_ok` next
+        self._last: Optional[tuple[RoomKey, RoomKey, dict[int, int], dict[int, int]]] = None
 
     def near_point(self, k: int) -> int:
         """The mask of grid points closer than the clearance to grid point ``k`` (cached)."""
-        hit = self._near.get(k)
-        if hit is None:
-            hit = self._near[k] = self.grid.near(self.grid.points[k])[0]
-        return hit
+        return self.grid.near_point(k)
 
     def resting_ok(self, key: RoomKey, before: Optional[RoomKey] = None) -> bool:
         """Whether the buffers resting in ``key`` admit poses apart (pairs, then jointly).
@@ -170,9 +198,13 @@ class BufferRoom:
         """
         if len(key) <= self.n + 1:
             return True
-        now = self.masks(key)
-        old = self.masks(before) if before is not None and len(before) > self.n else {}
-        changed = {i: m for i, m in now.items() if old.get(i) != m}
+        last = self._last
+        if last is not None and last[0] is key and last[1] is before:
+            now, changed = last[2], last[3]
+        else:
+            now = self.masks(key)
+            old = self.masks(before) if before is not None and len(before) > self.n else {}
+            changed = {i: m for i, m in now.items() if old.get(i) != m}
         return not changed or self._apart(changed, now)
 
     def _apart(self, changed: dict[int, int], group: dict[int, int]) -> bool:
@@ -222,10 +254,11 @@ class BufferRoom:
     def packable(self, masks: Sequence[int], max_nodes: int = 2000) -> bool:
         """Whether one grid point can be chosen in each of ``masks``, all at least the clearance apart.
 
-        Depth-first from the smallest set. It answers True when it finds such
-        a choice, False when it proves none exists, and True when it gives up
-        after ``max_nodes`` choices: the search uses it to prune, and only a
-        proof may prune. Cached by the sets.
+        Depth-first from the smallest set, down to two sets left (then
+        :meth:`pair_packable`). It answers True when it finds such a choice,
+        False when it proves none exists, and True when it gives up after
+        ``max_nodes`` choices above the last two sets: the search uses it to
+        prune, and only a proof may prune. Cached by the sets.
 
         >>> from cdar.catalog import load_instance_file
         >>> room = BufferRoom(load_instance_file("fig2_right"))
@@ -239,10 +272,11 @@ class BufferRoom:
             return hit
         budget = [max_nodes]
         near = self.near_point
+        pair = self.pair_packable
 
         def dfs(rest: list[int]) -> bool:
-            if len(rest) <= 1:
-                return True
+            if len(rest) == 2:
+                return pair(rest[0], rest[1])  # exact, and cached
             rest = sorted(rest, key=int.bit_count)
             first, others = rest[0], rest[1:]
             failed: list[list[int]] = []  # what earlier choices left the others, none of which worked
@@ -258,14 +292,14 @@ class BufferRoom:
                 if not all(nxt):
                     continue
                 # A choice that leaves every other set no larger than a failed choice did fails too.
-                if any(all(a & b == a for a, b in zip(nxt, f)) for f in failed):
+                if failed and any(all(a & b == a for a, b in zip(nxt, f)) for f in failed):
                     continue
                 if dfs(nxt):
                     return True
                 failed.append(nxt)
             return False
 
-        ok = all(masks) and dfs(list(masks))
+        ok = all(masks) and (len(masks) < 2 or dfs(list(masks)))
         if len(self._packable) < 200_000:
             self._packable[key] = ok
         return ok
@@ -289,7 +323,12 @@ class BufferRoom:
     def masks(self, key: RoomKey) -> dict[int, int]:
         """``{object: free-pose mask}`` of the buffered objects of a search key."""
         n = self.n
-        buffered = [i for i in range(n) if key[i] >= B0]
+        statuses = key[:n]
+        buffered = self._buffered.get(statuses)
+        if buffered is None:
+            buffered = [i for i, st in enumerate(statuses) if st >= B0]
+            if len(self._buffered) < 200_000:
+                self._buffered[statuses] = buffered
         return dict(zip(buffered, key[n:]))
 
     def root(self, statuses: State) -> Optional[RoomKey]:
@@ -322,18 +361,20 @@ class BufferRoom:
             old = self.masks(key) if len(key) > n else {}
         filled = 0
         entering: list[Move] = []
-        moved: set[int] = set()
+        moved = 0  # bit i: object i moves in the step
+        goal_cover = self.goal_cover
         for m in step:
-            moved.add(m.object)
-            if m.dst == G:
-                filled |= self.goal_cover[m.object]
-            elif m.dst >= B0:
+            o, dst = m.object, m.dst
+            moved |= 1 << o
+            if dst == G:
+                filled |= goal_cover[o]
+            elif dst >= B0:
                 entering.append(m)
         out: dict[int, int] = {}
         changed: list[int] = []
         leaving: dict[int, int] = {}
         for i, mask in old.items():
-            if i in moved:
+            if moved >> i & 1:
                 leaving[-1 - i] = mask  # keys apart from the objects still resting
                 continue
             if filled and mask & filled:
@@ -348,16 +389,26 @@ class BufferRoom:
         # (at its end the entering ones rest beside them: resting_ok).
         if changed and leaving and not self._apart({i: out[i] for i in changed}, {**out, **leaving}):
             return None
+        diff = {i: out[i] for i in changed}
         if entering:
             occ = self.occupied(nxt)
+            region = self.region
             for m in entering:
-                mask = self.region[m.dst] & ~occ
+                mask = region[m.dst] & ~occ
                 if not mask:
                     return None
                 out[m.object] = mask
-        if not out:
+                if old.get(m.object) != mask:
+                    diff[m.object] = mask
+            order = sorted(out)
+            out = {i: out[i] for i in order}
+            built = nxt + tuple(out.values())
+        elif not out:
             return nxt
-        return nxt + tuple(out[i] for i in sorted(out))
+        else:
+            built = nxt + tuple(out.values())  # the staying objects, in object order as in ``old``
+        self._last = (built, key, out, diff)
+        return built
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from dataclasses import dataclass
 from itertools import count
 from typing import TYPE_CHECKING, Any, Callable, Optional
 
@@ -21,7 +22,7 @@ from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem, S, State, Step
 from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
-from cdar.planners.heuristic import Counts, HeuristicOfCounts, contribution_table, h_of_counts
+from cdar.planners.heuristic import Counts, CyclePackingBound, HeuristicOfCounts, contribution_table, h_of_counts
 from cdar.planners.operators import Child, OperatorTable, filtered_successors
 
 if TYPE_CHECKING:
@@ -44,6 +45,31 @@ _Unbuilt = tuple["RoomKey", Step, State, Counts]
 #: to reach that path otherwise) before it returns that path for repair: a plateau with a placeable path
 #: is usually searched within it, and a search whose paths all fail placement does not spend the budget.
 AFTER_REJECTION_MIN_POPS = 2000
+#: Expansions a room search remembers by statuses, g and h (each about ten children).
+MEMO_SIZE = 200_000
+
+
+@dataclass(frozen=True)
+class SearchSetup:
+    """What a search of one problem builds before its first expansion, for later searches of the same problem.
+
+    ``ops``: the operator table (with the contribution table, ``ops.table``);
+    ``cycle_bound``: the cycle-packing buffer bound, whose caches fill as
+    states are met (both depend on the problem alone).
+
+    >>> from cdar.catalog import load_instance_file
+    >>> setup = SearchSetup.of(Problem.from_instance(load_instance_file("fig2_right")))
+    >>> astar(setup.prob, Budget(10), cycle_bound=setup.cycle_bound, ops=setup.ops)[1]["lower_bound"]
+    3
+    """
+
+    prob: Problem
+    ops: OperatorTable
+    cycle_bound: CyclePackingBound
+
+    @classmethod
+    def of(cls, prob: Problem) -> "SearchSetup":
+        return cls(prob, OperatorTable(prob, contribution_table(prob)), CyclePackingBound(prob))
 
 
 class SearchCapReached(BudgetExceeded):
@@ -70,6 +96,7 @@ def astar(
     max_pops: Optional[int] = None,
     accept: Optional[Callable[[list[Step]], bool]] = None,
     max_rejected: int = 32,
+    ops: Optional[OperatorTable] = None,
 ) -> tuple[list[Step], dict[str, int]]:
     """A* (weighted when ``weight > 1``) from ``start`` to ``goal`` over :func:`~cdar.planners.actions.successors`.
 
@@ -132,7 +159,8 @@ def astar(
     f is expanded past the parent's re-insertion.
 
     ``select`` (default): the successors at f are enumerated by operator
-    selection (:class:`~cdar.planners.operators.OperatorTable`), which builds
+    selection (:class:`~cdar.planners.operators.OperatorTable`; ``ops``, if
+    given, is ``prob``'s, built by an earlier search), which builds
     only the kept next states; ``select=False`` filters
     :func:`~cdar.planners.actions.successors` instead. Both expand the same
     states in the same order and return the same path (the tests check it);
@@ -146,8 +174,11 @@ def astar(
     n = prob.n
     start = prob.start_state() if start is None else start
     goal = prob.goal_state() if goal is None else goal
-    table = contribution_table(prob)
-    ops = OperatorTable(prob, table) if select else None
+    if ops is not None and ops.prob is not prob:
+        raise PlannerError("the operator table passed to astar is of another problem")
+    table = contribution_table(prob) if ops is None else ops.table
+    if select and ops is None:
+        ops = OperatorTable(prob, table)
     counts0 = [0, 0, 0]
     for i, st in enumerate(start):
         for k in range(3):
@@ -183,21 +214,85 @@ def astar(
         key = room.step(pkey, step, nxt)  # type: ignore[union-attr]  # UNBUILT entries: room searches only
         if key is None:
             return None  # a buffered object would have no pose left for its stay
-        old = best_g.get(key)
-        if old is not None and old <= g:
-            return None
         if len(key) > n:
-            # Same statuses, no more steps and every buffered object's free set at least as large:
-            # every continuation of this state is one of that state too.
+            # Same statuses, no more steps and every buffered object's free set at least as large
+            # (the same key among them): every continuation of this state is one of that state too.
             ms = key[n:]
-            entries = front.setdefault(key[:n], [])
-            if any(g0 <= g and all(a & b == b for a, b in zip(m0, ms)) for g0, m0 in entries):
+            statuses = key[:n]
+            entries = front.get(statuses)
+            if entries is None:
+                front[statuses] = [(g, ms)]
+            else:
+                for g0, m0 in entries:
+                    if g0 <= g and all(a & b == b for a, b in zip(m0, ms)):
+                        return None
+                entries.append((g, ms))
+        else:
+            old = best_g.get(key)
+            if old is not None and old <= g:
                 return None
-            entries.append((g, ms))
         best_g[key] = g
         counts_of[key] = cn
         parent[key] = (pkey, step)
         return key
+
+    def expand(
+        state: State, key: Any, g1: int, h_known: int, bound: float, nbuf: int
+    ) -> tuple[list[tuple[float, int, Step, State, Counts, int]], float, int]:
+        # The children of an expanded state kept at ``bound``: (f, objects in buffers, step, next
+        # statuses, counts, h); the least f of those left out; the next states built.
+        c = counts_of[key]
+        # Pathmax: a child's h is at least its parent's less one step (h* drops by at most the step's
+        # cost). Without it every child of a state whose cycle bound raised its h looks better than
+        # its parent until its own bound is computed, and weighted searches paid that for each one.
+        h_floor = h_known - 1
+        # The parent's counted cycle sets give each child a cheap bound (the sets its step leaves
+        # whole), so the children kept are those whose f with that bound stays at the level.
+        extra: Optional[int]
+        owner: Optional[dict[int, int]]
+        extra, owner = family(state) if family is not None and state != goal else (None, None)
+
+        def priority(h1: int) -> float:
+            return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
+
+        def f_of(c0: int, c1: int, cs: int) -> float:
+            return priority(max(h_counts(c0, c1, cs), h_floor))
+
+        kept: list[Child]
+        if select:
+            # ops: built when select
+            kept, later = ops.select(state, c, bound, f_of, budget.check_time)  # type: ignore[union-attr]
+            built = len(kept)
+        else:
+            kept, later, built = filtered_successors(prob, state, table, c, bound, f_of, budget.check_time)
+        children = []
+        for k, (step, nxt, cn) in enumerate(kept):
+            if not k & 255:
+                budget.check_time()
+            if forbid and any((m.object, m.dst) in forbid for m in step):
+                continue
+            if owner is not None:
+                hit = {owner.get(m.object, -1) for m in step if m.src == S}
+                hit.discard(-1)
+                # extra: an int whenever owner is a dict
+                h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)  # type: ignore[operator]
+                f1 = priority(h1)
+                if f1 > bound:
+                    later = min(later, f1)
+                    continue
+            else:
+                h1 = max(h_counts(*cn), h_floor)
+                f1 = priority(h1)
+            if f1 == math.inf:
+                continue
+            nb = nbuf
+            for m in step:
+                nb += (m.dst >= B0) - (m.src >= B0)
+            children.append((f1, nb, step, nxt, cn, h1))
+        return children, later, built
+
+    memo: dict[tuple[State, int, int, float], tuple[list[Any], float]] = {}
+    extra_of: dict[State, int] = {}  # cycle_bound by statuses (a room search meets them with many masks)
 
     rejected = 0
     first_goal: Optional[int] = None  # the length of the first path to the goal, rejected or not: a path of the model
@@ -232,9 +327,6 @@ def astar(
     level = 0.0  # the f of the last entry taken: with weight 1, no path of the model is shorter
     progress = budget.progress  # read by the budget's heartbeat
     state: State
-    extra: Optional[int]
-    owner: Optional[dict[int, int]]
-    kept: list[Child]
     later: float
     try:
         while open_heap:
@@ -273,7 +365,10 @@ def astar(
                 if not room.resting_ok(key, None if link is None else link[0]):
                     continue  # its resting buffers cannot all be placed apart (tested here, not when generated)
             if cycle_bound and kind == FRESH and state != goal:
-                h_ref = max(h_counts(*counts_of[key], extra=cycle_bound(state)), h_known)
+                more = extra_of.get(state)
+                if more is None:
+                    more = extra_of[state] = cycle_bound(state)
+                h_ref = max(h_counts(*counts_of[key], extra=more), h_known)
                 if g + h_ref >= limit:
                     continue
                 if g + w * h_ref > f:
@@ -290,63 +385,31 @@ def astar(
             budget.tick()
             expanded += 1
 
-            c = counts_of[key]
             g1 = g + 1
-
-            # Pathmax: a child's h is at least its parent's less one step (h* drops by at most the step's
-            # cost). Without it every child of a state whose cycle bound raised its h looks better than
-            # its parent until its own bound is computed, and weighted searches paid that for each one.
-            h_floor = h_known - 1
-            # The parent's counted cycle sets give each child a cheap bound (the sets its step leaves
-            # whole), so the children kept are those whose f with that bound stays at the level.
-            extra, owner = family(state) if family is not None and state != goal else (None, None)
-
-            def priority(h1: int, g1: int = g1) -> float:
-                return math.inf if g1 + h1 >= limit else g1 + w * h1  # inf: cannot beat ``below``
-
-            def f_of(c0: int, c1: int, cs: int) -> float:
-                return priority(max(h_counts(c0, c1, cs), h_floor))
-
             bound = f if partial else math.inf
-            if select:
-                # ops: built when select
-                kept, later = ops.select(state, c, bound, f_of, budget.check_time)  # type: ignore[union-attr]
-                generated += len(kept)
+            # A room search expands one status vector once per set of free-pose masks it is reached
+            # with; its children's statuses, counts and f follow from the statuses, g and h alone.
+            memo_key = (state, g, h_known, bound) if room is not None else None
+            hit_children = memo.get(memo_key) if memo_key is not None else None
+            if hit_children is not None:
+                children, later = hit_children
             else:
-                kept, later, built = filtered_successors(prob, state, table, c, bound, f_of, budget.check_time)
+                children, later, built = expand(state, key, g1, h_known, bound, nbuf)
                 generated += built
-            for k, (step, nxt, cn) in enumerate(kept):
-                if not k & 255:
-                    budget.check_time()
-                if forbid and any((m.object, m.dst) in forbid for m in step):
-                    continue
-                if owner is not None:
-                    hit = {owner.get(m.object, -1) for m in step if m.src == S}
-                    hit.discard(-1)
-                    # extra: an int whenever owner is a dict
-                    h1 = max(h_counts(*cn, extra=extra - len(hit)), h_floor)  # type: ignore[operator]
-                    f1 = priority(h1)
-                    if f1 > bound:
-                        later = min(later, f1)
-                        continue
-                else:
-                    h1 = max(h_counts(*cn), h_floor)
-                    f1 = priority(h1)
-                if f1 == math.inf:
-                    continue
-                nb = nbuf
-                for m in step:
-                    nb += (m.dst >= B0) - (m.src >= B0)
-                if room is not None:
+                if memo_key is not None and len(memo) < MEMO_SIZE:
+                    memo[memo_key] = (children, later)
+            if room is not None:
+                for f1, nb, step, nxt, cn, h1 in children:
                     heapq.heappush(open_heap, (f1, -g1, nb, next(tie), (key, step, nxt, cn), UNBUILT, h1))
-                    continue
-                old = best_g.get(nxt)
-                if old is not None and old <= g1:
-                    continue
-                best_g[nxt] = g1
-                counts_of[nxt] = cn
-                parent[nxt] = (key, step)
-                heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, FRESH, h1))
+            else:
+                for f1, nb, step, nxt, cn, h1 in children:
+                    old = best_g.get(nxt)
+                    if old is not None and old <= g1:
+                        continue
+                    best_g[nxt] = g1
+                    counts_of[nxt] = cn
+                    parent[nxt] = (key, step)
+                    heapq.heappush(open_heap, (f1, -g1, nb, next(tie), nxt, FRESH, h1))
             if later < math.inf:  # come back for the left-out successors if the search reaches their f
                 heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, REINSERTED, h_known))
             if len(best_g) > max_states:

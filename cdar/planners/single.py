@@ -20,6 +20,8 @@ Example
 
 from __future__ import annotations
 
+from typing import Any, Optional
+
 from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.planners.base import Budget, Outcome, register
@@ -46,9 +48,11 @@ def full_reach_copy(instance: Instance) -> Instance:
     )
 
 
-def single_scheduler(weight: float = 1.0, max_states: int = 2_000_000) -> StepScheduler:
+def single_scheduler(
+    weight: float = 1.0, max_states: int = 2_000_000, setups: Optional[dict[Any, Any]] = None
+) -> StepScheduler:
     """The action-optimal one-arm scheduler (arm 0 alone), bounded-suboptimal for ``weight`` > 1."""
-    return StepScheduler(arms=(0,), h_counts=_single_arm_h, weight=weight, max_states=max_states)
+    return StepScheduler(arms=(0,), h_counts=_single_arm_h, weight=weight, max_states=max_states, setups=setups)
 
 
 @register
@@ -61,7 +65,7 @@ class SinglePlanner(LazyPlanner):
     name = "single"
 
     def scheduler(self, weight: float) -> StepScheduler:
-        return single_scheduler(weight, self.max_states)
+        return single_scheduler(weight, self.max_states, self.setups)
 
     def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         if not covers_table(instance, 0):

@@ -94,7 +94,7 @@ class SplitPlanner(LazyPlanner):
     name = "split"
 
     def scheduler(self, weight: float) -> StepScheduler:
-        return single_scheduler(weight, self.max_states)
+        return single_scheduler(weight, self.max_states, self.setups)
 
     def _plan(self, instance: Instance, budget: Budget) -> Outcome:
         single = super()._plan(full_reach_copy(instance), budget)
