@@ -181,6 +181,7 @@ class BufferRoom:
         self._packable = self.grid.packed
         self._occupied: dict[State, int] = {}
         self._buffered: dict[State, list[int]] = {}
+        self._witness: dict[RoomKey, dict[int, int]] = {}  # see resting_ok
         # (key, the key it was stepped from, its masks, the masks that differ from that key's): the
         # last key :meth:`step` built, which a search tests with :meth:`resting_ok` next
         self._last: Optional[tuple[RoomKey, RoomKey, dict[int, int], dict[int, int]]] = None
@@ -195,6 +196,12 @@ class BufferRoom:
         The end-of-step test that :meth:`step` leaves out. ``before`` is the key the step
         came from: then only the sets that differ from its own are tested
         against the others (the rest were, when they last changed).
+
+        A key that passes keeps a *witness* when one is found cheaply: a
+        point of each set, all apart. A child's witness starts from its
+        parent's (the points still in their sets) and chooses the missing
+        points greedily; when that succeeds the tests are not needed (a
+        witness proves them), and otherwise they decide.
         """
         if len(key) <= self.n + 1:
             return True
@@ -205,7 +212,42 @@ class BufferRoom:
             now = self.masks(key)
             old = self.masks(before) if before is not None and len(before) > self.n else {}
             changed = {i: m for i, m in now.items() if old.get(i) != m}
+        seed = self._witness.get(before) if before is not None else None
+        witness = self._greedy_witness(now, seed)
+        if witness is not None:
+            if len(self._witness) < 200_000:
+                self._witness[key] = witness
+            return True
         return not changed or self._apart(changed, now)
+
+    def _greedy_witness(self, sets: dict[int, int], seed: Optional[dict[int, int]]) -> Optional[dict[int, int]]:
+        """``{object: grid point}``, a point of each of ``sets`` with all points apart, or None if not found greedily.
+
+        The points of ``seed`` (a witness of other sets, points apart) that
+        lie in their object's set are kept; each other set, smallest first,
+        takes its lowest point apart from those chosen.
+        """
+        near = self.grid.near_point
+        chosen: dict[int, int] = {}
+        free = -1  # the points apart from every point chosen so far
+        missing: list[tuple[int, int]] = []
+        for i, m in sets.items():
+            p = None if seed is None else seed.get(i)
+            if p is not None and m >> p & 1:
+                chosen[i] = p
+                free &= ~near(p)
+            else:
+                missing.append((m.bit_count(), i))
+        if len(missing) > 1:
+            missing.sort()
+        for _, i in missing:
+            cand = sets[i] & free
+            if not cand:
+                return None
+            p = (cand & -cand).bit_length() - 1
+            chosen[i] = p
+            free &= ~near(p)
+        return chosen
 
     def _apart(self, changed: dict[int, int], group: dict[int, int]) -> bool:
         """Whether the sets of ``group`` that changed (``changed``) still admit poses apart from the others.

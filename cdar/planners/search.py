@@ -34,11 +34,12 @@ if TYPE_CHECKING:
 FRESH, REFINED, REINSERTED, UNBUILT = 0, 1, 2, 3
 
 # A queue entry: (f, -g, objects in buffers, tie, key, kind, h). The key slot holds a search key,
-# or for an UNBUILT entry what builds it: (parent key, step, next statuses, next counts). Any,
+# or for an UNBUILT entry what builds it: (parent key, step, next statuses, next counts, the
+# parent's free-pose masks). Any,
 # because which of the two it holds is told by the kind, which the type cannot tie to it.
 _QueueEntry = tuple[float, int, int, int, Any, int, int]
 # What builds an UNBUILT entry's key.
-_Unbuilt = tuple["RoomKey", Step, State, Counts]
+_Unbuilt = tuple["RoomKey", Step, State, Counts, dict[int, int]]
 
 
 #: Queue entries a search may still take after its first rejected path (at least; as many as it took
@@ -210,8 +211,8 @@ def astar(
     def build(entry: _Unbuilt, g: int) -> Optional[RoomKey]:
         # A child of a room search is keyed by its free-pose masks, which cost more to compute than
         # the rest of the child: they are computed when its entry reaches the front (most never do).
-        pkey, step, nxt, cn = entry
-        key = room.step(pkey, step, nxt)  # type: ignore[union-attr]  # UNBUILT entries: room searches only
+        pkey, step, nxt, cn, masks = entry
+        key = room.step(pkey, step, nxt, masks)  # type: ignore[union-attr]  # UNBUILT entries: room searches only
         if key is None:
             return None  # a buffered object would have no pose left for its stay
         if len(key) > n:
@@ -222,10 +223,20 @@ def astar(
             entries = front.get(statuses)
             if entries is None:
                 front[statuses] = [(g, ms)]
+            elif len(ms) == 1:
+                b = ms[0]
+                for g0, m0 in entries:
+                    if g0 <= g and m0[0] & b == b:
+                        return None
+                entries.append((g, ms))
             else:
                 for g0, m0 in entries:
-                    if g0 <= g and all(a & b == b for a, b in zip(m0, ms)):
-                        return None
+                    if g0 <= g:
+                        for a, b in zip(m0, ms):
+                            if a & b != b:
+                                break
+                        else:
+                            return None
                 entries.append((g, ms))
         else:
             old = best_g.get(key)
@@ -339,7 +350,7 @@ def astar(
             if kind == UNBUILT:
                 if accept is not None and key[2] == goal:
                     # Every path to the goal is its own candidate: the goal is not deduplicated.
-                    if room.step(key[0], key[1], key[2]) is None:  # type: ignore[union-attr]  # a room search
+                    if room.step(key[0], key[1], key[2], key[4]) is None:  # type: ignore[union-attr]  # a room search
                         continue
                     steps = path_to(parent, key[0])
                     steps.append(key[1])
@@ -399,8 +410,9 @@ def astar(
                 if memo_key is not None and len(memo) < MEMO_SIZE:
                     memo[memo_key] = (children, later)
             if room is not None:
+                masks = room.masks(key) if len(key) > n else {}  # every child's step starts from them
                 for f1, nb, step, nxt, cn, h1 in children:
-                    heapq.heappush(open_heap, (f1, -g1, nb, next(tie), (key, step, nxt, cn), UNBUILT, h1))
+                    heapq.heappush(open_heap, (f1, -g1, nb, next(tie), (key, step, nxt, cn, masks), UNBUILT, h1))
             else:
                 for f1, nb, step, nxt, cn, h1 in children:
                     old = best_g.get(nxt)
