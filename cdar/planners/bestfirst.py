@@ -1,4 +1,4 @@
-"""What the best-first searches share: the path from the root to a node, and how they stop.
+"""What the best-first searches share: the path from the root to a node, how they stop, and how they run.
 
 Both searches (:func:`cdar.planners.search.astar` and :func:`cdar.planners.fchs.fchs_search`)
 store, for every node, ``parent[node] = (previous node, edge)``, and ``None``
@@ -12,7 +12,9 @@ for the root; ``parent`` is a dict or a list indexed by node.
 
 from __future__ import annotations
 
-from typing import Optional, Protocol, TypeVar
+import gc
+from contextlib import contextmanager
+from typing import Iterator, Optional, Protocol, TypeVar
 
 from cdar.planners.base import FAILURE, BudgetExceeded
 
@@ -47,3 +49,28 @@ def memory_bound_reached(max_states: int, expanded: int) -> BudgetExceeded:
     ('memory bound of 10 stored states reached after 3 expansions', 'failure')
     """
     return BudgetExceeded(FAILURE, f"memory bound of {max_states} stored states reached after {expanded} expansions")
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector for the block (restored after it, errors included).
+
+    A search allocates millions of tuples, ints and dict entries that form
+    no reference cycles, so the collector has nothing to free, but its
+    collections traverse them all: about 5 % of an exact MCHS search at
+    n = 20, D = 0.4. Reference counting still frees what a search drops.
+
+    >>> import gc
+    >>> with collector_paused():
+    ...     gc.isenabled()
+    False
+    >>> gc.isenabled()
+    True
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()

@@ -418,6 +418,9 @@ class CyclePackingBound:
                 self.components.append((mask, self._pool(sorted(c), mask)))
         self.cache: dict[int, int] = {}  # a component's objects at S -> its count
         self.sets: dict[int, tuple[int, ...]] = {}  # a component's objects at S -> its counted sets (bit masks)
+        # the arcs as bit masks, each way, for the reachability sweeps of _leftover_sets
+        self.out_bits = [sum(1 << j for j in self.adj[i]) for i in range(prob.n)]
+        self.in_bits = [sum(1 << i for i in range(prob.n) if j in self.adj[i]) for j in range(prob.n)]
 
     def __call__(self, state: State) -> int:
         key = _state_key(state)
@@ -427,9 +430,68 @@ class CyclePackingBound:
             sub = key & mask
             hit = cache.get(sub)
             if hit is None:
-                hit = cache[sub] = self._count(sub, pool)
+                hit = cache[sub] = len(self._counted_sets(sub, pool))
             extra += hit
         return extra
+
+    def _counted_sets(self, sub: int, pool: tuple[int, ...]) -> tuple[int, ...]:
+        """The packed cycles, then the costly leftover components, of a component's objects at S (bit masks, cached)."""
+        sets = self.sets.get(sub)
+        if sets is None:
+            used, cycles = self._pack(sub, pool)
+            sets = self.sets[sub] = tuple(cycles) + self._leftover_sets(sub & ~used)
+            self.cache.setdefault(sub, len(sets))
+        return sets
+
+    def _leftover_sets(self, rest: int) -> tuple[int, ...]:
+        """The costly strongly connected components among ``rest`` (bit masks), as :meth:`_leftover` finds them.
+
+        A node's component is what it reaches and what reaches it, swept with
+        bit masks (a search meets thousands of sets at n = 20-40, and this is
+        several times faster than Tarjan's dicts); the order is by least node.
+        """
+        if rest & (rest - 1) == 0:
+            return ()  # fewer than two objects
+        out_bits, in_bits = self.out_bits, self.in_bits
+        # Objects with no arc into or out of the rest are components of their own: trim them first.
+        trimmed = True
+        while trimmed and rest:
+            trimmed = False
+            m = rest
+            while m:
+                bit = m & -m
+                m ^= bit
+                i = bit.bit_length() - 1
+                if not out_bits[i] & rest or not in_bits[i] & rest:
+                    rest ^= bit
+                    trimmed = True
+        found: list[int] = []
+        todo = rest
+        while todo:
+            low = todo & -todo
+            both = rest
+            for arcs in (out_bits, in_bits):
+                seen = frontier = low
+                while frontier:
+                    nxt = 0
+                    while frontier:
+                        bit = frontier & -frontier
+                        frontier ^= bit
+                        nxt |= arcs[bit.bit_length() - 1]
+                    frontier = nxt & rest & ~seen
+                    seen |= frontier
+                both &= seen
+            todo &= ~both
+            if both & (both - 1):
+                comp = _bits(both)
+                costly = (
+                    len(comp) >= 3
+                    if self.every_plan
+                    else forces_buffer(self.prob, comp, self.crossing_free, self.crossing)
+                )
+                if costly:
+                    found.append(both)
+        return tuple(found)
 
     def family(self, state: State) -> tuple[int, dict[int, int]]:
         """``(bound(state), owner)``: ``owner`` maps each object of a counted set to that set's index.
@@ -455,11 +517,7 @@ class CyclePackingBound:
             sub = key & mask
             sets = self.sets.get(sub)
             if sets is None:
-                used, cycles = self._pack(sub, pool)
-                sets = self.sets[sub] = tuple(cycles) + tuple(
-                    sum(1 << i for i in c) for c in self._leftover(sub & ~used)
-                )
-                self.cache.setdefault(sub, len(sets))
+                sets = self._counted_sets(sub, pool)
             for c in sets:
                 idx = extra
                 extra += 1
@@ -479,10 +537,6 @@ class CyclePackingBound:
             out += [tuple(_bits(c)) for c in cycles]
             out += self._leftover(sub & ~used)
         return out
-
-    def _count(self, sub: int, pool: tuple[int, ...]) -> int:
-        used, cycles = self._pack(sub, pool)
-        return len(cycles) + len(self._leftover(sub & ~used))
 
     @staticmethod
     def _pack(sub: int, pool: tuple[int, ...]) -> tuple[int, list[int]]:

@@ -299,8 +299,10 @@ class BufferRoom:
         Depth-first from the smallest set, down to two sets left (then
         :meth:`pair_packable`). It answers True when it finds such a choice,
         False when it proves none exists, and True when it gives up after
-        ``max_nodes`` choices above the last two sets: the search uses it to
-        prune, and only a proof may prune. Cached by the sets.
+        ``max_nodes`` choices (those of the sets it meets for the first time,
+        above the last two): the search uses it to prune, and only a proof may
+        prune. The decided answers are cached by the sets, those of the sets
+        left after each choice too.
 
         >>> from cdar.catalog import load_instance_file
         >>> room = BufferRoom(load_instance_file("fig2_right"))
@@ -308,17 +310,26 @@ class BufferRoom:
         >>> room.packable([1 << k, 1 << k]), room.packable([1 << k])
         (False, True)
         """
-        key = tuple(sorted(masks))
-        hit = self._packable.get(key)
-        if hit is not None:
-            return hit
         budget = [max_nodes]
         near = self.near_point
         pair = self.pair_packable
+        cache = self._packable
 
         def dfs(rest: list[int]) -> bool:
             if len(rest) == 2:
                 return pair(rest[0], rest[1])  # exact, and cached
+            sub = tuple(sorted(rest))
+            hit = cache.get(sub)
+            if hit is not None:
+                return hit
+            ok = choose(rest)
+            # Decided answers (a choice found, or none proved) are remembered for every caller: the
+            # sets left after a choice recur across states; an answer of a search given up is not.
+            if (budget[0] >= 0 or not ok) and len(cache) < 200_000:
+                cache[sub] = ok
+            return ok
+
+        def choose(rest: list[int]) -> bool:
             rest = sorted(rest, key=int.bit_count)
             first, others = rest[0], rest[1:]
             failed: list[list[int]] = []  # what earlier choices left the others, none of which worked
@@ -341,10 +352,7 @@ class BufferRoom:
                 failed.append(nxt)
             return False
 
-        ok = all(masks) and (len(masks) < 2 or dfs(list(masks)))
-        if len(self._packable) < 200_000:
-            self._packable[key] = ok
-        return ok
+        return all(masks) and (len(masks) < 2 or dfs(list(masks)))
 
     def occupied(self, statuses: State) -> int:
         """Grid points too close to a start still occupied or a goal already filled in ``statuses`` (cached)."""

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, Callable, Optional
 from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem, S, State, Step
 from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
-from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
+from cdar.planners.bestfirst import EXHAUSTED, collector_paused, memory_bound_reached, path_to
 from cdar.planners.heuristic import Counts, CyclePackingBound, HeuristicOfCounts, contribution_table, h_of_counts
 from cdar.planners.operators import Child, OperatorTable, filtered_successors
 
@@ -80,6 +80,7 @@ class SearchCapReached(BudgetExceeded):
         super().__init__(FAILURE, message)
 
 
+@collector_paused()
 def astar(
     prob: Problem,
     budget: Budget,
