@@ -162,3 +162,24 @@ def test_a_handoff_with_an_idle_giver_beats_algorithm_1_but_not_mc_lower_bound()
     prob = Problem.from_instance(inst)
     assert h_of_counts(*cost_counts(prob, prob.start_state())) == 4
     assert mc_lower_bound(inst) == 2
+
+
+@pytest.mark.parametrize("every_plan", [False, True])
+def test_the_bound_counts_what_its_packing_lists_on_random_states(every_plan):
+    # The value is computed with bit-mask reachability sweeps, packing() with Tarjan's algorithm:
+    # they must agree on every state (and family() must give the same value).
+    import random
+
+    rng = random.Random(7)
+    checked = 0
+    for seed in range(12):
+        inst = random_instance(rng.choice([10, 20, 30]), rng.choice([0.3, 0.45]), rng.choice([0.0, 0.5]), seed=seed)
+        prob = Problem.from_instance(inst)
+        bound = CyclePackingBound(prob, every_plan=every_plan)
+        for _ in range(60):
+            state = tuple(G if rng.random() < 0.3 else s for s in prob.start_state())
+            value = bound(state)
+            assert value == len(bound.packing(state))
+            assert bound.family(state)[0] == value
+            checked += value > 0
+    assert checked > 0  # some states have cycles left to count

@@ -167,3 +167,22 @@ def test_a_search_may_start_with_several_objects_in_buffers():
     assert sum(s >= B0 for s in start) >= 2 and B1 not in start
     steps, stats = astar(prob, Budget(30), start=start, cycle_bound=CyclePackingBound(prob), room=BufferRoom(inst))
     assert stats["lower_bound"] <= len(steps)
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_a_search_leaves_the_garbage_collector_as_it_found_it(enabled):
+    import gc
+
+    from cdar.planners.base import BudgetExceeded
+
+    prob = Problem.from_instance(load_instance_file("fig5_top"))
+    was = gc.isenabled()
+    try:
+        gc.enable() if enabled else gc.disable()
+        astar(prob, Budget(10))
+        assert gc.isenabled() is enabled
+        with pytest.raises(BudgetExceeded):
+            astar(prob, Budget(10, max_nodes=1))  # stops inside the search
+        assert gc.isenabled() is enabled
+    finally:
+        gc.enable() if was else gc.disable()
