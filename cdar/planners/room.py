@@ -310,49 +310,49 @@ class BufferRoom:
         >>> room.packable([1 << k, 1 << k]), room.packable([1 << k])
         (False, True)
         """
-        budget = [max_nodes]
-        near = self.near_point
-        pair = self.pair_packable
+        return all(masks) and (len(masks) < 2 or self._packed(list(masks), [max_nodes]))
+
+    def _packed(self, rest: list[int], budget: list[int]) -> bool:
+        """:meth:`packable` of two or more sets, with the choices left in ``budget[0]`` (methods, not
+        closures: recursive closures form reference cycles that only the cyclic collector frees)."""
+        if len(rest) == 2:
+            return self.pair_packable(rest[0], rest[1])  # exact, and cached
+        sub = tuple(sorted(rest))
         cache = self._packable
+        hit = cache.get(sub)
+        if hit is not None:
+            return hit
+        ok = self._choose(rest, budget)
+        # Decided answers (a choice found, or none proved) are remembered for every caller: the
+        # sets left after a choice recur across states; an answer of a search given up is not.
+        if (budget[0] >= 0 or not ok) and len(cache) < 200_000:
+            cache[sub] = ok
+        return ok
 
-        def dfs(rest: list[int]) -> bool:
-            if len(rest) == 2:
-                return pair(rest[0], rest[1])  # exact, and cached
-            sub = tuple(sorted(rest))
-            hit = cache.get(sub)
-            if hit is not None:
-                return hit
-            ok = choose(rest)
-            # Decided answers (a choice found, or none proved) are remembered for every caller: the
-            # sets left after a choice recur across states; an answer of a search given up is not.
-            if (budget[0] >= 0 or not ok) and len(cache) < 200_000:
-                cache[sub] = ok
-            return ok
-
-        def choose(rest: list[int]) -> bool:
-            rest = sorted(rest, key=int.bit_count)
-            first, others = rest[0], rest[1:]
-            failed: list[list[int]] = []  # what earlier choices left the others, none of which worked
-            m = first
-            while m:
-                low = m & -m
-                m ^= low
-                budget[0] -= 1
-                if budget[0] < 0:
-                    return True  # undecided: do not prune
-                cut = ~near(low.bit_length() - 1)
-                nxt = [o & cut for o in others]
-                if not all(nxt):
-                    continue
-                # A choice that leaves every other set no larger than a failed choice did fails too.
-                if failed and any(all(a & b == a for a, b in zip(nxt, f)) for f in failed):
-                    continue
-                if dfs(nxt):
-                    return True
-                failed.append(nxt)
-            return False
-
-        return all(masks) and (len(masks) < 2 or dfs(list(masks)))
+    def _choose(self, rest: list[int], budget: list[int]) -> bool:
+        """One level of :meth:`_packed`: each point of the smallest set in turn, the others cut by it."""
+        near = self.near_point
+        rest = sorted(rest, key=int.bit_count)
+        first, others = rest[0], rest[1:]
+        failed: list[list[int]] = []  # what earlier choices left the others, none of which worked
+        m = first
+        while m:
+            low = m & -m
+            m ^= low
+            budget[0] -= 1
+            if budget[0] < 0:
+                return True  # undecided: do not prune
+            cut = ~near(low.bit_length() - 1)
+            nxt = [o & cut for o in others]
+            if not all(nxt):
+                continue
+            # A choice that leaves every other set no larger than a failed choice did fails too.
+            if failed and any(all(a & b == a for a, b in zip(nxt, f)) for f in failed):
+                continue
+            if self._packed(nxt, budget):
+                return True
+            failed.append(nxt)
+        return False
 
     def occupied(self, statuses: State) -> int:
         """Grid points too close to a start still occupied or a goal already filled in ``statuses`` (cached)."""

@@ -432,6 +432,11 @@ def astar(
             proved = min(level, limit, math.inf if first_goal is None else first_goal)
             exc.stats.setdefault("lower_bound", max(h0, int(proved)))
         raise
+    finally:
+        # A raised exception's traceback holds this frame: free the stored states here, while the
+        # cyclic collector is paused, not after it resumes and would traverse all of them first.
+        for held in (open_heap, best_g, counts_of, parent, front, memo, extra_of):
+            held.clear()
     if first_path is not None:
         return first_path, found(first_path)
     raise NoPlanExists(EXHAUSTED)
