@@ -117,21 +117,30 @@ def fixed_durations(plan, fc) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def pybullet_own_fixed(op_log) -> tuple[float, float]:
-    """Per arm: its own descend + grip + ascend spans and receiver approach + exchange spans (s).
+def op_spans(op_log, k: int) -> list[tuple[str, float]]:
+    """Arm ``k``'s fixed spans in one PyBullet run's ``op_log``: ``(label, seconds)`` in order.
 
-    The same spans as benchmarks/calibrate_ur5e.py measures, read from one run's ``op_log``
-    (the giver's part of an exchange is not a span of its own there, so it is not counted).
+    A pick or a place spans its descend, grip and ascend; an exchange the
+    receiver's last approach and the exchange grip (the giver's part of an
+    exchange is not a span of its own there, so it is not counted).
+
+    >>> log = [(0, "descend", 0, 1.0, 1.1, 0, 0), (0, "pick", 0, 1.1, 1.4, 0, 0), (0, "ascend", 0, 1.4, 1.5, 0, 0)]
+    >>> [(label, round(s, 9)) for label, s in op_spans(log, 0)]
+    [('pick', 0.5)]
     """
-    out = [0.0, 0.0]
-    for k in (0, 1):
-        log = [e for e in op_log if e[0] == k]
-        for j, (_, label, _, _, t1, _, _) in enumerate(log):
-            if label in ("pick", "place") and 0 < j < len(log) - 1:
-                out[k] += log[j + 1][4] - log[j - 1][3]
-            elif label == "exchange" and j > 0:
-                out[k] += t1 - log[j - 1][3]
-    return out[0], out[1]
+    log = [e for e in op_log if e[0] == k]
+    out = []
+    for j, (_, label, _, _, t1, _, _) in enumerate(log):
+        if label in ("pick", "place") and 0 < j < len(log) - 1:
+            out.append((label, log[j + 1][4] - log[j - 1][3]))
+        elif label == "exchange" and j > 0:
+            out.append((label, t1 - log[j - 1][3]))
+    return out
+
+
+def pybullet_own_fixed(op_log) -> tuple[float, float]:
+    """Per arm: the sum of its own fixed spans (:func:`op_spans`) in one run's ``op_log`` (s)."""
+    return (sum(s for _, s in op_spans(op_log, 0)), sum(s for _, s in op_spans(op_log, 1)))
 
 
 def run(cells, seeds, log=sys.stderr) -> list[dict]:

@@ -31,8 +31,13 @@ Conflicts
     (``dt = 0.01`` s, ``0.5`` m/s, ``clearance = 0.01`` m) a contact cannot
     slip between samples: at the nearest sample the shapes are closer than
     ``speed * dt <= clearance``. The two arms of a handoff are not checked
-    against each other while they meet, nor while both end-effectors are
-    still near the handoff point as they leave it.
+    against each other while they meet (a partner waiting at the handoff
+    point is not a conflict for the arm coming to it), nor, from then until
+    their next handoff, while both end-effectors are near the handoff point
+    (one leaving it, or placing or picking beside it, the other still there
+    or waiting for the next exchange). An arm waiting at the handoff point
+    that gives way is no longer there for its partner: the exchange waits
+    until it is back.
 
 Priority (paper, Sec. VI)
     The arm whose current motion (its current action, from the moment it set
@@ -45,7 +50,10 @@ Priority (paper, Sec. VI)
     it retreats toward its rest point as far as needed (possibly not at all;
     if the straight way back itself passes the other arm, it steps aside to
     the nearest grid point that clears), waits there until the other arm's
-    current phase ends, and then resumes. If the arm that must give way
+    current phase ends, and then resumes (``resume_time`` seconds later:
+    PyBullet's arm comes back via carry height; with ``back_off`` it goes on
+    backing off towards rest for as long as the other arm's motion lasts, as
+    PyBullet's yielding arm does until its way is clear). If the arm that must give way
     cannot clear in time, the other one waits for its retreat instead (both
     yield); where no retreat keeps the clearance (two arms just outside it,
     each about to pass through the other's pose), the arm giving way retreats
@@ -117,6 +125,8 @@ OPS = ("pick", "place", "handoff")
 GATES = ("wait", "hold")
 #: Phases the executor adds when an arm yields.
 YIELD_KINDS = ("retreat", "yield-wait", "detour", "reapproach")
+#: The dwell before a re-approach (``resume_time``): busy, like the motion it stands for.
+RESUME = "resume"
 
 
 class KinematicError(ExecutorError):
@@ -141,6 +151,7 @@ class _Phase:
     base_kind: str = ""  # the plan phase a yield phase stands in for
     obj: Optional[int] = None
     closes: bool = False  # ends a yield window (arrives where the yielded phase was going)
+    resumed: bool = False  # a re-approach whose resume dwell is done (or due to start now)
 
 
 @dataclass
@@ -206,6 +217,8 @@ class KinematicExecutor(Executor):
         dt: float = DEFAULT_DT,
         arm_radius: float = DEFAULT_ARM_RADIUS,
         clearance: float = DEFAULT_CLEARANCE,
+        resume_time: float = 0.0,
+        back_off: bool = False,
         video: Optional[str] = None,
         video_frames: int = 120,
         video_fps: int = 10,
@@ -223,6 +236,10 @@ class KinematicExecutor(Executor):
         self.dt = float(dt)
         self.arm_radius = float(arm_radius)
         self.clearance = float(clearance)
+        if not (isinstance(resume_time, (int, float)) and math.isfinite(resume_time) and resume_time >= 0):
+            raise KinematicError(f"kinematic executor: resume_time = {resume_time!r} must be a finite number >= 0")
+        self.resume_time = float(resume_time)
+        self.back_off = bool(back_off)
         self.video = video
         self.video_frames = int(video_frames)
         self.video_fps = int(video_fps)
@@ -282,6 +299,10 @@ class _Simulation:
         acts = self.plan.actions
         home = self.fc.rest_points[k]
         prog: deque = deque()
+        # Every phase outside a handoff is tagged with the arm's last handoff (``dep``): both arms
+        # took part in it, and until the next one they may come near each other at the handoff
+        # point without a conflict (one leaving it, placing or picking beside it, the other
+        # waiting there for the next exchange), as the two arms of an exchange do.
         dep = None
         for i in orders.arm_seq[k]:
             a = acts[i]
@@ -290,19 +311,19 @@ class _Simulation:
             if a.is_handoff and a.arms[1] == k:  # receiver
                 prog += [
                     _Phase("travel", i, target=self.hand, emits=(("at_r", i),), rdv=i, dep=dep, begins=True),
-                    _Phase("wait", i, gate=(("at_g", i),), rdv=i),
+                    _Phase("wait", i, gate=(("at_g", i),), rdv=i, dep=dep),
                     _Phase("handoff", i, dur=self.fc.t_handoff, emits=(("ex1", i),), rdv=i, obj=a.object),
                     _Phase("carry", i, target=to, dep=i, obj=a.object),
-                    _Phase("hold", i, gate=place_gate, obj=a.object),
-                    _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object),
+                    _Phase("hold", i, gate=place_gate, dep=i, obj=a.object),
+                    _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), dep=i, obj=a.object),
                 ]
-                dep = None
+                dep = i
                 continue
             pick_gate = (("end", orders.prev_obj[i]),) if i in orders.prev_obj else ()
             prog += [
                 _Phase("travel", i, target=frm, dep=dep, begins=True),
-                _Phase("wait", i, gate=pick_gate),
-                _Phase("pick", i, dur=self.fc.t_grasp, emits=(("lift", i),), obj=a.object),
+                _Phase("wait", i, gate=pick_gate, dep=dep),
+                _Phase("pick", i, dur=self.fc.t_grasp, emits=(("lift", i),), dep=dep, obj=a.object),
             ]
             if a.is_handoff:  # giver
                 prog += [
@@ -313,11 +334,10 @@ class _Simulation:
                 dep = i
                 continue
             prog += [
-                _Phase("carry", i, target=to, obj=a.object),
-                _Phase("hold", i, gate=place_gate, obj=a.object),
-                _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), obj=a.object),
+                _Phase("carry", i, target=to, dep=dep, obj=a.object),
+                _Phase("hold", i, gate=place_gate, dep=dep, obj=a.object),
+                _Phase("place", i, dur=self.fc.t_release, emits=(("end", i),), dep=dep, obj=a.object),
             ]
-            dep = None
         if prog:
             prog.append(_Phase("return", None, target=home, dep=dep, begins=True))
         return _Arm(k, arm_mounts(self.inst)[k].base, prog, home, home)
@@ -424,7 +444,15 @@ class _Simulation:
             arm.cur, arm.next_t = ph, math.inf
             self._add_seg(arm, t, None, arm.pos, arm.pos, ph.kind, "idle", ph.action, ph)
             return True
-        if ph.kind in OPS:
+        if (
+            ph.kind == "reapproach"
+            and self.ex.resume_time > 0
+            and not ph.resumed
+            and (ph.via or ph.target != arm.pos)
+        ):
+            arm.program.appendleft(replace(ph, resumed=True))
+            ph = _Phase(RESUME, ph.action, dur=self.ex.resume_time, rdv=ph.rdv, dep=ph.dep, obj=ph.obj)
+        if ph.kind in OPS or ph.kind == RESUME:
             arm.cur, arm.next_t = ph, t + ph.dur
             self._add_seg(arm, t, t + ph.dur, arm.pos, arm.pos, ph.kind, "busy", ph.action, ph)
             return True
@@ -503,7 +531,7 @@ class _Simulation:
         """Gaps of candidate end-effector paths ``cand`` (``(c, m, 2)``) to ``other`` (``(m, 2)``), masked.
 
         ``moving_until`` (per candidate): when the candidate's move ends; the
-        handoff exemptions cover only the phases themselves, not the poses held after them.
+        handoff exemptions last no longer than the candidate's move.
         """
         gaps = arm_clearance(arm.base, cand, other.base, other_pos[None], self.ex.arm_radius, self.tool_radius)
         oph = other.cur
@@ -512,16 +540,21 @@ class _Simulation:
         shared = {x for x in (ph.rdv, ph.dep) if x is not None} & {x for x in (oph.rdv, oph.dep) if x is not None}
         if not shared:
             return gaps
-        during = (times[None, :] <= moving_until[:, None]) & (times <= other.horizon)[None, :]
+        moving = times[None, :] <= moving_until[:, None]
         if ph.rdv is not None and ph.rdv == oph.rdv:
-            return np.where(during, np.inf, gaps)  # the two arms of a handoff meet by design
-        # Leaving a handoff: ignore contact while both are still at the handoff point.
+            # The two arms of a handoff meet by design. A partner waiting at the handoff point holds
+            # its pose there until this arm arrives: exempt for all of this arm's move, not only the
+            # (empty) known part of the wait.
+            until = math.inf if oph.kind in GATES else other.horizon
+            return np.where(moving & (times <= until)[None, :], np.inf, gaps)
+        # Leaving a handoff: ignore contact while both are still at the handoff point (the other arm
+        # holding its pose there after its phase too: it leaves, or waits there for the next handoff).
         near = 2.0 * self.tool_radius + self.ex.clearance
         h = np.asarray(self.hand)
         both = (np.hypot(*np.moveaxis(cand - h, -1, 0)) < near) & (np.hypot(*np.moveaxis(other_pos - h, -1, 0)) < near)[
             None
         ]
-        return np.where(both & during, np.inf, gaps)
+        return np.where(both & moving, np.inf, gaps)
 
     def _check(
         self,
@@ -606,7 +639,7 @@ class _Simulation:
         if other.done:  # the other arm is at rest for good: nothing can give way
             self.unresolved += 1
             return ph
-        if oph.kind in GATES or oph.kind in ("yield-wait", "retreat"):
+        if oph.kind in GATES or oph.kind in ("yield-wait", "retreat", RESUME):
             loser = other  # a waiting or yielding arm gives way
         elif oph.kind in OPS:
             loser = arm  # picks, places and exchanges are not interrupted
@@ -642,12 +675,14 @@ class _Simulation:
             replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
         )
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
-        q, ok, _ = self._retreat_points(arm, ph, t)
+        q, ok, durations = self._retreat_points(arm, ph, t)
         if not ok.any():
             self.unresolved += 1  # not even the rest point clears in time: go there anyway
             point = tuple(map(float, arm.rest))
         else:
-            point = tuple(map(float, q[int(np.argmax(ok))]))
+            other = self.arms[1 - arm.k]
+            lasts = other.next_t - t if math.isfinite(other.next_t) else 0.0
+            point = tuple(map(float, q[self._back_off(int(np.argmax(ok)), ok, durations, lasts)]))
         if point != arm.pos:
             arm.program.appendleft(_Phase("retreat", ph.action, target=point, **tags))
 
@@ -689,6 +724,20 @@ class _Simulation:
         durations = np.hypot(*(q - p0).T) / self.speed
         ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known)
         return q, ok, durations
+
+    def _back_off(self, j: int, ok: np.ndarray, durations: np.ndarray, lasts: float) -> int:
+        """The retreat candidate to take, ``j`` being the nearest that clears.
+
+        With ``back_off`` the arm goes on backing off towards rest while the other arm's motion
+        lasts (``lasts`` seconds), as PyBullet's yielding arm does until its way is clear: the
+        farthest candidate on the way to rest that clears and is reached within ``lasts``.
+        """
+        line = len(RETREAT_FRACTIONS)
+        if not self.ex.back_off or j >= line:
+            return j
+        idx = np.arange(line)
+        far = idx[(idx >= j) & ok[:line] & (durations[:line] <= lasts)]
+        return int(far.max()) if len(far) else j
 
     def _trapped_retreat(
         self,
@@ -742,8 +791,15 @@ class _Simulation:
             if arm.window is None:
                 arm.window = (t, 0.0)
             arm.program.appendleft(ph)  # wait again once back
+            # Leaving the handoff point, the arm is no longer there for its partner: its arrival
+            # counts again when it is back (else the partner would exchange with an absent arm).
+            arrived = ()
+            if ph.rdv is not None:
+                e = ("at_r" if self.plan.actions[ph.rdv].arms[1] == arm.k else "at_g", ph.rdv)
+                if self.events.pop(e, None) is not None:
+                    arrived = (e,)
             arm.program.appendleft(
-                _Phase("reapproach", ph.action, target=arm.pos, base_kind="travel", closes=True, **tags)
+                _Phase("reapproach", ph.action, target=arm.pos, emits=arrived, base_kind="travel", closes=True, **tags)
             )
         elif ph.kind in MOVES + ("reapproach", "detour"):
             if arm.window is None:
@@ -760,7 +816,7 @@ class _Simulation:
         q, ok, durations = self._retreat_points(arm, ph, t, self._proposed(by, by_ph, t, t, by_path))
         cleared = bool(ok.any())
         if cleared:
-            j = int(np.argmax(ok))
+            j = self._back_off(int(np.argmax(ok)), ok, durations, by_dur)
         else:
             rph = _Phase("retreat", ph.action, **tags)
             late = None
@@ -862,6 +918,8 @@ class _Simulation:
                 "dt": self.ex.dt,
                 "arm_radius": self.ex.arm_radius,
                 "clearance": self.ex.clearance,
+                "resume_time": self.ex.resume_time,
+                "back_off": self.ex.back_off,
                 "unresolved_conflicts": self.unresolved,
                 "min_gap": min_gap if math.isfinite(min_gap) else None,
                 "min_gap_time": min_gap_time,

@@ -1,0 +1,520 @@
+"""Calibrate the kinematic executor to the PyBullet executor (fc=ur5e): fit on some seeds, score on the others.
+
+    python benchmarks/calibrate_executors.py            # plan, simulate (cached), fit, score: report on stdout
+    python benchmarks/calibrate_executors.py --write    # ... and write cdar/conf/fc/ur5e.yaml,
+                                                        # cdar/conf/executor/kinematic_ur5e.yaml and the
+                                                        # README section
+    python benchmarks/calibrate_executors.py --quick    # one seed of one cell (a smoke run; never --write)
+
+The experiment
+    Instances: ordered goals (:func:`cdar.generators.random_instance`, default
+    tables) in the cells :data:`CELLS` (rho, D, n), seeds :data:`FIT_SEEDS` to
+    fit and :data:`HELD_OUT` to score. Plans: :data:`PLANNERS` (``single``,
+    arm 0 alone, only where arm 0 reaches the whole table: rho = 1), each with
+    a :data:`TIME_LIMIT` budget. Ground truth: each valid plan executed once by
+    ``executor=pybullet`` built from the composed config with ``fc=ur5e``
+    (its motions follow its own joint and tool-speed limits; it reads the FC
+    model only for the order of each arm's actions, the rest and the handoff
+    points, so its executions do not depend on the numbers being fitted).
+    Plans and PyBullet results are cached in ``benchmarks/out/calibrate_executors/``
+    (keyed by the cell, seed and planner and by a digest of the PyBullet
+    executor's source), so a re-fit does not re-plan or re-simulate.
+
+What is fitted
+    The FC parameters of cdar/conf/fc/ur5e.yaml (``speed``, ``t_grasp``,
+    ``t_release``, ``t_handoff``, ``t_move`` and ``rest_margin``) and the
+    kinematic executor's conflict geometry (``arm_radius``, ``clearance``) in
+    cdar/conf/executor/kinematic_ur5e.yaml; see :func:`fit`.
+
+What is scored, on the held-out plans whose PyBullet execution succeeded
+    * per plan, the ratio kinematic / PyBullet execution time (both: simulated
+      seconds until both arms are back at rest): the target is within ±10 % on
+      at least 90 % of the plans, the single-arm plans included;
+    * per (rho, n) cell, the mean conflict proportion (both executors:
+      :func:`cdar.executors.base.conflict_proportion`, the arms' yielding
+      seconds over twice the execution time): the target is within 0.03;
+    * the kinematic executor's wall time on the same plans, before (its
+      default parameters, fc=ur5e as it was) and after.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import itertools
+import math
+import statistics
+
+import numpy as np
+from executors_compare import compose_cfg, op_spans
+from machine import machine_line
+
+from cdar.executors.kinematic import KinematicExecutor
+from cdar.executors.pybullet_exec import CARRY_HEIGHT
+from cdar.formats import atomic_write_bytes, plan_from_dict, plan_to_dict
+from cdar.generators import random_instance
+from cdar.model import rest_points
+from cdar.resources import CONF_DIR
+from cdar.run import build
+from cdar.timing import FCParams
+
+ROOT = Path(__file__).resolve().parent.parent
+CACHE = ROOT / "benchmarks" / "out" / "calibrate_executors"
+#: (rho, D, n) cells; rho = 1 is the 0.6 x 0.6 table (paper, Fig. 10), where ``single`` plans too.
+CELLS = [(rho, D, n) for rho in (0.0, 0.5, 1.0) for D in (0.2, 0.3) for n in (10, 20)]
+FIT_SEEDS = range(0, 5)
+HELD_OUT = range(5, 10)
+PLANNERS = ("mchs", "split", "greedy", "single")
+TIME_LIMIT = 10.0
+#: The kinematic executor's conflict parameters tried in the fit (every combination).
+GRID = {
+    "arm_radius": (0.045, 0.06),
+    "clearance": (0.01, 0.03),
+    "resume_time": (0.0, 0.3, 0.6),
+    "back_off": (False, True),
+}
+#: Rest margins tried for the moves from and to rest (m, see :func:`measure_fc`).
+REST_MARGINS = np.round(np.arange(0.0, 0.4001, 0.005), 3)
+WITHIN, SHARE, CP_WITHIN = 0.10, 0.90, 0.03
+README = ROOT / "benchmarks" / "README.md"
+SECTION = "### Kinematic calibrated to PyBullet (fc=ur5e)"
+FC_FILE = CONF_DIR / "fc" / "ur5e.yaml"
+EXECUTOR_FILE = CONF_DIR / "executor" / "kinematic_ur5e.yaml"
+COMMAND = "python benchmarks/calibrate_executors.py --write"
+
+
+def pybullet_digest() -> str:
+    """A digest of the PyBullet executor's source: cached executions are redone when it changes."""
+    h = hashlib.sha256()
+    pkg = ROOT / "cdar" / "executors"
+    for path in sorted([pkg / "pybullet_exec.py", pkg / "ur5e.py", *(pkg / "pybullet_sim").glob("*.py")]):
+        h.update(path.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def _applies(planner: str, rho: float) -> bool:
+    return planner != "single" or rho == 1.0
+
+
+def collect(cells, seeds, log=sys.stderr) -> list[dict]:
+    """Plan every (cell, seed, planner) and execute each valid plan in PyBullet, through the cache.
+
+    Each record: the key (rho, D, n, seed, planner), the plan (a dict of
+    :func:`cdar.formats.plan_to_dict`, or None with the planner's status) and
+    PyBullet's result (execution time, yielding per arm, conflict proportion,
+    success and message, wall time).
+    """
+    digest = pybullet_digest()
+    planners, pyb = {}, None
+    records = []
+    for rho, D, n in cells:
+        for seed in seeds:
+            inst = None
+            for name in PLANNERS:
+                if not _applies(name, rho):
+                    continue
+                key = f"rho{rho:g}_D{D:g}_n{n}_s{seed}_{name}"
+                plan_file, pb_file = CACHE / "plans" / f"{key}.json", CACHE / f"pybullet-{digest}" / f"{key}.json"
+                rec = dict(rho=rho, D=D, n=n, seed=seed, planner=name)
+                if plan_file.exists():
+                    rec.update(json.loads(plan_file.read_text()))
+                else:
+                    inst = inst or random_instance(n=n, density=D, overlap=rho, seed=seed, goal="ordered")
+                    if name not in planners:
+                        cfg = compose_cfg(f"planner={name}", f"planner.time_limit={TIME_LIMIT}")
+                        planners[name] = build(cfg.planner, "planner")
+                    res = planners[name].solve(inst)
+                    rec.update(
+                        status=str(res.status),
+                        plan_time=res.plan_time,
+                        plan=None if res.plan is None else plan_to_dict(res.plan),
+                    )
+                    atomic_write_bytes(
+                        plan_file,
+                        json.dumps({k: rec[k] for k in ("status", "plan_time", "plan")}).encode(),
+                    )
+                if rec["plan"] is not None:
+                    if pb_file.exists():
+                        rec["pb"] = json.loads(pb_file.read_text())
+                    else:
+                        inst = inst or random_instance(n=n, density=D, overlap=rho, seed=seed, goal="ordered")
+                        if pyb is None:
+                            pyb = build(compose_cfg("executor=pybullet").executor, "executor")
+                        r = pyb.execute(inst, plan_from_dict(rec["plan"]))
+                        rec["pb"] = dict(
+                            success=r.success,
+                            message=r.message,
+                            T=r.execution_time,
+                            yielding=list(r.yielding),
+                            cp=r.conflict_proportion,
+                            n_yields=r.n_yields,
+                            wall=r.wall_time,
+                            op_log=r.meta["op_log"],
+                        )
+                        atomic_write_bytes(pb_file, json.dumps(rec["pb"]).encode())
+                    print(
+                        f"{key}: PyBullet T {rec['pb']['T']:.2f} s cp {rec['pb']['cp']:.3f}"
+                        f"{'' if rec['pb']['success'] else ' FAILED: ' + rec['pb']['message']}",
+                        file=log,
+                        flush=True,
+                    )
+                else:
+                    print(f"{key}: no plan ({rec['status']})", file=log, flush=True)
+                records.append(rec)
+    return records
+
+
+def instance_of(rec: dict):
+    return random_instance(n=rec["n"], density=rec["D"], overlap=rec["rho"], seed=rec["seed"], goal="ordered")
+
+
+def simulated(records) -> list[dict]:
+    """The records with a plan that PyBullet executed successfully (the ground truth)."""
+    return [r for r in records if r["plan"] is not None and r["pb"]["success"]]
+
+
+# -- the FC parameters, from PyBullet's log of moves and grips ---------------------------------
+def measure_fc(records) -> dict:
+    """The FC parameters of the PyBullet arms, measured on the runs' ``op_log`` (fit seeds).
+
+    * ``speed``: total horizontal length / total time of the level moves at carry
+      height between table points (travel empty and carry loaded);
+    * ``t_grasp`` / ``t_release``: mean descend + grip + ascend of the picks and
+      of the places (:func:`executors_compare.op_spans`);
+    * ``t_handoff``: mean receiver's last approach + exchange grip, plus what the
+      two carries of a handoff take beyond their horizontal length at ``speed``
+      (they climb to the handoff height and come down again), so that the
+      chain lift - handoff - set-down lasts as long as in PyBullet;
+    * ``rest_margin``: the margin whose FC rest points (:func:`cdar.model.rest_points`)
+      make ``distance / speed`` fit, least squares, the first move of each arm
+      from its rest pose and its return to it (joint-space moves in PyBullet,
+      whose time is not proportional to the distance: the margin is an
+      equivalent distance, not where PyBullet's tool rests).
+    """
+    level_len = level_time = 0.0
+    spans: dict[str, list[float]] = {"pick": [], "place": [], "exchange": []}
+    carries, rests = [], []  # handoff carries: (seconds, horizontal m); rest moves: (seconds, instance, arm, point)
+    for rec in records:
+        inst, plan = instance_of(rec), plan_from_dict(rec["plan"])
+        log = rec["pb"]["op_log"]
+        on_table = lambda q: 0.0 <= q[0] <= inst.width and 0.0 <= q[1] <= inst.height  # noqa: E731
+        for k in (0, 1):
+            mine = [e for e in log if e[0] == k]
+            for j, (_, label, i, t0, t1, p0, p1) in enumerate(mine):
+                flat = float(np.hypot(p1[0] - p0[0], p1[1] - p0[1]))
+                level = all(abs(q[2] - CARRY_HEIGHT) < 1e-3 for q in (p0, p1))
+                if label in ("travel", "carry") and on_table(p0) and on_table(p1) and level and t1 > t0:
+                    level_len += flat
+                    level_time += t1 - t0
+                if label == "carry" and plan.actions[i].is_handoff and on_table(p0) and on_table(p1):
+                    carries.append((t1 - t0, flat))
+                if (j == 0 and label == "travel" and not on_table(p0)) or (j == len(mine) - 1 and label == "return"):
+                    rests.append((t1 - t0, inst, k, p1 if label == "travel" else p0))
+            for label, span in op_spans(log, k):
+                spans[label].append(span)
+    speed = level_len / level_time
+    extra = statistics.mean(t - d / speed for t, d in carries) if carries else 0.0
+    t_handoff = statistics.mean(spans["exchange"]) + 2.0 * extra
+
+    def rest_error(m: float) -> float:
+        err = 0.0
+        for t, inst, k, q in rests:
+            home = rest_points(inst, m)[k]
+            err += (t - math.hypot(q[0] - home[0], q[1] - home[1]) / speed) ** 2
+        return err
+
+    margin = float(min(REST_MARGINS, key=rest_error))
+    return {
+        "speed": round(speed, 4),
+        "t_grasp": round(statistics.mean(spans["pick"]), 4),
+        "t_release": round(statistics.mean(spans["place"]), 4),
+        "t_handoff": round(t_handoff, 4),
+        "rest_margin": margin,
+        "counts": {
+            "level moves": level_len,
+            "picks": len(spans["pick"]),
+            "places": len(spans["place"]),
+            "handoffs": len(spans["exchange"]),
+            "rest moves": len(rests),
+        },
+    }
+
+
+def fc_params(fc: dict) -> FCParams:
+    return FCParams(**{k: v for k, v in fc.items() if k != "counts"})
+
+
+# -- the kinematic executor against PyBullet ---------------------------------------------------
+def execute(records, fc: FCParams, geometry: dict) -> list[dict]:
+    """Each record's plan executed by the kinematic executor with ``fc`` and ``geometry``."""
+    ex = KinematicExecutor(fc=fc, **geometry)
+    out = []
+    for rec in records:
+        res = ex.execute(instance_of(rec), plan_from_dict(rec["plan"]))
+        out.append(
+            dict(
+                T=res.execution_time,
+                cp=res.conflict_proportion,
+                ok=res.success,
+                message=res.message,
+                wall=res.wall_time,
+            )
+        )
+    return out
+
+
+def agreement(records, kin) -> dict:
+    """Per plan the ratio kinematic / PyBullet execution time; per (rho, n) cell the mean conflict proportions.
+
+    A plan agrees when the ratio is within ±:data:`WITHIN` and the kinematic execution
+    succeeded (a kinematic execution with the arms touching counts as disagreeing).
+    """
+    ratios = [k["T"] / r["pb"]["T"] for r, k in zip(records, kin)]
+    agree = [abs(x - 1.0) <= WITHIN and k["ok"] for x, k in zip(ratios, kin)]
+    cells = {}
+    for rho, n in sorted({(r["rho"], r["n"]) for r in records}):
+        idx = [j for j, r in enumerate(records) if (r["rho"], r["n"]) == (rho, n)]
+        kin_cp = statistics.mean(kin[j]["cp"] for j in idx)
+        pb_cp = statistics.mean(records[j]["pb"]["cp"] for j in idx)
+        cells[(rho, n)] = dict(plans=len(idx), kin=kin_cp, pb=pb_cp, diff=kin_cp - pb_cp)
+    single = [a for a, r in zip(agree, records) if r["planner"] == "single"]
+    return dict(
+        ratios=ratios,
+        agree=agree,
+        share=sum(agree) / len(agree) if agree else math.nan,
+        single=(sum(single), len(single)),
+        cells=cells,
+        cp_ok=all(abs(c["diff"]) <= CP_WITHIN for c in cells.values()),
+        worst_cp=max((abs(c["diff"]) for c in cells.values()), default=math.nan),
+        wall=sum(k["wall"] for k in kin),
+    )
+
+
+def fit_geometry(records, fc: FCParams, log=sys.stderr) -> tuple[dict, list]:
+    """The conflict parameters of :data:`GRID` that fit PyBullet best on ``records`` (the fit seeds).
+
+    Best: every (rho, n) cell's mean conflict proportion within ±:data:`CP_WITHIN`
+    if any combination manages it, then the largest share of plans agreeing
+    (:func:`agreement`), then the smallest worst cell difference.
+    """
+    tried = []
+    for values in itertools.product(*GRID.values()):
+        geometry = dict(zip(GRID, values))
+        a = agreement(records, execute(records, fc, geometry))
+        tried.append((geometry, a))
+        print(
+            f"fit {geometry}: {sum(a['agree'])}/{len(a['agree'])} within ±{WITHIN:.0%}, worst cell conflict "
+            f"difference {a['worst_cp']:.3f}",
+            file=log,
+            flush=True,
+        )
+    best = min(tried, key=lambda ga: (not ga[1]["cp_ok"], -ga[1]["share"], ga[1]["worst_cp"]))
+    return best[0], tried
+
+
+# -- configuration files ------------------------------------------------------------------------
+def fc_yaml(fc: dict, n_plans: int) -> str:
+    c = fc["counts"]
+    return (
+        "# FC parameters of the PyBullet UR5e arms (executor=pybullet, default settings), measured by\n"
+        f"# `{COMMAND}` on the PyBullet runs of its fit seeds ({n_plans} plans: {c['picks']} picks,\n"
+        f"# {c['places']} places, {c['handoffs']} handoffs, {c['level moves']:.1f} m of level moves, "
+        f"{c['rest moves']} moves from and to rest).\n"
+        "# speed: horizontal length / time of level travel and carry moves; t_grasp: descend + grip + ascend;\n"
+        "# t_release: descend + release + ascend; t_handoff: the receiver's last approach + exchange, plus the\n"
+        "# two handoff carries' climb and descent; rest_margin: the rest points' margin that fits PyBullet's\n"
+        "# joint-space moves from and to rest (an equivalent distance; see the script's measure_fc).\n"
+        + "".join(f"{k}: {fc[k]}\n" for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin"))
+    )
+
+
+def executor_yaml(geometry: dict, n_plans: int) -> str:
+    return (
+        "# The kinematic executor calibrated to the PyBullet UR5e arms: its conflict parameters as fitted by\n"
+        f"# `{COMMAND}` on {n_plans} plans of its fit seeds (use with fc=ur5e, whose durations\n"
+        "# the same script measures). arm_radius and clearance: the top-view capsules and the gap kept between\n"
+        "# them; resume_time: the dwell of a yielding arm before it re-approaches, and back_off: whether it backs\n"
+        "# off towards rest while the other arm's motion lasts (PyBullet's yielding arm backs off until its way\n"
+        "# is clear by 1.5 margins and comes back via carry height).\n"
+        "# Keys and defaults: the constructor of cdar.executors.kinematic.KinematicExecutor, and `name`.\n"
+        "defaults:\n  - base_kinematic\n\n"
+        "fc: ${fc}  # the run's FC model: the executor moves at its speed and durations\n"
+        + "".join(f"{k}: {geometry[k]}\n" for k in GRID)
+    )
+
+
+def write_configs(fc: dict, geometry: dict, n_plans: int) -> None:
+    atomic_write_bytes(FC_FILE, fc_yaml(fc, n_plans).encode())
+    atomic_write_bytes(EXECUTOR_FILE, executor_yaml(geometry, n_plans).encode())
+    # What a run composes with fc=ur5e executor=kinematic_ur5e must be what was scored.
+    ex = build(compose_cfg("executor=kinematic_ur5e").executor, "executor")
+    assert ex.fc == fc_params(fc), (ex.fc, fc)
+    assert all(getattr(ex, k) == v for k, v in geometry.items()), geometry
+
+
+# -- the report ---------------------------------------------------------------------------------
+def _rng(xs) -> str:
+    return f"{min(xs):.2f}-{max(xs):.2f}" if xs else "–"
+
+
+def report(held, kin, default_kin, fc, old_fc, geometry, tried, n_fit, machine, took) -> str:
+    a, d = agreement(held, kin), agreement(held, default_kin)
+    rows = [
+        "| rho | D | n | planner | plans | within ±10% | ratio kin / PB (median) | range | conflict kin | conflict PB |",
+        "|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for rho, D, n in CELLS:
+        for p in PLANNERS:
+            idx = [j for j, r in enumerate(held) if (r["rho"], r["D"], r["n"], r["planner"]) == (rho, D, n, p)]
+            if not idx:
+                continue
+            xs = [a["ratios"][j] for j in idx]
+            rows.append(
+                f"| {rho:g} | {D:g} | {n} | {p} | {len(idx)} | {sum(a['agree'][j] for j in idx)} "
+                f"| {statistics.median(xs):.3f} | {_rng(xs)} | {statistics.mean(kin[j]['cp'] for j in idx):.3f} "
+                f"| {statistics.mean(held[j]['pb']['cp'] for j in idx):.3f} |"
+            )
+    cells = [
+        "| rho | n | plans | conflict kin | conflict PB | difference | within ±0.03 |",
+        "|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for (rho, n), c in a["cells"].items():
+        cells.append(
+            f"| {rho:g} | {n} | {c['plans']} | {c['kin']:.3f} | {c['pb']:.3f} | {c['diff']:+.3f} "
+            f"| {'yes' if abs(c['diff']) <= CP_WITHIN else 'no'} |"
+        )
+    params = [
+        "| parameter | fitted | before |",
+        "|---|---:|---:|",
+        *(f"| fc.{k} | {fc[k]} | {old_fc.get(k, getattr(FCParams(), k))} |" for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin")),
+        *(f"| executor.{k} | {geometry[k]} | {KinematicExecutor().__dict__[k]} (default) |" for k in GRID),
+    ]
+    ranked = sorted(tried, key=lambda ga: (not ga[1]["cp_ok"], -ga[1]["share"], ga[1]["worst_cp"]))
+    grid = [
+        "| " + " | ".join(GRID) + " | within ±10% (fit seeds) | worst cell conflict difference |",
+        "|" + "---:|" * (len(GRID) + 2),
+        *(
+            "| " + " | ".join(str(g[k]) for k in GRID) + f" | {sum(t['agree'])}/{len(t['agree'])} "
+            f"| {t['worst_cp']:.3f} |"
+            for g, t in ranked[:5]
+        ),
+    ]
+    met = a["share"] >= SHARE and a["cp_ok"]
+    s1, s2 = a["single"]
+    walls = [k["wall"] for k in kin]
+    dwalls = [k["wall"] for k in default_kin]
+    verdict = (
+        f"**{'Target met' if met else 'Target missed'}**: on the {len(held)} held-out plans (seeds "
+        f"{HELD_OUT.start}-{HELD_OUT.stop - 1}) the kinematic execution time is within ±10% of PyBullet's on "
+        f"{sum(a['agree'])} ({a['share']:.1%}; target >= 90%; single-arm plans {s1} of {s2}); ratio median "
+        f"{statistics.median(a['ratios']):.3f}, range {_rng(a['ratios'])}; the mean conflict proportions of the "
+        f"(rho, n) cells differ by at most {a['worst_cp']:.3f} (target 0.03). With the fitted FC parameters but the "
+        f"executor's default conflict parameters: {sum(d['agree'])} within ±10% ({d['share']:.1%}), worst cell "
+        f"difference {d['worst_cp']:.3f}."
+    )
+    speed = (
+        f"Kinematic executor speed on the held-out plans: {sum(walls):.1f} s wall in all "
+        f"(median {statistics.median(walls) * 1000:.0f} ms a plan) with the calibrated parameters, against "
+        f"{sum(dwalls):.1f} s (median {statistics.median(dwalls) * 1000:.0f} ms) with the default conflict "
+        f"parameters on the same FC timing."
+    )
+    failed = [(r, k) for r, k in zip(held, kin) if not k["ok"]]
+    notes = "".join(
+        f"\n- kinematic failed: rho={r['rho']:g} D={r['D']:g} n={r['n']} seed={r['seed']} {r['planner']}: {k['message']}"
+        for r, k in failed
+    )
+    return "\n".join(
+        [
+            SECTION,
+            "",
+            f"`{COMMAND}` (took {took:.0f} s, PyBullet runs from the cache in benchmarks/out/). Ordered goals, "
+            f"default tables (rho = 1: 0.6 x 0.6), cells rho in {{0, 0.5, 1}} x D in {{0.2, 0.3}} x n in "
+            f"{{10, 20}}; plans by MCHS, Split, Greedy and, at rho = 1, Single (arm 0 alone), {TIME_LIMIT:g} s "
+            f"each; every valid plan executed by `executor=pybullet` (the ground truth) and by the kinematic "
+            f"executor. Fitted on seeds {FIT_SEEDS.start}-{FIT_SEEDS.stop - 1} ({n_fit} plans PyBullet executed), "
+            f"scored on seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}. The FC parameters are measured on PyBullet's "
+            "log of moves and grips (`measure_fc`), written to cdar/conf/fc/ur5e.yaml; the conflict parameters "
+            "are the best of a grid (`fit_geometry`), written to cdar/conf/executor/kinematic_ur5e.yaml: "
+            "`fc=ur5e executor=kinematic_ur5e` runs the calibrated kinematic executor. Execution time: simulated "
+            "seconds until both arms are back at rest; conflict proportion: yielding seconds of both arms over "
+            "twice the execution time (the same definition in both executors).",
+            "",
+            machine,
+            "",
+            *params,
+            "",
+            "Best conflict parameters of the grid, on the fit seeds:",
+            "",
+            *grid,
+            "",
+            "Held-out seeds:",
+            "",
+            *rows,
+            "",
+            *cells,
+            "",
+            verdict,
+            "",
+            speed + notes,
+            "",
+        ]
+    )
+
+
+def write_section(body: str) -> None:
+    """Replace the section of the README, or add it after "### Kinematic vs PyBullet (fc=ur5e)"."""
+    from executors_compare import SECTION as COMPARE
+
+    lines = README.read_text().split("\n")
+    start = next((i for i, x in enumerate(lines) if x.strip() == SECTION), None)
+    if start is None:
+        after = next(i for i, x in enumerate(lines) if x.strip() == COMPARE)
+        start = end = next(i for i in range(after + 1, len(lines)) if lines[i].startswith(("## ", "### ")))
+    else:
+        end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith(("## ", "### "))), len(lines))
+    atomic_write_bytes(README, "\n".join(lines[:start] + body.rstrip("\n").split("\n") + [""] + lines[end:]).encode())
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", action="store_true", help="write the two configs and the README section")
+    ap.add_argument("--collect", action="store_true", help="only plan and simulate (fill the cache)")
+    ap.add_argument("--quick", action="store_true", help="one seed of the first cell (a smoke run; never --write)")
+    args = ap.parse_args(argv)
+    load0 = os.getloadavg()
+    started = time.perf_counter()
+    if args.quick:
+        records = simulated(collect(CELLS[:1], range(1)))
+        fit, held = records, records
+    else:
+        records = simulated(collect(CELLS, range(FIT_SEEDS.start, HELD_OUT.stop)))
+        fit = [r for r in records if r["seed"] in FIT_SEEDS]
+        held = [r for r in records if r["seed"] in HELD_OUT]
+    if args.collect:
+        return 0
+    from omegaconf import OmegaConf
+
+    old_fc = dict(OmegaConf.load(FC_FILE))
+    fc = measure_fc(fit)
+    geometry, tried = fit_geometry(fit, fc_params(fc))
+    if args.write and not args.quick:
+        write_configs(fc, geometry, len(fit))
+    kin = execute(held, fc_params(fc), geometry)
+    default_kin = execute(held, fc_params(fc), {})
+    took = time.perf_counter() - started
+    body = report(held, kin, default_kin, fc, old_fc, geometry, tried, len(fit), machine_line(load0, os.getloadavg()), took)
+    sys.stdout.write(body)
+    if args.write and not args.quick:
+        write_section(body)
+        print(f"wrote {FC_FILE}, {EXECUTOR_FILE} and {README}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""The kinematic executor's parameters calibrated to PyBullet: the configs that hold them load, and
+each parameter does what the executor's docstring says (handoffs, resume dwell, backing off)."""
+
+import math
+
+import pytest
+from omegaconf import OmegaConf
+
+from cdar.executors.kinematic import KinematicError, KinematicExecutor
+from cdar.generators import random_instance
+from cdar.model import Instance, strip_reach
+from cdar.planners.greedy import GreedyPlanner
+from cdar.plan import Action, Plan
+from cdar.resources import CONF_DIR
+from cdar.run import build
+from cdar.timing import FCParams, fc_makespan
+
+
+def test_fc_ur5e_with_executor_kinematic_ur5e_builds_the_calibrated_executor(compose_cfg):
+    fc_file, ex_file = CONF_DIR / "fc" / "ur5e.yaml", CONF_DIR / "executor" / "kinematic_ur5e.yaml"
+    for path in (fc_file, ex_file):
+        assert "benchmarks/calibrate_executors.py" in path.read_text()  # numbers name their source
+    ex = build(compose_cfg("fc=ur5e", "executor=kinematic_ur5e").executor, "executor")
+    assert isinstance(ex, KinematicExecutor)
+    assert ex.fc == FCParams(**OmegaConf.to_container(OmegaConf.load(fc_file)))
+    for key, value in OmegaConf.to_container(OmegaConf.load(ex_file)).items():
+        if key not in ("defaults", "fc"):
+            assert getattr(ex, key) == value, key
+    # The paper's timing is untouched: fc=default is FCParams() and executor=kinematic its defaults.
+    plain = build(compose_cfg("executor=kinematic").executor, "executor")
+    assert plain.fc == FCParams() and plain.resume_time == 0.0 and plain.back_off is False
+
+
+def test_bad_calibration_parameters_are_refused():
+    with pytest.raises(KinematicError, match="resume_time"):
+        KinematicExecutor(resume_time=-1.0)
+
+
+def crossing():
+    """rho = 1, 0.6 x 0.6: the two carries cross mid-table in step 0; arm 1 gives way (a tie goes to arm 0)."""
+    inst = Instance(
+        0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.15, 0.15], [0.45, 0.15]], [[0.45, 0.45], [0.15, 0.45]]
+    ).checked()
+    plan = Plan(
+        "steps", (Action(0, (0,), (0.15, 0.15), (0.45, 0.45), 0, 1), Action(1, (1,), (0.45, 0.15), (0.15, 0.45), 0, 1))
+    )
+    return inst, plan
+
+
+def test_resume_time_is_a_busy_dwell_before_each_re_approach():
+    inst, plan = crossing()
+    fc = FCParams(speed=0.5, t_grasp=0.3, t_release=0.3, t_handoff=0.3)
+    base, base_trace = KinematicExecutor(fc=fc).run(inst, plan)
+    res, trace = KinematicExecutor(fc=fc, resume_time=0.4).run(inst, plan)
+    assert res.success and res.meta["contact_time"] == 0.0 and res.meta["resume_time"] == 0.4
+    dwells = [s for arm in trace.segments for s in arm if s[4] == "resume"]
+    moving_back = [s for arm in trace.segments for s in arm if s[4] == "reapproach" and s[2] != s[3]]
+    assert dwells and len(dwells) == len(moving_back)
+    for s in dwells:
+        assert s[1] - s[0] == pytest.approx(0.4) and s[2] == s[3] and s[5] == "busy"  # still, and busy
+    assert not any(s[4] == "resume" for arm in base_trace.segments for s in arm)
+    # The dwell delays the arm that yielded; its yielding seconds do not grow by it.
+    assert res.execution_time > base.execution_time
+    assert res.yielding[1] <= base.yielding[1] + 1e-9
+    assert res.busy[1] == pytest.approx(base.busy[1] + 0.4 * len(dwells))
+
+
+def _nearest_rest_while_yielding(trace, k, rest):
+    return min(math.dist(s[3], rest) for s in trace.segments[k] if s[5] == "yield")
+
+
+def test_back_off_retreats_towards_rest_while_the_other_arm_moves():
+    inst, plan = crossing()
+    fc = FCParams(speed=0.5, t_grasp=0.3, t_release=0.3, t_handoff=0.3)
+    near, near_trace = KinematicExecutor(fc=fc).run(inst, plan)
+    far, far_trace = KinematicExecutor(fc=fc, back_off=True).run(inst, plan)
+    assert far.success and far.meta["contact_time"] == 0.0 and far.meta["back_off"] is True
+    rest = KinematicExecutor(fc=fc).fc.resolve(inst).rest_points[1]
+    # Without backing off arm 1 waits where it picked; backing off, it goes back towards rest
+    # (here all the way: arm 0's carry lasts longer than the way back) and comes back from there.
+    assert _nearest_rest_while_yielding(near_trace, 1, rest) > 0.2
+    assert _nearest_rest_while_yielding(far_trace, 1, rest) < 1e-9
+    assert far.execution_time > near.execution_time
+
+
+def test_the_two_arms_of_every_handoff_exchange_together():
+    # rho = 0: every object crossing the dividing line is handed over at one point, one handoff
+    # after another; an arm waiting there that gives way must not leave its partner to exchange alone.
+    inst = random_instance(n=10, density=0.2, overlap=0.0, seed=0)
+    plan = GreedyPlanner(time_limit=20).solve(inst).plan
+    handoffs = [i for i, a in enumerate(plan.actions) if a.is_handoff]
+    assert len(handoffs) >= 3
+    fc = FCParams(speed=0.97, t_grasp=0.55, t_release=0.54, t_handoff=0.4)
+    res, trace = KinematicExecutor(fc=fc).run(inst, plan)
+    assert res.success and res.meta["contact_time"] == 0.0
+    for i in handoffs:
+        spans = [[(s[0], s[1]) for s in trace.segments[k] if s[4] == "handoff" and s[6] == i] for k in (0, 1)]
+        assert len(spans[0]) == len(spans[1]) == 1 and spans[0] == spans[1], (i, spans)
+    # Near the handoff point after an exchange the arms are not in conflict: a few yields at most.
+    assert res.execution_time < 1.1 * fc_makespan(inst, plan, fc)
