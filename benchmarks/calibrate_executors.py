@@ -40,6 +40,7 @@ What is scored, on the held-out plans whose PyBullet execution succeeded
 from __future__ import annotations
 
 import argparse
+import ast
 import hashlib
 import json
 import os
@@ -52,7 +53,8 @@ import math
 import statistics
 
 import numpy as np
-from executors_compare import compose_cfg, op_spans
+from executors_compare import SECTION as COMPARE_SECTION
+from executors_compare import compose_cfg, op_spans, write_section
 from machine import machine_line
 
 from cdar.executors.kinematic import KinematicExecutor
@@ -75,13 +77,15 @@ TIME_LIMIT = 10.0
 #: The kinematic executor's conflict parameters tried in the fit (every combination).
 GRID = {
     "arm_radius": (0.045, 0.06),
-    "clearance": (0.01, 0.03),
-    "resume_time": (0.0, 0.3, 0.6),
-    "back_off": (False, True),
+    "clearance": (0.02, 0.03, 0.04),
+    "resume_time": (0.15, 0.3, 0.45),
 }
 #: Rest margins tried for the moves from and to rest (m, see :func:`measure_fc`).
 REST_MARGINS = np.round(np.arange(0.0, 0.4001, 0.005), 3)
 WITHIN, SHARE, CP_WITHIN = 0.10, 0.90, 0.03
+#: PyBullet against itself: the held-out plans again with the grip 10 ms longer, a change that
+#: should lengthen each execution by about 1 % (one grip per pick, place and exchange).
+PERTURBED = ("executor.grip_time=0.31",)
 README = ROOT / "benchmarks" / "README.md"
 SECTION = "### Kinematic calibrated to PyBullet (fc=ur5e)"
 FC_FILE = CONF_DIR / "fc" / "ur5e.yaml"
@@ -90,11 +94,21 @@ COMMAND = "python benchmarks/calibrate_executors.py --write"
 
 
 def pybullet_digest() -> str:
-    """A digest of the PyBullet executor's source: cached executions are redone when it changes."""
+    """A digest of the PyBullet executor's code: cached executions are redone when it changes.
+
+    Made from each module's syntax tree without its docstrings, so that a change of
+    wording (docstrings, comments) keeps the cache.
+    """
     h = hashlib.sha256()
     pkg = ROOT / "cdar" / "executors"
     for path in sorted([pkg / "pybullet_exec.py", pkg / "ur5e.py", *(pkg / "pybullet_sim").glob("*.py")]):
-        h.update(path.read_bytes())
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            body = getattr(node, "body", None)
+            if isinstance(body, list) and body and isinstance(body[0], ast.Expr):
+                if isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+        h.update(path.name.encode() + ast.dump(tree).encode())
     return h.hexdigest()[:12]
 
 
@@ -102,15 +116,17 @@ def _applies(planner: str, rho: float) -> bool:
     return planner != "single" or rho == 1.0
 
 
-def collect(cells, seeds, log=sys.stderr) -> list[dict]:
+def collect(cells, seeds, pybullet=(), log=sys.stderr) -> list[dict]:
     """Plan every (cell, seed, planner) and execute each valid plan in PyBullet, through the cache.
 
     Each record: the key (rho, D, n, seed, planner), the plan (a dict of
     :func:`cdar.formats.plan_to_dict`, or None with the planner's status) and
     PyBullet's result (execution time, yielding per arm, conflict proportion,
-    success and message, wall time).
+    success and message, wall time, the log of moves and grips). ``pybullet``:
+    overrides of the PyBullet executor's config (e.g. ``executor.grip_time=0.31``),
+    cached apart.
     """
-    digest = pybullet_digest()
+    digest = pybullet_digest() + "".join(f"_{o.split('.', 1)[-1]}" for o in pybullet)
     planners, pyb = {}, None
     records = []
     for rho, D, n in cells:
@@ -145,7 +161,7 @@ def collect(cells, seeds, log=sys.stderr) -> list[dict]:
                     else:
                         inst = inst or random_instance(n=n, density=D, overlap=rho, seed=seed, goal="ordered")
                         if pyb is None:
-                            pyb = build(compose_cfg("executor=pybullet").executor, "executor")
+                            pyb = build(compose_cfg("executor=pybullet", *pybullet).executor, "executor")
                         r = pyb.execute(inst, plan_from_dict(rec["plan"]))
                         rec["pb"] = dict(
                             success=r.success,
@@ -168,6 +184,10 @@ def collect(cells, seeds, log=sys.stderr) -> list[dict]:
                     print(f"{key}: no plan ({rec['status']})", file=log, flush=True)
                 records.append(rec)
     return records
+
+
+def key_of(rec: dict) -> tuple:
+    return (rec["rho"], rec["D"], rec["n"], rec["seed"], rec["planner"])
 
 
 def instance_of(rec: dict):
@@ -339,9 +359,8 @@ def executor_yaml(geometry: dict, n_plans: int) -> str:
         "# The kinematic executor calibrated to the PyBullet UR5e arms: its conflict parameters as fitted by\n"
         f"# `{COMMAND}` on {n_plans} plans of its fit seeds (use with fc=ur5e, whose durations\n"
         "# the same script measures). arm_radius and clearance: the top-view capsules and the gap kept between\n"
-        "# them; resume_time: the dwell of a yielding arm before it re-approaches, and back_off: whether it backs\n"
-        "# off towards rest while the other arm's motion lasts (PyBullet's yielding arm backs off until its way\n"
-        "# is clear by 1.5 margins and comes back via carry height).\n"
+        "# them; resume_time: the dwell of a yielding arm before it re-approaches (PyBullet's yielding arm\n"
+        "# waits until its way is clear by 1.5 margins and comes back via carry height).\n"
         "# Keys and defaults: the constructor of cdar.executors.kinematic.KinematicExecutor, and `name`.\n"
         "defaults:\n  - base_kinematic\n\n"
         "fc: ${fc}  # the run's FC model: the executor moves at its speed and durations\n"
@@ -363,8 +382,37 @@ def _rng(xs) -> str:
     return f"{min(xs):.2f}-{max(xs):.2f}" if xs else "–"
 
 
-def report(held, kin, default_kin, fc, old_fc, geometry, tried, n_fit, machine, took) -> str:
+def self_agreement(held, perturbed) -> list:
+    """Per held-out plan: PyBullet's execution time with :data:`PERTURBED` over its own (None if that run failed)."""
+    again = {key_of(r): r["pb"]["T"] for r in perturbed}
+    return [again[key_of(r)] / r["pb"]["T"] if key_of(r) in again else None for r in held]
+
+
+def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machine, took) -> str:
     a, d = agreement(held, kin), agreement(held, default_kin)
+    own = self_agreement(held, perturbed)
+    by_rho = [
+        "| rho | plans | kinematic within ±10% of PyBullet | PyBullet, grip +10 ms, within ±10% of PyBullet "
+        "| its ratio (median, range) |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for rho in sorted({r["rho"] for r in held}):
+        idx = [j for j, r in enumerate(held) if r["rho"] == rho]
+        xs = [own[j] for j in idx if own[j] is not None]
+        by_rho.append(
+            f"| {rho:g} | {len(idx)} | {sum(a['agree'][j] for j in idx)} "
+            f"| {sum(abs(x - 1) <= WITHIN for x in xs)} of {len(xs)} "
+            f"| {statistics.median(xs):.3f}, {_rng(xs)} |"
+        )
+    own_ok = [x for x in own if x is not None]
+    noise = (
+        f"PyBullet against itself: executed again with a 10 ms longer grip (`{' '.join(PERTURBED)}`, which "
+        f"should lengthen each execution by about 1 %), {sum(abs(x - 1) <= WITHIN for x in own_ok)} of the "
+        f"{len(own_ok)} held-out plans it executed again take within ±10% of their first time (ratios in the "
+        "table above). Where the arms share the table a small change of timing changes who yields when, and "
+        "the execution time moves by more than the 1 % the change adds, but seldom by 10 %: PyBullet's own "
+        "spread leaves room for the target, and the kinematic executor's misses are its own."
+    )
     rows = [
         "| rho | D | n | planner | plans | within ±10% | ratio kin / PB (median) | range | conflict kin | conflict PB |",
         "|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
@@ -389,11 +437,15 @@ def report(held, kin, default_kin, fc, old_fc, geometry, tried, n_fit, machine, 
             f"| {rho:g} | {n} | {c['plans']} | {c['kin']:.3f} | {c['pb']:.3f} | {c['diff']:+.3f} "
             f"| {'yes' if abs(c['diff']) <= CP_WITHIN else 'no'} |"
         )
+    paper, plain = FCParams(), KinematicExecutor()
     params = [
-        "| parameter | fitted | before |",
+        "| parameter | fitted | default (fc=default, executor=kinematic) |",
         "|---|---:|---:|",
-        *(f"| fc.{k} | {fc[k]} | {old_fc.get(k, getattr(FCParams(), k))} |" for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin")),
-        *(f"| executor.{k} | {geometry[k]} | {KinematicExecutor().__dict__[k]} (default) |" for k in GRID),
+        *(
+            f"| fc.{k} | {fc[k]} | {'t_d' if getattr(paper, k) is None else getattr(paper, k)} |"
+            for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin")
+        ),
+        *(f"| executor.{k} | {geometry[k]} | {getattr(plain, k)} |" for k in GRID),
     ]
     ranked = sorted(tried, key=lambda ga: (not ga[1]["cp_ok"], -ga[1]["share"], ga[1]["worst_cp"]))
     grid = [
@@ -459,7 +511,11 @@ def report(held, kin, default_kin, fc, old_fc, geometry, tried, n_fit, machine, 
             "",
             *cells,
             "",
+            *by_rho,
+            "",
             verdict,
+            "",
+            noise,
             "",
             speed + notes,
             "",
@@ -467,18 +523,21 @@ def report(held, kin, default_kin, fc, old_fc, geometry, tried, n_fit, machine, 
     )
 
 
-def write_section(body: str) -> None:
-    """Replace the section of the README, or add it after "### Kinematic vs PyBullet (fc=ur5e)"."""
-    from executors_compare import SECTION as COMPARE
+def speed(records, option: str) -> str:
+    """Wall and process CPU seconds of ``fc=ur5e executor=OPTION`` on the records' plans (one line).
 
-    lines = README.read_text().split("\n")
-    start = next((i for i, x in enumerate(lines) if x.strip() == SECTION), None)
-    if start is None:
-        after = next(i for i, x in enumerate(lines) if x.strip() == COMPARE)
-        start = end = next(i for i in range(after + 1, len(lines)) if lines[i].startswith(("## ", "### ")))
-    else:
-        end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith(("## ", "### "))), len(lines))
-    atomic_write_bytes(README, "\n".join(lines[:start] + body.rstrip("\n").split("\n") + [""] + lines[end:]).encode())
+    Run it from another checkout (``PYTHONPATH=../other``) to time that checkout's kinematic executor
+    on the same plans.
+    """
+    ex = build(compose_cfg(f"executor={option}").executor, "executor")
+    runs = [(instance_of(r), plan_from_dict(r["plan"])) for r in records]
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    walls = [ex.execute(inst, plan).wall_time for inst, plan in runs]
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    return (
+        f"fc=ur5e executor={option}: {len(runs)} held-out plans in {wall:.1f} s wall, {cpu:.1f} s CPU "
+        f"(median {statistics.median(walls) * 1000:.0f} ms a plan); cdar from {Path(build.__code__.co_filename).parent}"
+    )
 
 
 def main(argv=None) -> int:
@@ -486,6 +545,7 @@ def main(argv=None) -> int:
     ap.add_argument("--write", action="store_true", help="write the two configs and the README section")
     ap.add_argument("--collect", action="store_true", help="only plan and simulate (fill the cache)")
     ap.add_argument("--quick", action="store_true", help="one seed of the first cell (a smoke run; never --write)")
+    ap.add_argument("--speed", metavar="OPTION", help="only time fc=ur5e executor=OPTION on the held-out plans")
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
     started = time.perf_counter()
@@ -497,21 +557,24 @@ def main(argv=None) -> int:
         fit = [r for r in records if r["seed"] in FIT_SEEDS]
         held = [r for r in records if r["seed"] in HELD_OUT]
     if args.collect:
+        collect(CELLS, HELD_OUT, PERTURBED)
         return 0
-    from omegaconf import OmegaConf
-
-    old_fc = dict(OmegaConf.load(FC_FILE))
+    if args.speed:
+        print(speed(held, args.speed))
+        return 0
     fc = measure_fc(fit)
     geometry, tried = fit_geometry(fit, fc_params(fc))
     if args.write and not args.quick:
         write_configs(fc, geometry, len(fit))
     kin = execute(held, fc_params(fc), geometry)
     default_kin = execute(held, fc_params(fc), {})
+    perturbed = simulated(collect(*((CELLS[:1], range(1)) if args.quick else (CELLS, HELD_OUT)), PERTURBED))
     took = time.perf_counter() - started
-    body = report(held, kin, default_kin, fc, old_fc, geometry, tried, len(fit), machine_line(load0, os.getloadavg()), took)
+    machine = machine_line(load0, os.getloadavg())
+    body = report(held, kin, default_kin, perturbed, fc, geometry, tried, len(fit), machine, took)
     sys.stdout.write(body)
     if args.write and not args.quick:
-        write_section(body)
+        write_section(body, SECTION, after=COMPARE_SECTION)
         print(f"wrote {FC_FILE}, {EXECUTOR_FILE} and {README}", file=sys.stderr)
     return 0
 

@@ -12,7 +12,8 @@ Cells: ordered-goal instances (:func:`cdar.generators.random_instance`, default
 tables) at rho = 0.5 with D in {0.2, 0.3} and n in {10, 20}, plus one rho = 1
 cell (D = 0.3, n = 10); seeds 0-4 in every cell. Each instance is planned
 with MCHS, Split and Greedy (``time_limit`` 30 s each); every valid plan is
-executed once by ``executor=kinematic`` and once by ``executor=pybullet``,
+executed once by ``executor=kinematic_ur5e`` (the kinematic executor calibrated
+by benchmarks/calibrate_executors.py) and once by ``executor=pybullet``,
 both built from the project's composed Hydra config with ``fc=ur5e``, so both
 read cdar/conf/fc/ur5e.yaml (no number of it is copied here).
 
@@ -36,10 +37,11 @@ Fixed durations and motion time (what is subtracted)
     The kinematic executor spends exactly these durations on its operations
     (it takes them from the FC model). The PyBullet executor does not read
     them: its gripper closes or opens for its own ``grip_time`` (0.3 s by
-    default, not the calibrated 0.65 s) and its descents and ascents are
+    default, shorter than the calibrated t_grasp) and its descents and ascents are
     motions; cdar/conf/fc/ur5e.yaml's ``t_grasp`` / ``t_release`` are the mean
     descend + grip + ascend spans and ``t_handoff`` the mean receiver approach
-    + exchange measured on PyBullet by benchmarks/calibrate_ur5e.py. So for
+    + exchange (plus the handoff carries' climb) measured on PyBullet by
+    benchmarks/calibrate_executors.py. So for
     PyBullet the subtracted ``F_k`` is the calibrated (mean) value, not the
     run's own spans; the column "PB own fixed / calibrated" is the ratio of the
     same spans read from the run's ``meta["op_log"]`` (summed over both arms)
@@ -144,7 +146,7 @@ def pybullet_own_fixed(op_log) -> tuple[float, float]:
 
 
 def run(cells, seeds, log=sys.stderr) -> list[dict]:
-    cfg_k = compose_cfg("executor=kinematic")
+    cfg_k = compose_cfg("executor=kinematic_ur5e")
     cfg_p = compose_cfg("executor=pybullet")
     kin, pyb = build(cfg_k.executor, "executor"), build(cfg_p.executor, "executor")
     fc = kin.fc
@@ -337,7 +339,7 @@ def section(text, summary, machine, command, took) -> str:
             "",
             f"`{command}` (the motion-time agreement target; took {took:.0f} s). Ordered goals, default tables, seeds "
             f"{SEEDS.start}-{SEEDS.stop - 1} per cell; plans by MCHS, Split and Greedy (time limit {TIME_LIMIT:g} s); "
-            "each valid plan executed once by `executor=kinematic` and once by `executor=pybullet`, both with "
+            "each valid plan executed once by `executor=kinematic_ur5e` and once by `executor=pybullet`, both with "
             "`fc=ur5e` (cdar/conf/fc/ur5e.yaml, read through the composed config). *Motion time* = execution time "
             "minus max over the arms of that arm's calibrated fixed durations (t_grasp per pick, t_release per "
             "place, t_handoff per exchange it takes part in; the same figure subtracted for both executors; "
@@ -357,13 +359,18 @@ def section(text, summary, machine, command, took) -> str:
     )
 
 
-def write_section(body: str) -> None:
-    """Replace (or add at the end of the "## Executors" section) the comparison section of the README."""
+def write_section(body: str, section: str = SECTION, after: str = "## Executors") -> None:
+    """Replace the section titled ``section`` of benchmarks/README.md with ``body``.
+
+    A section runs to the next heading of level 2 or 3. One not there yet is added after
+    the section titled ``after`` (a level-2 one: at its end, after its subsections).
+    """
     lines = README.read_text().split("\n")
-    start = next((i for i, x in enumerate(lines) if x.strip() == SECTION), None)
+    start = next((i for i, x in enumerate(lines) if x.strip() == section), None)
     if start is None:
-        ex = next(i for i, x in enumerate(lines) if x.strip() == "## Executors")
-        end = next((i for i in range(ex + 1, len(lines)) if lines[i].startswith("## ")), len(lines))
+        ex = next(i for i, x in enumerate(lines) if x.strip() == after)
+        ends = ("## ",) if after.startswith("## ") else ("## ", "### ")
+        end = next((i for i in range(ex + 1, len(lines)) if lines[i].startswith(ends)), len(lines))
         start = end
     else:
         end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith(("## ", "### "))), len(lines))

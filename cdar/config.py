@@ -22,8 +22,9 @@ Groups:
 * ``executor``: ``none`` (stop at the validated plan), ``kinematic`` (the
   top-view model of :mod:`cdar.executors.kinematic`), ``pybullet`` (two UR5e
   arms in PyBullet), schemas made from the constructors too, plus ``name``;
+  ``kinematic_ur5e`` is the kinematic executor calibrated to the PyBullet arms (with ``fc=ur5e``);
 * ``fc``: the FC time model's parameters, ``default`` (the paper's) or
-  ``ur5e`` (measured on the PyBullet arms by ``benchmarks/calibrate_ur5e.py``).
+  ``ur5e`` (measured on the PyBullet arms by ``benchmarks/calibrate_executors.py``).
 * ``experiment`` (of ``conf/sweep.yaml``, for :mod:`cdar.sweep`): grids of jobs, e.g. the paper's figures.
 """
 

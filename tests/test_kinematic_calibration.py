@@ -1,7 +1,5 @@
 """The kinematic executor's parameters calibrated to PyBullet: the configs that hold them load, and
-each parameter does what the executor's docstring says (handoffs, resume dwell, backing off)."""
-
-import math
+each parameter does what the executor's docstring says (handoffs, the resume dwell)."""
 
 import pytest
 from omegaconf import OmegaConf
@@ -28,7 +26,7 @@ def test_fc_ur5e_with_executor_kinematic_ur5e_builds_the_calibrated_executor(com
             assert getattr(ex, key) == value, key
     # The paper's timing is untouched: fc=default is FCParams() and executor=kinematic its defaults.
     plain = build(compose_cfg("executor=kinematic").executor, "executor")
-    assert plain.fc == FCParams() and plain.resume_time == 0.0 and plain.back_off is False
+    assert plain.fc == FCParams() and plain.resume_time == 0.0
 
 
 def test_bad_calibration_parameters_are_refused():
@@ -63,24 +61,6 @@ def test_resume_time_is_a_busy_dwell_before_each_re_approach():
     assert res.execution_time > base.execution_time
     assert res.yielding[1] <= base.yielding[1] + 1e-9
     assert res.busy[1] == pytest.approx(base.busy[1] + 0.4 * len(dwells))
-
-
-def _nearest_rest_while_yielding(trace, k, rest):
-    return min(math.dist(s[3], rest) for s in trace.segments[k] if s[5] == "yield")
-
-
-def test_back_off_retreats_towards_rest_while_the_other_arm_moves():
-    inst, plan = crossing()
-    fc = FCParams(speed=0.5, t_grasp=0.3, t_release=0.3, t_handoff=0.3)
-    near, near_trace = KinematicExecutor(fc=fc).run(inst, plan)
-    far, far_trace = KinematicExecutor(fc=fc, back_off=True).run(inst, plan)
-    assert far.success and far.meta["contact_time"] == 0.0 and far.meta["back_off"] is True
-    rest = KinematicExecutor(fc=fc).fc.resolve(inst).rest_points[1]
-    # Without backing off arm 1 waits where it picked; backing off, it goes back towards rest
-    # (here all the way: arm 0's carry lasts longer than the way back) and comes back from there.
-    assert _nearest_rest_while_yielding(near_trace, 1, rest) > 0.2
-    assert _nearest_rest_while_yielding(far_trace, 1, rest) < 1e-9
-    assert far.execution_time > near.execution_time
 
 
 def test_the_two_arms_of_every_handoff_exchange_together():

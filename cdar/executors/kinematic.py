@@ -50,10 +50,9 @@ Priority (paper, Sec. VI)
     it retreats toward its rest point as far as needed (possibly not at all;
     if the straight way back itself passes the other arm, it steps aside to
     the nearest grid point that clears), waits there until the other arm's
-    current phase ends, and then resumes (``resume_time`` seconds later:
-    PyBullet's arm comes back via carry height; with ``back_off`` it goes on
-    backing off towards rest for as long as the other arm's motion lasts, as
-    PyBullet's yielding arm does until its way is clear). If the arm that must give way
+    current phase ends, and then resumes (``resume_time`` seconds later: a
+    yielding PyBullet arm waits until its way is clear by a margin and comes
+    back via carry height). If the arm that must give way
     cannot clear in time, the other one waits for its retreat instead (both
     yield); where no retreat keeps the clearance (two arms just outside it,
     each about to pass through the other's pose), the arm giving way retreats
@@ -218,7 +217,6 @@ class KinematicExecutor(Executor):
         arm_radius: float = DEFAULT_ARM_RADIUS,
         clearance: float = DEFAULT_CLEARANCE,
         resume_time: float = 0.0,
-        back_off: bool = False,
         video: Optional[str] = None,
         video_frames: int = 120,
         video_fps: int = 10,
@@ -239,7 +237,6 @@ class KinematicExecutor(Executor):
         if not (isinstance(resume_time, (int, float)) and math.isfinite(resume_time) and resume_time >= 0):
             raise KinematicError(f"kinematic executor: resume_time = {resume_time!r} must be a finite number >= 0")
         self.resume_time = float(resume_time)
-        self.back_off = bool(back_off)
         self.video = video
         self.video_frames = int(video_frames)
         self.video_fps = int(video_fps)
@@ -675,14 +672,12 @@ class _Simulation:
             replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
         )
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
-        q, ok, durations = self._retreat_points(arm, ph, t)
+        q, ok, _ = self._retreat_points(arm, ph, t)
         if not ok.any():
             self.unresolved += 1  # not even the rest point clears in time: go there anyway
             point = tuple(map(float, arm.rest))
         else:
-            other = self.arms[1 - arm.k]
-            lasts = other.next_t - t if math.isfinite(other.next_t) else 0.0
-            point = tuple(map(float, q[self._back_off(int(np.argmax(ok)), ok, durations, lasts)]))
+            point = tuple(map(float, q[int(np.argmax(ok))]))
         if point != arm.pos:
             arm.program.appendleft(_Phase("retreat", ph.action, target=point, **tags))
 
@@ -724,20 +719,6 @@ class _Simulation:
         durations = np.hypot(*(q - p0).T) / self.speed
         ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known)
         return q, ok, durations
-
-    def _back_off(self, j: int, ok: np.ndarray, durations: np.ndarray, lasts: float) -> int:
-        """The retreat candidate to take, ``j`` being the nearest that clears.
-
-        With ``back_off`` the arm goes on backing off towards rest while the other arm's motion
-        lasts (``lasts`` seconds), as PyBullet's yielding arm does until its way is clear: the
-        farthest candidate on the way to rest that clears and is reached within ``lasts``.
-        """
-        line = len(RETREAT_FRACTIONS)
-        if not self.ex.back_off or j >= line:
-            return j
-        idx = np.arange(line)
-        far = idx[(idx >= j) & ok[:line] & (durations[:line] <= lasts)]
-        return int(far.max()) if len(far) else j
 
     def _trapped_retreat(
         self,
@@ -816,7 +797,7 @@ class _Simulation:
         q, ok, durations = self._retreat_points(arm, ph, t, self._proposed(by, by_ph, t, t, by_path))
         cleared = bool(ok.any())
         if cleared:
-            j = self._back_off(int(np.argmax(ok)), ok, durations, by_dur)
+            j = int(np.argmax(ok))
         else:
             rph = _Phase("retreat", ph.action, **tags)
             late = None
@@ -919,7 +900,6 @@ class _Simulation:
                 "arm_radius": self.ex.arm_radius,
                 "clearance": self.ex.clearance,
                 "resume_time": self.ex.resume_time,
-                "back_off": self.ex.back_off,
                 "unresolved_conflicts": self.unresolved,
                 "min_gap": min_gap if math.isfinite(min_gap) else None,
                 "min_gap_time": min_gap_time,

@@ -87,7 +87,7 @@ horizontal distance to its goal; success = every error <= ``tolerance``
 (5 mm) and no object knocked over (tilted > 10 deg), lifted off or off the
 table. A simulated-time limit (default: 3 x the FC makespan + 60 s) and a
 wall-time limit turn a stuck execution into a failed one. ``meta["op_log"]``
-lists every finished move and grip (what ``benchmarks/calibrate_ur5e.py``
+lists every finished move and grip (what ``benchmarks/calibrate_executors.py``
 measures). ``meta["touches"]`` lists every contact of an arm link or a held
 object with a resting object (:mod:`cdar.executors.pybullet_sim.contacts`:
 which object, what touched it, during which action and op, when, how deep),
