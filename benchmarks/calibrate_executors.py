@@ -5,6 +5,9 @@
                                                         # cdar/conf/executor/kinematic_ur5e.yaml and the
                                                         # README section
     python benchmarks/calibrate_executors.py --quick    # one seed of one cell (a smoke run; never --write)
+    python benchmarks/calibrate_executors.py --check executor=kinematic_ur5e   # score one config (a line)
+    PYTHONPATH=../other python benchmarks/calibrate_executors.py --check executor=kinematic
+                                                        # ... of another checkout, on the same plans
 
 The experiment
     Instances: ordered goals (:func:`cdar.generators.random_instance`, default
@@ -33,8 +36,9 @@ What is scored, on the held-out plans whose PyBullet execution succeeded
     * per (rho, n) cell, the mean conflict proportion (both executors:
       :func:`cdar.executors.base.conflict_proportion`, the arms' yielding
       seconds over twice the execution time): the target is within 0.03;
-    * the kinematic executor's wall time on the same plans, before (its
-      default parameters, fc=ur5e as it was) and after.
+    * the kinematic executor's wall time on the same plans, with the calibrated
+      and with its default conflict parameters (``--check`` times another
+      checkout's on the same plans).
 """
 
 from __future__ import annotations
@@ -312,7 +316,6 @@ def agreement(records, kin) -> dict:
         cells=cells,
         cp_ok=all(abs(c["diff"]) <= CP_WITHIN for c in cells.values()),
         worst_cp=max((abs(c["diff"]) for c in cells.values()), default=math.nan),
-        wall=sum(k["wall"] for k in kin),
     )
 
 
@@ -523,20 +526,23 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
     )
 
 
-def speed(records, option: str) -> str:
-    """Wall and process CPU seconds of ``fc=ur5e executor=OPTION`` on the records' plans (one line).
+def check(records, overrides) -> str:
+    """Agreement with PyBullet and time of the kinematic executor ``fc=ur5e`` + ``overrides`` on ``records`` (a line).
 
-    Run it from another checkout (``PYTHONPATH=../other``) to time that checkout's kinematic executor
-    on the same plans.
+    Run it from another checkout (``PYTHONPATH=../other``) to score that checkout's kinematic
+    executor and configs on the same plans and PyBullet runs.
     """
-    ex = build(compose_cfg(f"executor={option}").executor, "executor")
+    ex = build(compose_cfg(*overrides).executor, "executor")
     runs = [(instance_of(r), plan_from_dict(r["plan"])) for r in records]
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    walls = [ex.execute(inst, plan).wall_time for inst, plan in runs]
+    results = [ex.execute(inst, plan) for inst, plan in runs]
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    a = agreement(records, [dict(T=r.execution_time, cp=r.conflict_proportion, ok=r.success) for r in results])
     return (
-        f"fc=ur5e executor={option}: {len(runs)} held-out plans in {wall:.1f} s wall, {cpu:.1f} s CPU "
-        f"(median {statistics.median(walls) * 1000:.0f} ms a plan); cdar from {Path(build.__code__.co_filename).parent}"
+        f"fc=ur5e {' '.join(overrides)}: {sum(a['agree'])} of {len(runs)} held-out plans within ±10% "
+        f"({a['share']:.1%}), worst (rho, n) cell conflict difference {a['worst_cp']:.3f}; {wall:.1f} s wall, "
+        f"{cpu:.1f} s CPU (median {statistics.median(r.wall_time for r in results) * 1000:.0f} ms a plan); "
+        f"cdar from {Path(build.__code__.co_filename).parent}"
     )
 
 
@@ -545,7 +551,12 @@ def main(argv=None) -> int:
     ap.add_argument("--write", action="store_true", help="write the two configs and the README section")
     ap.add_argument("--collect", action="store_true", help="only plan and simulate (fill the cache)")
     ap.add_argument("--quick", action="store_true", help="one seed of the first cell (a smoke run; never --write)")
-    ap.add_argument("--speed", metavar="OPTION", help="only time fc=ur5e executor=OPTION on the held-out plans")
+    ap.add_argument(
+        "--check",
+        nargs="+",
+        metavar="OVERRIDE",
+        help="only score and time fc=ur5e with these overrides (e.g. executor=kinematic) on the held-out plans",
+    )
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
     started = time.perf_counter()
@@ -559,8 +570,8 @@ def main(argv=None) -> int:
     if args.collect:
         collect(CELLS, HELD_OUT, PERTURBED)
         return 0
-    if args.speed:
-        print(speed(held, args.speed))
+    if args.check:
+        print(check(held, args.check))
         return 0
     fc = measure_fc(fit)
     geometry, tried = fit_geometry(fit, fc_params(fc))
