@@ -21,7 +21,8 @@ The experiment
     points, so its executions do not depend on the numbers being fitted).
     Plans and PyBullet results are cached in ``benchmarks/out/calibrate_executors/``
     (keyed by the cell, seed and planner and by a digest of the PyBullet
-    executor's source), so a re-fit does not re-plan or re-simulate.
+    executor's code), so a re-fit does not re-plan or re-simulate; plans are kept as
+    they were made (delete ``plans/`` there to plan anew with changed planners).
 
 What is fitted
     The FC parameters of cdar/conf/fc/ur5e.yaml (``speed``, ``t_grasp``,
@@ -46,15 +47,14 @@ from __future__ import annotations
 import argparse
 import ast
 import hashlib
+import itertools
 import json
+import math
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
-
-import itertools
-import math
-import statistics
 
 import numpy as np
 from executors_compare import SECTION as COMPARE_SECTION
@@ -227,7 +227,10 @@ def measure_fc(records) -> dict:
     for rec in records:
         inst, plan = instance_of(rec), plan_from_dict(rec["plan"])
         log = rec["pb"]["op_log"]
-        on_table = lambda q: 0.0 <= q[0] <= inst.width and 0.0 <= q[1] <= inst.height  # noqa: E731
+
+        def on_table(q, inst=inst) -> bool:
+            return 0.0 <= q[0] <= inst.width and 0.0 <= q[1] <= inst.height
+
         for k in (0, 1):
             mine = [e for e in log if e[0] == k]
             for j, (_, label, i, t0, t1, p0, p1) in enumerate(mine):
@@ -417,7 +420,8 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
         "spread leaves room for the target, and the kinematic executor's misses are its own."
     )
     rows = [
-        "| rho | D | n | planner | plans | within ±10% | ratio kin / PB (median) | range | conflict kin | conflict PB |",
+        "| rho | D | n | planner | plans | within ±10% | ratio kin / PB (median) | range "
+        "| conflict kin | conflict PB |",
         "|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for rho, D, n in CELLS:
@@ -481,7 +485,8 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
     )
     failed = [(r, k) for r, k in zip(held, kin) if not k["ok"]]
     notes = "".join(
-        f"\n- kinematic failed: rho={r['rho']:g} D={r['D']:g} n={r['n']} seed={r['seed']} {r['planner']}: {k['message']}"
+        f"\n- kinematic failed: rho={r['rho']:g} D={r['D']:g} n={r['n']} seed={r['seed']} {r['planner']}: "
+        f"{k['message']}"
         for r, k in failed
     )
     return "\n".join(

@@ -7,8 +7,8 @@ from omegaconf import OmegaConf
 from cdar.executors.kinematic import KinematicError, KinematicExecutor
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
-from cdar.planners.greedy import GreedyPlanner
 from cdar.plan import Action, Plan
+from cdar.planners.greedy import GreedyPlanner
 from cdar.resources import CONF_DIR
 from cdar.run import build
 from cdar.timing import FCParams, fc_makespan

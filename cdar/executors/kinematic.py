@@ -441,12 +441,7 @@ class _Simulation:
             arm.cur, arm.next_t = ph, math.inf
             self._add_seg(arm, t, None, arm.pos, arm.pos, ph.kind, "idle", ph.action, ph)
             return True
-        if (
-            ph.kind == "reapproach"
-            and self.ex.resume_time > 0
-            and not ph.resumed
-            and (ph.via or ph.target != arm.pos)
-        ):
+        if ph.kind == "reapproach" and self.ex.resume_time > 0 and not ph.resumed and (ph.via or ph.target != arm.pos):
             arm.program.appendleft(replace(ph, resumed=True))
             ph = _Phase(RESUME, ph.action, dur=self.ex.resume_time, rdv=ph.rdv, dep=ph.dep, obj=ph.obj)
         if ph.kind in OPS or ph.kind == RESUME:
