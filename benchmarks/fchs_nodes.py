@@ -18,7 +18,8 @@ this checkout's f on each seed (best-first, without dominance, so both
 versions see the same states); ``lower_bound`` on every state,
 ``successors`` (commit with canonicalisation) of every expanded state, and a
 replay of the dominance look-ups and insertions of this checkout's exact
-search (``4 * --nodes`` expansions: the fronts of a long search are long). Each figure is the
+search (``4 * --nodes`` expansions: the fronts of a long search are long), with the two
+bounds on those states compared (mean ratio, states where this one is above, below). Each figure is the
 least of five repetitions, in microseconds per call, so a shared machine's
 load inflates it less than a whole-search time.
 """
@@ -120,16 +121,19 @@ def _against_seed(new: Any, old: Any, n: int, seed: int, nodes: int) -> None:
                 heapq.heappush(queue, (m_new.lower_bound(nxt), tie, nxt))
     old_states = [old.FcState(*s) for s in states]
     old_expanded = [old.FcState(*s) for s in expanded]
-    assert all(m_new.lower_bound(a) >= m_old.lower_bound(b) - 1e-9 for a, b in zip(states, old_states))
+    pairs = [(m_new.lower_bound(a), m_old.lower_bound(b)) for a, b in zip(states, old_states)]
+    above = sum(a > b + 1e-9 for a, b in pairs)
+    below = sum(a < b - 1e-9 for a, b in pairs)
+    ratio = sum(a / b for a, b in pairs if b > 0) / max(1, sum(b > 0 for _, b in pairs))
 
-    def lb_new_cold() -> None:  # each repetition starts with the caches of a fresh search
-        m_new._terms.clear()
-        m_new._resolved.clear()
-        for x in states:
-            m_new.lower_bound(x)
+    def cold(model: Any, xs: list) -> None:  # each repetition starts with the caches of a fresh search
+        for cache in ("_terms", "_resolved"):
+            getattr(model, cache, {}).clear()
+        for x in xs:
+            model.lower_bound(x)
 
-    lb_new = _best_of(lb_new_cold) / len(states)
-    lb_old = _best_of(lambda: [m_old.lower_bound(x) for x in old_states]) / len(states)
+    lb_new = _best_of(lambda: cold(m_new, states)) / len(states)
+    lb_old = _best_of(lambda: cold(m_old, old_states)) / len(states)
     m_new._terms.clear()  # the bound's caches are not what successors are timed with
     m_new._resolved.clear()
     gc.collect()
@@ -166,7 +170,8 @@ def _against_seed(new: Any, old: Any, n: int, seed: int, nodes: int) -> None:
     print(
         f"seed {seed}, {len(expanded)} expanded, {len(states)} states (us per generated state, other -> this): "
         f"lower_bound {1e6 * lb_old:.1f} -> {1e6 * lb_new:.1f}, successors {1e6 * su_old:.1f} -> {1e6 * su_new:.1f}, "
-        f"dominance {1e6 * dom_old:.2f} -> {1e6 * dom_new:.2f}"
+        f"dominance {1e6 * dom_old:.2f} -> {1e6 * dom_new:.2f}; bound this / other: mean {ratio:.4f}, "
+        f"above on {above}, below on {below} states"
     )
 
 

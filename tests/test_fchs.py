@@ -15,7 +15,7 @@ import pytest
 from cdar.catalog import load_instance_file
 from cdar.generators import random_instance
 from cdar.plan import plan_metrics
-from cdar.planners.actions import B0, G, S
+from cdar.planners.actions import ARM_BIT, B0, BS, G, S
 from cdar.planners.base import Budget
 from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
 from cdar.planners.mchs import MchsPlanner
@@ -101,7 +101,7 @@ def random_states(inst, count, seed):
 
 @pytest.mark.parametrize("idx", range(len(TINY)))
 def test_the_bound_never_exceeds_the_true_remaining_time(idx):
-    model, states = random_states(TINY[idx], 12, seed=idx)
+    model, states = random_states(TINY[idx], 24, seed=idx)
     memo = {}
     for state in states:
         true = exhaustive(model, state, buffers=True, memo=memo)
@@ -110,6 +110,40 @@ def test_the_bound_never_exceeds_the_true_remaining_time(idx):
         assert model.lower_bound(state) <= true + 1e-9, (state, model.lower_bound(state), true)
         if model.is_goal(state):
             assert model.lower_bound(state) == pytest.approx(model.makespan(state))
+
+
+def region_visit(model, o, arm, dst):
+    """A coarser :meth:`FcModel.visit`: the box of the buffer region the object is set down in."""
+    if dst == BS and not (model.prob.goal_mask[o] & ARM_BIT[arm]):
+        return model.RS
+    return model.RB[arm]
+
+
+@pytest.mark.parametrize(
+    "weaker",
+    [
+        pytest.param({"barred": lambda model, o, tgt: ()}, id="no-barred-goals"),
+        pytest.param({"visit": region_visit}, id="buffer-visits-at-their-region"),
+    ],
+)
+def test_each_refinement_of_the_bound_raises_it_on_some_states_and_stays_admissible(weaker, monkeypatch):
+    # States of the tiny instances: the exhaustive optimum bounds the refined bound from above, and the
+    # bound without the refinement is below it somewhere, so removing the refinement fails this test.
+    raised = 0
+    for idx in (1, 2, 5, 6, 10, 11):
+        model, states = random_states(TINY[idx], 24, seed=idx)
+        full = [model.lower_bound(s) for s in states]
+        with monkeypatch.context() as patch:
+            for name, fn in weaker.items():
+                patch.setattr(FcModel, name, fn)
+            coarse = FcModel(TINY[idx], FC.resolve(TINY[idx]))
+            weak = [coarse.lower_bound(s) for s in states]
+        memo: dict = {}
+        for state, bound, low in zip(states, full, weak):
+            true = exhaustive(model, state, buffers=True, memo=memo)
+            assert bound <= true + 1e-9 and low <= true + 1e-9
+            raised += bound > low + 1e-6
+    assert raised >= 5
 
 
 def test_the_bound_at_the_root_is_below_the_plan_it_finds():

@@ -61,10 +61,11 @@ Buffers (charged at a nominal pose)
     for a relay ``BS`` whose goal only the other arm reaches) with the least
     detour between the object's start and goal, which is where the allocator,
     preferring the least detour among free poses, lands when that spot is
-    free. So g is the FC makespan with buffers at their nominal poses; h
-    charges buffer travel from the nearest point of the region, a lower bound
-    of the nominal pose's (and of every pose in the region), so h stays
-    admissible. After the search the schedule is relabelled to integer *rank*
+    free. So g is the FC makespan with buffers at their nominal poses, and h
+    bounds it in the same model: an object's own buffer visit is charged at
+    its nominal pose, and only the travel after a buffer set-down of an
+    object not yet known is bounded from the region (which holds every
+    nominal pose of it). After the search the schedule is relabelled to integer *rank*
     times, buffers are allocated lazily (:func:`~cdar.planners.lazy.plan_lazily`)
     and the concrete plan is re-timed with :func:`cdar.timing.fc_schedule`.
     Without buffer moves the schedule's FC makespan is exactly
@@ -343,25 +344,9 @@ class FcModel:
         self._init_entries(check)
 
     # -- poses -----------------------------------------------------------------------
-    def region(self, o: int, arm: int, dst: int) -> int:
-        """The buffer region (pose id) where the allocator may put object ``o`` set down by ``arm`` into ``dst``.
-
-        Arm k's reach on the table; for ``BS`` when only the other arm reaches
-        the goal (a relay: the other arm takes it), the shared strip.
-        """
-        if dst == BS and not (self.prob.goal_mask[o] & ARM_BIT[arm]):
-            return self.RS
-        return self.RB[arm]
-
     def nominal(self, o: int, arm: int, dst: int) -> int:
         """The pose id of the nominal buffer pose of ``o`` set down by ``arm`` into class ``dst``."""
         return self.NOMINAL0 + 4 * o + 2 * arm + (1 if dst == BS else 0)
-
-    def take_region(self, w: int, arm: int) -> int:
-        """Where ``arm`` may pick an object resting at pose ``w``: the point, or the part of the region it reaches."""
-        if w < 2 * self.n or w >= self.NOMINAL0 or w == self.RB[arm] or w == self.RS:
-            return w
-        return self.RS  # the other arm's region, seen from this arm: the shared strip
 
     def target(self, m: Move) -> int:
         """The pose id where move ``m`` sets its object down (a goal, or a nominal buffer pose)."""
@@ -510,10 +495,13 @@ class FcModel:
         the handoff point, so a buffer set-down rarely lowers the bound on the
         travel after it. ``check`` is called once per arm and object (a budget's
         time check).
+
+        The goals of :meth:`barred` are left out of the candidates.
         """
         n, D, gmask = self.n, self.D, self.prob.goal_mask
-        targets = [self.HAND, self.RB[0], self.RB[1], self.RS]
+        targets = [self.HAND, self.RB[0], self.RB[1], self.RS]  # the regions: for a coarser visit()
         cands = {}
+        lend = 0.0
         for arm in (0, 1):
             goals = [j for j in range(n) if gmask[j] & ARM_BIT[arm]]
             for o in range(n):
@@ -522,21 +510,53 @@ class FcModel:
                     near = [(D[n + j][tgt], j) for j in goals if j != o]
                     if self.any_crossing:
                         near.append((D[self.HAND][tgt], -1))
-                    cands[(arm, o, tgt)] = tuple(sorted(near))
-        self.lend = max((near[0][0] for near in cands.values() if near), default=0.0)
+                    near.sort()
+                    if near:
+                        lend = max(lend, near[0][0])  # before the start's barred goals: lend as it was
+                    barred = self.barred(o, tgt)
+                    cands[(arm, o, tgt)] = tuple((d, j) for d, j in near if j not in barred)
+        self.lend = lend
         regions = (self.RB[0], self.RS), (self.RB[1], self.RS)
         self._entry = {
             (arm, o, tgt): (min(D[r][tgt] + self.lend for r in regions[arm]), near)
             for (arm, o, tgt), near in cands.items()
         }
 
+    def barred(self, o: int, tgt: int) -> tuple[int, ...]:
+        """The goals where an arm cannot be just before it travels to pose ``tgt`` to pick object ``o``.
+
+        For ``o``'s start (``tgt == o``, o's first pick) the goals that o's
+        start blocks: a place onto such a goal j starts after o's lift
+        (:meth:`commit` waits for it), so the action that leaves an arm at j
+        ends after o's pick has begun and cannot be the one before it; none
+        for the other targets. With ordered goals a start often overlaps the
+        goal it blocks (closer than ``2 r``), the next goal a grid step away.
+
+        >>> from cdar.catalog import load_instance_file
+        >>> inst = load_instance_file("fig2_left")
+        >>> model = FcModel(inst, FCParams().resolve(inst))
+        >>> model.barred(0, 0) == model.prob.blocking[0], model.barred(0, model.HAND)
+        (True, ())
+        """
+        return self.prob.blocking[o] if tgt == o else ()
+
+    def visit(self, o: int, arm: int, dst: int) -> int:
+        """The pose id where the bound charges a future buffer visit of ``o`` set down by ``arm`` into ``dst``.
+
+        The nominal pose, where :meth:`commit` sets the object down: the
+        bound is a bound of the search's model (see the module docstring,
+        "Buffers"). A buffer region's pose id (``RB[k]``, ``RS``) holding
+        that pose would give a weaker bound, also admissible.
+        """
+        return self.nominal(o, arm, dst)
+
     def _object_paths(self, o: int, st: int, w: int) -> tuple[Any, ...]:
         """The ways object ``o`` (status ``st`` at pose ``w``) can still reach its goal in the repertoire.
 
         Each path is a tuple of *parts* ``(arm, work, entry_target, entry, ret, buffer)``:
         one arm's share of one move, ``work`` its fixed durations plus the
-        carry time (to or from a future buffer: from the nearest point of its
-        region; minus ``lend`` for a buffer set-down), ``entry_target`` the
+        carry time (to or from a future buffer: its nominal pose, where
+        :meth:`commit` sets it down; minus ``lend`` for a buffer set-down), ``entry_target`` the
         pose its empty travel goes to, ``entry`` the least such travel from
         where a future action may leave the arm, ``ret``
         the time back to that arm's rest from where the part leaves the arm
@@ -566,16 +586,14 @@ class FcModel:
                 buffer,
             )
 
-        def finals(status: int, pose: int) -> list[tuple[Any, ...]]:
+        def finals(status: int, p: int) -> list[tuple[Any, ...]]:
             smask, gmask = prob.status_mask(o, status), prob.goal_mask[o]
             out: list[tuple[Any, ...]] = []
             for j in (0, 1):
                 if smask & gmask & ARM_BIT[j]:
-                    p = self.take_region(pose, j)
                     out.append((part(j, tg + D[p][goal] + tr, p, goal, False),))
             if not smask & gmask:
                 giver = 0 if smask & ARM_BIT[0] else 1
-                p = self.take_region(pose, giver)
                 out.append(
                     (
                         part(giver, tg + D[p][HAND] + th, p, HAND, False),
@@ -597,13 +615,13 @@ class FcModel:
                     cls = BS
                 else:
                     continue
-                reg = self.region(o, k, cls)
+                reg = self.visit(o, k, cls)
                 first = part(k, tg + D[w][reg] + tr, w, reg, True)
                 paths += [(first,) + f for f in finals(cls, reg)]
             if crossing:
                 giver = 0 if smask & ARM_BIT[0] else 1
                 recv = 1 - giver
-                reg = self.RB[recv]
+                reg = self.visit(o, recv, BUFFER_OF_ARM[recv])
                 first = (
                     part(giver, tg + D[w][HAND] + th, w, HAND, False),
                     part(recv, th + D[HAND][reg] + tr, HAND, reg, True),
@@ -773,13 +791,13 @@ class FcModel:
           of the larger arm share``.
 
         Admissible, i.e. at most the FC makespan T (buffer poses at their
-        nominal points, or anywhere in their regions) of every completion:
+        nominal points, as :meth:`commit` times them) of every completion:
         after ``t_k`` arm k works through its actions, each an empty travel,
         fixed durations, a carry and waits (>= 0), then returns to rest, so
         ``T >= t_k + busy_k + return_k``. Every object follows one of its paths,
         whose parts bound its actions' durations and carries from below
-        (straight lines at speed s are the fastest moves; a nominal buffer pose
-        lies in its region). The travel before an action starts where the
+        (straight lines at speed s are the fastest moves; a buffer visit goes
+        to the object's nominal pose, which lies in its region). The travel before an action starts where the
         arm's previous action ended: the arm's current pose (counted exactly,
         ``first``), a goal, the handoff point, or a buffer set-down U, after
         which the travel is at least the part's entry bound minus ``lend``;
@@ -1261,7 +1279,7 @@ def fchs_schedule(
 
     ``stats``: ``expanded``, ``generated``, ``pruned``, ``h_start`` (f at the
     start: a lower bound on the FC makespan of every plan of the repertoire,
-    buffer poses anywhere in their regions), ``lower_bound`` (the search's
+    buffer travel to nominal poses), ``lower_bound`` (the search's
     proven bound on the model's optimum, :func:`fchs_search`),
     ``schedule_fc`` (the schedule's FC makespan, buffer travel to nominal
     poses), ``schedule_moves``, ``schedule_buffer_moves``. ``below`` and
