@@ -156,7 +156,15 @@ from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
-from cdar.planners.lazy import FALLBACK_WEIGHT, INCUMBENT_WEIGHT, LazyPlanner, Schedule, plan_lazily
+from cdar.planners.lazy import (
+    FALLBACK_WEIGHT,
+    IMPROVE_CAP,
+    IMPROVE_WEIGHT,
+    INCUMBENT_WEIGHT,
+    LazyPlanner,
+    Schedule,
+    plan_lazily,
+)
 from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
@@ -1404,13 +1412,20 @@ class FchsPlanner(LazyPlanner):
         of the least f, and when the bound is more than ``W - 1`` below the
         optimum no goal is in reach until the search has raised it that far;
         the incumbent of the first round lets the search settle at the time
-        limit (:func:`fchs_search`) with a plan and its proven factor.
+        limit (:func:`fchs_search`) with a plan and its proven factor. The
+        anytime mode's round of :data:`~cdar.planners.lazy.IMPROVE_WEIGHT` is
+        capped as the exact mode's is (:data:`~cdar.planners.lazy.IMPROVE_CAP`
+        queue entries) and always run (:meth:`_skip`).
 
         >>> FchsPlanner(weight=1.1).rounds(), FchsPlanner(weight=1.5).rounds()
         ([(1.25, None), (1.1, None)], [(1.5, None)])
+        >>> FchsPlanner(anytime=True).rounds()
+        [(2.0, None), (1.5, None), (1.25, None), (1.1, 20000), (1.0, None)]
         """
         rounds = super().rounds()
-        if not self.anytime and 1.0 < self.weight < INCUMBENT_WEIGHT:
+        if self.anytime:
+            return [(w, IMPROVE_CAP if w == IMPROVE_WEIGHT else cap) for w, cap in rounds]
+        if 1.0 < self.weight < INCUMBENT_WEIGHT:
             return [(INCUMBENT_WEIGHT, None), *rounds]
         return rounds
 
@@ -1425,8 +1440,13 @@ class FchsPlanner(LazyPlanner):
         its round of 1.1, capped, whose better incumbent lets the exact
         search prune more (without it, 3 of 11 instances at n = 10 that had
         finished within 60 s did not); the mode ``weight=W`` keeps its round
-        of W: its plan is to be within W.
+        of W: its plan is to be within W. The anytime mode keeps that capped
+        round of 1.1 too: with the bound of :meth:`FcModel.lower_bound` it
+        ends within its cap with a plan within 1.1 of the bound more often
+        than not, a better incumbent than the rounds above it leave.
         """
+        if weight == IMPROVE_WEIGHT:
+            return False
         return self.anytime and weight > 1.0 and lower is not None and weight * lower < best
 
     def scheduler(self, weight: float) -> FchsScheduler:
