@@ -46,7 +46,7 @@ def spending(model: FcModel, commits: list) -> dict:
     buffers = 0
     for c in commits:
         t, pos, where = state.t, state.pos, state.where
-        for m, (lift, ex0, _ex1, place0, end) in zip(c.moves, c.events):
+        for m, (lift, ex0, _ex1, place0, _end) in zip(c.moves, c.events):
             giver, p, q = m.arms[0], where[m.object], model.target(m)
             travel = D[pos[giver]][p]
             out["empty"] += travel
@@ -94,11 +94,13 @@ def main() -> None:
     for seed in args.seeds:
         r = run(args.n, seed, args.time_limit)
         best = r.get("schedule_fc", math.nan)
+        if r["finished"]:
+            reached = f"optimum {best:.3f}, root/optimum"
+        else:
+            reached = f"best {best:.3f} proved >= {r.get('lower_bound', math.nan):.3f}, root/best"
         line = (
-            f"seed {seed}: root {r['root']:.3f}, "
-            + (f"optimum {best:.3f}" if r["finished"] else f"best {best:.3f} proved >= {r.get('lower_bound', math.nan):.3f}")
-            + f", root/{'optimum' if r['finished'] else 'best'} {r['root'] / best:.4f}, {r.get('expanded', 0)} expanded, "
-            f"{r['cpu']:.1f} s CPU"
+            f"seed {seed}: root {r['root']:.3f}, {reached} {r['root'] / best:.4f}, "
+            f"{r.get('expanded', 0)} expanded, {r['cpu']:.1f} s CPU"
         )
         if "empty" in r:
             line += (

@@ -65,8 +65,8 @@ Buffers (charged at a nominal pose)
     bounds it in the same model: an object's own buffer visit is charged at
     its nominal pose, and only the travel after a buffer set-down of an
     object not yet known is bounded from the region (which holds every
-    nominal pose of it). After the search the schedule is relabelled to integer *rank*
-    times, buffers are allocated lazily (:func:`~cdar.planners.lazy.plan_lazily`)
+    nominal pose of it). After the search the schedule is relabelled to
+    integer *rank* times, buffers are allocated lazily (:func:`~cdar.planners.lazy.plan_lazily`)
     and the concrete plan is re-timed with :func:`cdar.timing.fc_schedule`.
     Without buffer moves the schedule's FC makespan is exactly
     ``fc_schedule``'s.
@@ -520,7 +520,7 @@ class FcModel:
                         near.append((D[self.HAND][tgt], -1))
                     near.sort()
                     if near:
-                        lend = max(lend, near[0][0])  # before the start's barred goals: lend as it was
+                        lend = max(lend, near[0][0])  # over every goal: barring one raises entries, not lend
                     barred = self.barred(o, tgt)
                     cands[(arm, o, tgt)] = tuple((d, j) for d, j in near if j not in barred)
         self.lend = lend
@@ -564,8 +564,8 @@ class FcModel:
         Each path is a tuple of *parts* ``(arm, work, entry_target, entry, ret, buffer)``:
         one arm's share of one move, ``work`` its fixed durations plus the
         carry time (to or from a future buffer: its nominal pose, where
-        :meth:`commit` sets it down; minus ``lend`` for a buffer set-down), ``entry_target`` the
-        pose its empty travel goes to, ``entry`` the least such travel from
+        :meth:`commit` sets it down; minus ``lend`` for a buffer set-down),
+        ``entry_target`` the pose its empty travel goes to, ``entry`` the least such travel from
         where a future action may leave the arm, ``ret``
         the time back to that arm's rest from where the part leaves the arm
         (plus ``lend`` after a buffer set-down), ``buffer`` whether the part
@@ -805,8 +805,8 @@ class FcModel:
         ``T >= t_k + busy_k + return_k``. Every object follows one of its paths,
         whose parts bound its actions' durations and carries from below
         (straight lines at speed s are the fastest moves; a buffer visit goes
-        to the object's nominal pose, which lies in its region). The travel before an action starts where the
-        arm's previous action ended: the arm's current pose (counted exactly,
+        to the object's nominal pose, which lies in its region). The travel
+        before an action starts where the arm's previous action ended: the arm's current pose (counted exactly,
         ``first``), a goal, the handoff point, or a buffer set-down U, after
         which the travel is at least the part's entry bound minus ``lend``;
         U's own part is counted with ``lend`` subtracted, and U is followed by
