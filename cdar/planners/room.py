@@ -437,9 +437,9 @@ class BufferRoom:
         # set of them that admits no choice of poses now never will. At the step's start the objects
         # leaving a buffer rest beside the others, whose sets shrank by the goals this step fills
         # (at its end the entering ones rest beside them: resting_ok).
-        if changed and leaving and not self._apart({i: out[i] for i in changed}, {**out, **leaving}):
-            return None
         diff = {i: out[i] for i in changed}
+        if diff and leaving and not self._apart(diff, {**out, **leaving}):
+            return None
         if entering:
             occ = self.occupied(nxt)
             region = self.region

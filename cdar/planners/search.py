@@ -224,12 +224,6 @@ def astar(
             entries = front.get(statuses)
             if entries is None:
                 front[statuses] = [(g, ms)]
-            elif len(ms) == 1:
-                b = ms[0]
-                for g0, m0 in entries:
-                    if g0 <= g and m0[0] & b == b:
-                        return None
-                entries.append((g, ms))
             else:
                 for g0, m0 in entries:
                     if g0 <= g:
