@@ -175,10 +175,29 @@ def test_claims_refuse_an_experiment_of_two_code_versions(figure_sweeps, tmp_pat
     assert proc.stderr.startswith("error: ") and "2 versions of the code" in proc.stderr
 
 
+@pytest.mark.slow
+def test_the_executions_report_counts_each_point_and_lists_every_failed_execution(figure_sweeps, tmp_path, capsys):
+    df = pd.read_parquet(figure_sweeps["fig11"])
+    # one executed plan turned into a failed execution, with the executor's message
+    i = df.index[(df.status == "success") & (df.exec_success == True)][0]  # noqa: E712
+    df.loc[i, ["exec_success", "exec_message"]] = [False, "1 object(s) off goal by more than 5 mm (object 3: 7.0 mm)"]
+    table = tmp_path / "fig11.parquet"
+    df.to_parquet(table)
+    run_notebook("executions", table, tmp_path, capsys)
+    points = pd.read_csv(tmp_path / "fig11_small_executions.csv")
+    assert points.jobs.sum() == len(df) and points.valid.sum() == (df.status == "success").sum()
+    assert points.exec_failed.sum() == 1 and (points.executed + points.exec_failed == points.valid).all()
+    text = (tmp_path / "fig11_small_executions.md").read_text()
+    row = df.loc[i]
+    assert f"seed {row.seed}: 1 object(s) off goal by more than 5 mm (object 3: 7.0 mm)" in text
+    executed = int((df.exec_success == True).sum())  # noqa: E712
+    assert f"{(df.status == 'success').sum()} valid plans, {executed} executed" in text
+
+
 def test_notebooks_are_jupytext_percent_files_with_a_parameters_cell():
     import jupytext  # the analysis extra, pulled by the test extra: a missing one must fail, not skip
 
-    for name in [*NOTEBOOKS, "claims", "bench_fchs", "durations"]:
+    for name in [*NOTEBOOKS, "claims", "bench_fchs", "durations", "executions"]:
         nb = jupytext.read(REPO / "analysis" / f"{name}.py")
         tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1 and "RESULTS" in tagged[0].source and "OUT" in tagged[0].source

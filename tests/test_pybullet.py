@@ -15,7 +15,7 @@ from cdar.executors import PlanRefused, get_executor, result_columns, ur5e
 from cdar.executors.kinematic import KinematicExecutor
 from cdar.executors.pybullet_exec import PybulletExecutor
 from cdar.executors.pybullet_sim.sim import _Sim
-from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT, _Op
 from cdar.model import Instance, arm_mounts, rest_points, strip_reach
 from cdar.plan import Action, Plan
 
@@ -300,6 +300,41 @@ def test_objects_set_down_a_fraction_of_a_mm_from_a_neighbour_do_not_push_it(pla
     assert res.success, res.message
     assert max(res.pose_errors) < 0.005
     assert not [t for t in res.meta["touches"] if " held by " not in t["by"]]  # no arm touched a resting object
+
+
+def test_a_descent_after_a_retreat_beside_the_table_goes_straight_down():
+    """An arm that yielded back beside the table (rho = 1) resumes with a joint-space move to carry
+    height above its target; the descent after it is sampled like any other, so the tool stays on
+    the vertical line (interpolating the joints from carry height to the target in one step strayed
+    8 mm sideways and pushed a neighbour: fig11's n = 10, D = 0.3, seed 5 under MCHS)."""
+    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [[0.3, 0.3]], [[0.3, 0.3]])
+    sim = _Sim(PybulletExecutor(), inst, Plan("steps", ()))
+    try:
+        sim.build()
+        arm = sim.arms[1]
+        beside = np.array([0.77, 0.55, 0.3])  # off the table, where a retreat towards rest ends
+        arm.q = sim._ik(arm, beside, arm.q, "test")
+        target = np.array([0.5345, 0.2853, 0.062])
+        arm.ops = [_Op("move", 0, "descend", target=lambda: target, low=True)]
+        sim._plan_move(arm, target, "descend", via_high=True)
+        tools = [sim._tool(arm, sim._q_at(arm, t)) for t in np.linspace(0.0, arm.times[-1], 400)]
+        low = [pt for pt in tools if pt[2] < CARRY_HEIGHT - 0.005]
+        assert low and max(np.hypot(pt[0] - target[0], pt[1] - target[1]) for pt in low) < 0.001
+        assert np.linalg.norm(tools[-1] - target) < 0.001
+    finally:
+        sim.close()
+
+
+@pytest.mark.slow
+def test_a_plan_whose_arm_resumes_a_set_down_from_beside_the_table_executes():
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.3, overlap=1.0, seed=5)
+    plan = get_planner("mchs")(time_limit=60).solve(inst).plan
+    res = PybulletExecutor().execute(inst, plan)
+    assert res.success, res.message
+    assert not [t for t in res.meta["touches"] if t["depth"] > 0.001]
 
 
 def test_what_touched_a_resting_object_is_named_with_its_action():

@@ -52,38 +52,34 @@ class _Motion:
         """Joint path and times of a straight tool-point line from where ``arm`` is to ``target``."""
         start = self._tool(arm, arm.q)
         W, H = self.inst.width, self.inst.height
-        if not all(0.0 <= pt[0] <= W and 0.0 <= pt[1] <= H for pt in (start, target)):
-            # To or from the rest pose beside the table: a joint-space move (a straight line could pass
-            # the base axis, where the tool cannot point down); both ends are above carry height.
-            what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label
-            if via_high and target[2] < CARRY_HEIGHT:
-                above = np.array([target[0], target[1], CARRY_HEIGHT])
-                q1 = self._ik(arm, above, arm.q, what)
-                q2 = self._ik(arm, target, q1, what)
-                self._set_path(arm, np.array([arm.q, q1, q2]), np.array([start, above, target]))
-            else:
-                q1 = self._ik(arm, target, arm.q, what)
-                self._set_path(arm, np.array([arm.q, q1]), np.array([start, target]))
-            return
-        points = []
+        what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label
+        qs, pts = [arm.q.copy()], [start]
         if via_high:  # back to carry height above the target first (after a yield)
             above = np.array([target[0], target[1], max(CARRY_HEIGHT, target[2])])
             lift = np.array([start[0], start[1], max(CARRY_HEIGHT, start[2])])
             legs = [(start, lift), (lift, above), (above, target)]
         else:
             legs = [(start, target)]
+        if not all(0.0 <= pt[0] <= W and 0.0 <= pt[1] <= H for pt in (start, target)):
+            # To or from the rest pose beside the table (or a retreat towards it): a joint-space move
+            # (a straight line could pass the base axis, where the tool cannot point down), both of
+            # whose ends are above carry height; a descent after it is sampled like any other.
+            first = legs[1][1] if via_high else target
+            qs.append(self._ik(arm, first, arm.q, what))
+            pts.append(first)
+            legs = [(a, b) for a, b in legs[2:] if np.linalg.norm(b - a) > 0.0] if via_high else []
         # Near the objects (descents and ascents) the joint-space interpolation between waypoints must
         # not stray from the vertical line: a held object set down beside a neighbour clears it by mm.
         spacing = LOW_WAYPOINT_SPACING if arm.op is not None and arm.op.low else WAYPOINT_SPACING
+        points = []
         for a, b in legs:
             n = max(1, int(math.ceil(np.linalg.norm(b - a) / spacing)))
             points += [a + (b - a) * (j / n) for j in range(1, n + 1)]
-        qs, q = [arm.q.copy()], arm.q.copy()
-        what = f"{label} of action {arm.op.action}" if arm.op and arm.op.action is not None else label
+        q = qs[-1]
         for pt in points:
             q = self._ik(arm, pt, q, what)
             qs.append(q)
-        self._set_path(arm, np.array(qs), np.array([start] + points))
+        self._set_path(arm, np.array(qs), np.array(pts + points))
 
     def _set_path(self, arm: _Arm, qs: np.ndarray, pts: Optional[np.ndarray]) -> None:
         dq = np.abs(np.diff(qs, axis=0)).max(axis=1) / self.ex.joint_speed if len(qs) > 1 else np.zeros(0)
