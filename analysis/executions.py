@@ -19,7 +19,8 @@
 # carried out (every object within its tolerance of the goal, none knocked over), the largest
 # final pose error, and the wall time the jobs took. Then every valid plan whose execution failed,
 # with the executor's message (for PyBullet: the object, the action, its displacement and what
-# touched it), and every job that ended without a plan.
+# touched it), and every job that ended without a plan. `realtime` is the executor's speed:
+# simulated seconds per wall second (median over the point's executions).
 # Run as a script: `python analysis/executions.py RESULTS OUT_DIR`. Writes `<experiment>_executions.md`
 # and `<experiment>_executions.csv`.
 
@@ -52,6 +53,7 @@ df = df.assign(
     executed=df["exec_success"] == True,  # noqa: E712 - a nullable column
 )
 df["exec_failed"] = df.planned & df["exec_success"].notna() & ~df.executed
+df["speed"] = (df.exec_time / df.exec_wall_time).where(df.executed)  # simulated seconds per wall second
 print(f"{EXPERIMENT}: {len(df)} jobs, executor {executors}, code {revisions}")
 
 
@@ -71,6 +73,8 @@ points = (
         exec_failed=("exec_failed", "sum"),
         max_error_mm=("max_pose_error", lambda s: round(1000 * s.max(), 2) if s.notna().any() else None),
         plan_wall_s=("plan_time", lambda s: round(s.sum(), 1)),
+        exec_wall_s=("exec_wall_time", lambda s: round(s.sum(), 1)),
+        realtime=("speed", lambda s: round(s.median(), 1) if s.notna().any() else None),
         job_wall_s=("wall_time", lambda s: round(s.sum(), 1)),
     )
     .reset_index()
@@ -110,7 +114,8 @@ text = "\n\n".join(
         summary,
         "Per point: jobs; valid plans; timeouts; other statuses (failure, error, interrupted); valid plans "
         "executed; executions failed; largest final pose error of the executed plans (mm); wall time of "
-        "planning and of the whole jobs, summed over the point's jobs (s).",
+        "planning, of execution and of the whole jobs, summed over the point's jobs (s); realtime: the "
+        "executions' simulated time over their wall time (median, on the loaded machine).",
         F.markdown_table(points),
         "Executions that failed:\n\n" + ("\n".join(failures) or "none"),
         "Jobs without a plan:\n\n" + ("\n".join(no_plan) or "none"),
