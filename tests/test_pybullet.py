@@ -18,6 +18,7 @@ from cdar.executors.pybullet_sim.sim import _Sim
 from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, HANDOFF_HEIGHT, _Op
 from cdar.model import Instance, arm_mounts, rest_points, strip_reach
 from cdar.plan import Action, Plan
+from cdar.timing import FCParams, fc_makespan
 
 pytestmark = pytest.mark.pybullet
 
@@ -335,6 +336,22 @@ def test_a_plan_whose_arm_resumes_a_set_down_from_beside_the_table_executes():
     res = PybulletExecutor().execute(inst, plan)
     assert res.success, res.message
     assert not [t for t in res.meta["touches"] if t["depth"] > 0.001]
+
+
+@pytest.mark.slow
+def test_an_arm_that_cannot_back_off_is_given_way_to_instead_of_both_waiting():
+    """rho = 0.8 on the 0.9 x 0.6 table (the arms beside the long edges), n = 10, D = 0.3, seed 14:
+    arm 0 yields just after a pick, and every way back closes the gap to arm 1, which stops short of
+    it; without the swap both waited until the simulated time limit (152 s)."""
+    from cdar.generators import random_instance
+    from cdar.planners import get_planner
+
+    inst = random_instance(n=10, density=0.3, overlap=0.8, seed=14, width=0.9, height=0.6)
+    plan = get_planner("mchs")(time_limit=60).solve(inst).plan
+    res = PybulletExecutor().execute(inst, plan)
+    assert res.success, res.message
+    assert res.execution_time < 2 * fc_makespan(inst, plan, FCParams())
+    assert res.conflict_proportion < 0.5
 
 
 def test_what_touched_a_resting_object_is_named_with_its_action():

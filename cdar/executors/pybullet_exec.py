@@ -73,7 +73,8 @@ there, until its next motion is clear by 1.5 margins, then resumes via its
 carry height (a giver yielding from the handoff pose takes the object along:
 the receiver's exchange waits until it is back). The arm with priority stops
 short of driving into a yielding arm that has not got out of the way yet
-(that wait counts as yielding too).
+(that wait counts as yielding too); stopped so for :data:`STALL` seconds
+(every way back of the yielding arm closes the gap), it gives way instead.
 During a handoff's approach and exchange, and for up to :data:`SEPARATION`
 seconds while the two arms move off it, the pair is not checked (the wrists
 are meant to be side by side there). No detours are attempted (``n_detours``

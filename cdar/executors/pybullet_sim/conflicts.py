@@ -10,7 +10,7 @@ from typing import Optional
 import numpy as np
 
 from cdar.executors import ur5e
-from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, SEPARATION, _Arm, _Op
+from cdar.executors.pybullet_sim.state import CARRY_HEIGHT, SEPARATION, STALL, _Arm, _Op
 
 
 class _Conflicts:
@@ -110,41 +110,7 @@ class _Conflicts:
             arm.paused = False
         yielder = next((a for a in self.arms if a.yielding), None)
         if yielder is not None:
-            other = self.arms[1 - yielder.k]
-            # Retreat only where it does not bring the arms closer: the joint-space way to rest
-            # can swing into the other arm; then the yielding arm waits where it is.
-            yielder.retreat_to = None
-            if now < self.ex.margin:
-                back = self._retreat_q(yielder, self.ex.lookahead / 3, peek=True)
-                if self._pair_distance(yielder, back, other.q) < now:
-                    # Straight up instead, if that opens the gap; else on towards rest all the same
-                    # (holding still could leave both arms waiting for each other).
-                    here = self._tool(yielder, yielder.q)
-                    up = here + np.array([0.0, 0.0, self.ex.tcp_speed * self.ex.lookahead / 3])
-                    q_up, res = ur5e.ik(self._to_base(yielder, up), yielder.q, yaw=-yielder.base_yaw)
-                    if res < self.ex.ik_tolerance and self._pair_distance(yielder, q_up, other.q) > now:
-                        yielder.retreat_to = q_up
-            if self._rank(other)[0] == 1:
-                # Safety stop: the arm with priority does not drive into the yielding one before
-                # it has got out of the way (it waits, which counts as yielding).
-                soon = self._q_at(other, other.t_move + self.ex.lookahead / 3)
-                if self._pair_distance(yielder, yielder.q, soon) < 0:
-                    other.paused = True
-            probe = self._resume_probe(yielder)
-            if (
-                self._distance(*((probe, self._ahead(other)) if yielder.k == 0 else (self._ahead(other), probe)))
-                > 1.5 * self.ex.margin
-                and now > 1.5 * self.ex.margin
-            ):
-                self._resume(yielder)
-            elif self._rank(other)[0] == 2 and (
-                self._in_handoff(other) is None or self._in_handoff(other) != self._in_handoff(yielder)
-            ):
-                # The way is blocked by an arm that is not moving (waiting, perhaps for this one,
-                # e.g. at the handoff pose for an object this arm has still to bring): it steps
-                # aside instead, so the two cannot wait for each other for ever.
-                self._resume(yielder)
-                self._start_yield(other)
+            self._yielding(yielder, now)
             return
         d = now
         for f in (1 / 3, 2 / 3, 1.0):  # the look-ahead window at three instants, not only its end
@@ -157,6 +123,56 @@ class _Conflicts:
         if self._rank(loser)[0] == 0:  # both gripping: nothing can move (rare); let physics be
             return
         self._start_yield(loser)
+
+    def _yielding(self, yielder: _Arm, now: float) -> None:
+        """One conflict check while ``yielder`` gives way (``now``: the arms' distance): how it backs
+        off, whether the arm with priority stops short of it, and whether it resumes."""
+        other = self.arms[1 - yielder.k]
+        # Retreat only where it does not bring the arms closer: the joint-space way to rest
+        # can swing into the other arm; then the yielding arm waits where it is.
+        yielder.retreat_to = None
+        if now < self.ex.margin:
+            back = self._retreat_q(yielder, self.ex.lookahead / 3, peek=True)
+            if self._pair_distance(yielder, back, other.q) < now:
+                # Straight up instead, if that opens the gap; else on towards rest all the same
+                # (holding still could leave both arms waiting for each other).
+                here = self._tool(yielder, yielder.q)
+                up = here + np.array([0.0, 0.0, self.ex.tcp_speed * self.ex.lookahead / 3])
+                q_up, res = ur5e.ik(self._to_base(yielder, up), yielder.q, yaw=-yielder.base_yaw)
+                if res < self.ex.ik_tolerance and self._pair_distance(yielder, q_up, other.q) > now:
+                    yielder.retreat_to = q_up
+        if self._rank(other)[0] == 1:
+            # Safety stop: the arm with priority does not drive into the yielding one before
+            # it has got out of the way (it waits, which counts as yielding).
+            soon = self._q_at(other, other.t_move + self.ex.lookahead / 3)
+            if self._pair_distance(yielder, yielder.q, soon) < 0:
+                other.paused = True
+        if not other.paused:
+            other.paused_since = None
+        elif other.paused_since is None:
+            other.paused_since = self.t
+        if other.paused and self.t - other.paused_since > STALL:
+            # The yielding arm has not got out of the way in that time (every way back brings it
+            # closer, and straight up does not open the gap): the stopped arm gives way instead.
+            other.paused, other.paused_since = False, None
+            self._resume(yielder)
+            self._start_yield(other)
+            return
+        probe = self._resume_probe(yielder)
+        if (
+            self._distance(*((probe, self._ahead(other)) if yielder.k == 0 else (self._ahead(other), probe)))
+            > 1.5 * self.ex.margin
+            and now > 1.5 * self.ex.margin
+        ):
+            self._resume(yielder)
+        elif self._rank(other)[0] == 2 and (
+            self._in_handoff(other) is None or self._in_handoff(other) != self._in_handoff(yielder)
+        ):
+            # The way is blocked by an arm that is not moving (waiting, perhaps for this one,
+            # e.g. at the handoff pose for an object this arm has still to bring): it steps
+            # aside instead, so the two cannot wait for each other for ever.
+            self._resume(yielder)
+            self._start_yield(other)
 
     def _start_yield(self, arm: _Arm) -> None:
         other = self.arms[1 - arm.k]

@@ -20,6 +20,9 @@ HANDOFF_HEIGHT = 0.25
 REST_OFFSET = 0.25
 #: Longest time after an exchange in which the two arms move off without conflict checks (s).
 SEPARATION = 1.0
+#: Longest run of safety stops of the arm with priority before it gives way to the yielding arm that
+#: cannot get out of its way (s): a normal back-off clears in a fraction of a second.
+STALL = 1.0
 #: How far an object may lie from where the plan picks it before the pick is called off (m).
 PICK_SLACK = 0.02
 #: Every so many physics steps, objects slower than STILL_SPEED (m/s; 10x that in rad/s) are put to sleep.
@@ -80,6 +83,7 @@ class _Arm:
     ghost_object: int = -1  # the held object's stand-in in the collision-check world
     ghost_q: Optional[np.ndarray] = None  # the joints last sent to the collision-check world
     paused: bool = False  # safety stop until the next conflict check
+    paused_since: Optional[float] = None  # when its current run of safety stops began
     retreat_up: Optional[np.ndarray] = None  # yielding from low: the joints straight above first
     op_t0: float = 0.0  # when the current op started, and where the tool was
     op_p0: Optional[np.ndarray] = None
