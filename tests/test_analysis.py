@@ -184,6 +184,11 @@ def test_the_executions_report_counts_each_point_and_lists_every_failed_executio
     table = tmp_path / "fig11.parquet"
     df.to_parquet(table)
     run_notebook("executions", table, tmp_path, capsys)
+    from cdar.sweeps import figures as F
+
+    loaded = F.load(table)  # what every notebook reads: a failed execution has no execution time
+    assert pd.isna(loaded.loc[i, "exec_time"]) and pd.isna(loaded.loc[i, "conflict_proportion"])
+    assert loaded.loc[i, "exec_message"].startswith("1 object(s) off goal") and loaded.exec_time.notna().sum() > 0
     points = pd.read_csv(tmp_path / "fig11_small_executions.csv")
     assert points.jobs.sum() == len(df) and points.valid.sum() == (df.status == "success").sum()
     assert points.exec_failed.sum() == 1 and (points.executed + points.exec_failed == points.valid).all()

@@ -106,14 +106,43 @@ def script_args(*defaults: str) -> list[str]:
     return [*argv[: len(defaults)], *defaults[len(argv) :]]
 
 
+#: Execution columns that say how a plan was carried out, not how far its execution got: kept for a
+#: failed execution (its message and the pose errors name the failure).
+EXECUTION_EVIDENCE = ("exec_success", "exec_message", "max_pose_error", "exec_wall_time")
+
+
+def executed_only(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` with the execution metrics (execution time, busy, yielding and idle time, conflict
+    proportion, yields, detours) of every failed execution set to null: an execution that stalled or
+    left an object off its goal has no execution time to average.
+
+    >>> df = pd.DataFrame({"exec_success": [True, False], "exec_time": [20.0, 152.2], "max_pose_error": [0.0, 0.007]})
+    >>> executed_only(df)[["exec_time", "max_pose_error"]].to_dict("list")
+    {'exec_time': [20.0, nan], 'max_pose_error': [0.0, 0.007]}
+    """
+    from cdar.executors.base import RESULT_COLUMNS
+
+    if "exec_success" not in df:
+        return df
+    failed = df["exec_success"].notna() & (df["exec_success"] != True)  # noqa: E712 - a nullable column
+    if not failed.any():
+        return df
+    df = df.copy()
+    for name in RESULT_COLUMNS:
+        if name in df and name not in EXECUTION_EVIDENCE:
+            df[name] = df[name].where(~failed)
+    return df
+
+
 def load(path: str | Path) -> pd.DataFrame:
-    """A sweep table as a DataFrame (raises a one-line error for a path that is not one)."""
+    """A sweep table as a DataFrame, the metrics of failed executions null (:func:`executed_only`);
+    raises a one-line error for a path that is not one."""
     from cdar.sweeps.store import read_results
 
     table = read_results(path)
     if table is None:
         raise FileNotFoundError(f"no results table at {path}")
-    return table.to_pandas()
+    return executed_only(table.to_pandas())
 
 
 def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list[str]]:
