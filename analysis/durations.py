@@ -41,10 +41,7 @@ from cdar.sweeps.claims import pct
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 df = F.load(RESULTS)
-experiments = sorted(df.experiment.dropna().unique())
-if len(experiments) != 1:
-    raise SystemExit(f"error: {RESULTS} holds rows of {len(experiments)} experiments {experiments}; give one")
-EXPERIMENT = experiments[0]
+EXPERIMENT = F.one_experiment(df, RESULTS)
 TIMINGS = ["paper", "durations", "speed", "ur5e"]
 unknown = sorted(set(df.tag.unique()) - set(TIMINGS))
 if unknown:

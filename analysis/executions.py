@@ -38,10 +38,7 @@ from cdar.sweeps import figures as F
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 df = F.load(RESULTS)
-experiments = sorted(df.experiment.dropna().unique())
-if len(experiments) != 1:
-    raise SystemExit(f"error: {RESULTS} holds rows of {len(experiments)} experiments {experiments}; give one")
-EXPERIMENT = experiments[0]
+EXPERIMENT = F.one_experiment(df, RESULTS)
 executors = sorted(df.executor.dropna().unique())
 revisions = sorted(df.git_rev.dropna().unique())
 POINT = ["planner", "n", "density", "rho", "table"]
@@ -53,7 +50,7 @@ df = df.assign(
     executed=df["exec_success"] == True,  # noqa: E712 - a nullable column
 )
 df["exec_failed"] = df.planned & df["exec_success"].notna() & ~df.executed
-df["speed"] = (df.exec_time / df.exec_wall_time).where(df.executed)  # simulated seconds per wall second
+df["speed"] = df.exec_time / df.exec_wall_time  # simulated seconds per wall second (null unless executed)
 print(f"{EXPERIMENT}: {len(df)} jobs, executor {executors}, code {revisions}")
 
 

@@ -145,6 +145,19 @@ def load(path: str | Path) -> pd.DataFrame:
     return executed_only(table.to_pandas())
 
 
+def one_experiment(df: pd.DataFrame, source: str | Path) -> str:
+    """The name of the one experiment whose rows ``df`` (read from ``source``) holds; a notebook that
+    reads one experiment stops with a one-line ``error:`` (``SystemExit``) on a table of several.
+
+    >>> one_experiment(pd.DataFrame({"experiment": ["fig9", "fig9"]}), "t.parquet")
+    'fig9'
+    """
+    experiments = sorted(df.experiment.dropna().unique())
+    if len(experiments) != 1:
+        raise SystemExit(f"error: {source} holds rows of {len(experiments)} experiments {experiments}; give one")
+    return experiments[0]
+
+
 def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list[str]]:
     """(metrics the table has values of, metrics it lacks: no column, or all null)."""
     have, missing = [], []
