@@ -10,6 +10,7 @@ FCHS's optimality rests on.
 import math
 import random
 
+import numpy as np
 import pytest
 
 from cdar.catalog import load_instance_file
@@ -316,3 +317,56 @@ def test_a_weighted_search_on_a_larger_instance_settles_with_its_plan_and_factor
     result = FchsPlanner(time_limit=4, weight=1.02).solve(inst)
     assert result.success and validate_plan(inst, result.plan).ok
     assert result.stats["bound_factor"] is None or result.stats["bound_factor"] >= 1.0
+
+
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_a_beam_schedule_is_never_below_the_optimum_and_proves_only_the_root_bound(idx):
+    from cdar.planners.beam import beam_search
+    from cdar.planners.search import SearchCapReached
+
+    inst, best = TINY[idx], optimum(idx)
+    model = FcModel(inst, FC.resolve(inst), stay_weight=0.01)
+    for width in (1, 4, 64):
+        try:
+            commits, stats = beam_search(model, Budget(60.0, None), width)
+        except SearchCapReached:  # every node of a layer was a dead end: a narrow beam may give up
+            assert width < 64
+            continue
+        assert stats["schedule_fc"] >= best - 1e-9
+        assert stats["lower_bound"] == pytest.approx(min(stats["h_start"], stats["schedule_fc"]))
+        assert stats["lower_bound"] <= best + 1e-9
+        state = model.root()  # the commits replay to a goal state of that makespan
+        for c in commits:
+            state, _ = model.commit(state, c.moves)
+        assert model.is_goal(state) and model.makespan(state) == pytest.approx(stats["schedule_fc"])
+    with pytest.raises(SearchCapReached):  # nothing below the optimum exists; the beam says it gave up
+        beam_search(model, Budget(60.0, None), 64, below=best)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_beam_seed_gives_the_first_plan_and_the_rounds_only_improve_it(seed):
+    inst = random_instance(n=8, density=0.3, overlap=0.5, seed=seed)
+    beams = FchsPlanner(time_limit=60, beam_widths=(8,))
+    seed_only = beams._seed(inst, Budget(60.0, None), np.random.default_rng(0))
+    result = beams.solve(inst)
+    assert result.success and validate_plan(inst, result.plan).ok
+    assert result.stats["incumbent_source"] == "search"
+    if seed_only is not None:
+        assert result.stats["fc_makespan"] <= seed_only.stats["fc_makespan"] + 1e-9
+
+
+def test_a_weighted_mode_whose_beam_plan_is_already_within_the_weight_runs_no_round():
+    inst = random_instance(n=8, density=0.3, overlap=0.5, seed=0)
+    result = FchsPlanner(time_limit=60, weight=3.0).solve(inst)
+    assert result.success and result.stats["search_rounds"] == 0
+    assert result.stats["fc_lower_bound"] == pytest.approx(result.stats["h_start"])
+    assert 1.0 <= result.stats["bound_factor"] <= 3.0
+    without = FchsPlanner(time_limit=60, weight=3.0, beam_widths=()).solve(inst)
+    assert without.success and without.stats["search_rounds"] == 1
+
+
+def test_beam_widths_below_one_are_refused():
+    from cdar.errors import PlannerError
+
+    with pytest.raises(PlannerError, match="beam_widths"):
+        FchsPlanner(beam_widths=(16, 0))

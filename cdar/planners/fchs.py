@@ -104,7 +104,8 @@ Search, modes and certificates
     (:class:`FchsPlanner`) runs the lazy planners' rounds
     (:meth:`~cdar.planners.lazy.LazyPlanner.rounds`): exact, ``weight=W``,
     or ``anytime`` (seeded with the MCHS plan timed by ``fc_schedule``),
-    each round asked for a plan of FC makespan below the best so far; its
+    each round asked for a plan of FC makespan below the best so far, the
+    first one given by beam searches (:mod:`cdar.planners.beam`); its
     result carries ``fc_lower_bound`` (the largest bound a round proved),
     ``bound_factor`` and ``incumbent_source``. The bound speaks of the
     search's model: a plan whose buffers land nearer than their nominal
@@ -153,6 +154,7 @@ from cdar.planners.actions import (
     handoffs,
 )
 from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, register
+from cdar.planners.beam import beam_search
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
@@ -376,6 +378,10 @@ class FcModel:
     def makespan(self, state: FcState) -> float:
         """When both arms are back at rest if nothing more is committed (the FC makespan at a goal state)."""
         return float(max(state.t[k] + self.D[state.pos[k]][self.REST[k]] for k in (0, 1)))
+
+    def signature(self, state: FcState) -> tuple[Any, ...]:
+        """What two states must share to be compared by their times: arrangement, arm poses, wait restriction."""
+        return (state.statuses, state.where, state.pos, state.wait)
 
     def decider(self, state: FcState) -> int:
         """The arm that decides next: the one that waited, else the one free first (arm 0 on a tie)."""
@@ -1282,6 +1288,7 @@ def fchs_schedule(
     weight: float = 1.0,
     below: Optional[float] = None,
     cap: Optional[int] = None,
+    beam: Optional[int] = None,
 ) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
@@ -1291,10 +1298,15 @@ def fchs_schedule(
     proven bound on the model's optimum, :func:`fchs_search`),
     ``schedule_fc`` (the schedule's FC makespan, buffer travel to nominal
     poses), ``schedule_moves``, ``schedule_buffer_moves``. ``below`` and
-    ``cap``: :func:`fchs_search`.
+    ``cap``: :func:`fchs_search`. ``beam``: instead, the beam search of that
+    width (:func:`~cdar.planners.beam.beam_search`: no proof of quality,
+    ``lower_bound`` is the root's f; ``weight`` and ``cap`` unused).
     """
     model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget)
-    commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap)
+    if beam is not None:
+        commits, stats = beam_search(model, budget, beam, below=below)
+    else:
+        commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap)
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
     return moves, stats
@@ -1310,7 +1322,8 @@ class FchsScheduler:
     bound on the FC optimum of its model (seconds, not steps), and ``below``
     asks for a schedule of FC makespan below that many seconds. Its
     bounded-suboptimal variant (:meth:`fast`) is the search of weight at
-    least ``weight``.
+    least ``weight``. With ``beam`` it runs the beam search of that width
+    instead (a plan finder: its ``lower_bound`` is the root's f).
     """
 
     fc: FCParams
@@ -1319,6 +1332,7 @@ class FchsScheduler:
     weight: float = 1.0
     repairable: bool = False
     arms: tuple[Any, ...] = (0, 1)
+    beam: Optional[int] = None
 
     def __call__(
         self,
@@ -1330,17 +1344,35 @@ class FchsScheduler:
         cap: Optional[int] = None,
     ) -> Schedule:
         moves, stats = fchs_schedule(
-            instance, budget, self.fc, self.max_states, self.stay_weight, self.weight, below=below, cap=cap
+            instance,
+            budget,
+            self.fc,
+            self.max_states,
+            self.stay_weight,
+            self.weight,
+            below=below,
+            cap=cap,
+            beam=self.beam,
         )
         return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
     def fast(self, weight: float = FALLBACK_WEIGHT) -> "FchsScheduler":
-        return replace(self, weight=max(self.weight, weight))
+        return replace(self, weight=max(self.weight, weight), beam=None)
 
 
 #: Weight of the MCHS search whose plan, timed by ``fc_schedule``, seeds the anytime mode's incumbent,
 #: and the cap on its queue entries (it must leave the budget to FCHS).
 SEED_WEIGHT, SEED_CAP = 1.25, 20_000
+
+#: Widths of the beam searches that give FCHS its first incumbent, each below the plan of the one before
+#: (:meth:`FchsPlanner._seed`). Measured on the fig7 instances (rho = 0.5, D = 0.3): width 64 finds
+#: plans 4-10% above the root bound at n = 15 in under a second and 7-8% above it at n = 40 in 8-12 s,
+#: below the plans of a minute of best-first search at both sizes.
+BEAM_WIDTHS = (16, 64, 256)
+
+#: A wider beam runs only if its estimated cost (the last beam's, times the ratio of the widths) is at
+#: most this share of what is left of the budget: the rounds after it need the rest to prove a bound.
+BEAM_SHARE = 0.25
 
 
 @register
@@ -1362,6 +1394,9 @@ class FchsPlanner(LazyPlanner):
     the factor proved (``bound_factor``, then possibly above W); ``anytime``:
     decreasing weights down to exact, each below the best plan so far, which
     is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
+    Every mode first runs the beam searches of ``beam_widths`` (:meth:`_seed`),
+    whose plan takes the place of the incumbent rounds (:meth:`_skip`);
+    ``beam_widths=()`` leaves them out.
 
     Certificate (:meth:`_certify`): ``fc_lower_bound`` (seconds) is the
     largest bound a round proved on the optimum of FCHS's model (its
@@ -1381,6 +1416,7 @@ class FchsPlanner(LazyPlanner):
         fc: Optional[FCParams] = None,
         stay_weights: tuple[Any, ...] = STAY_WEIGHTS,
         mchs_seed: bool = True,
+        beam_widths: tuple[Any, ...] = BEAM_WIDTHS,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
@@ -1394,6 +1430,9 @@ class FchsPlanner(LazyPlanner):
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
         self.mchs_seed = bool(mchs_seed)
+        self.beam_widths = tuple(int(w) for w in beam_widths)
+        if any(w < 1 for w in self.beam_widths):
+            raise PlannerError(f"beam_widths must be widths >= 1, got {beam_widths!r}")
         if fc is None:
             fc = FCParams(
                 speed=speed,
@@ -1430,23 +1469,33 @@ class FchsPlanner(LazyPlanner):
         return rounds
 
     def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
-        """Anytime mode: leave out a focal round whose reach (weight times the bound) is below the best plan.
+        """Whether to leave out the round of ``weight`` while a plan of FC makespan ``best`` is held.
 
-        Such a round (``weight > 1``) can end only with a plan within
-        ``weight`` of the bound, so below the best it must first raise the
-        bound, which the exact round, taking the least f first, does with
-        fewer expansions (measured at n = 15: one minute of the round of 1.1
-        raised the bound 1.7%, of the exact round 6.3%). The exact mode keeps
-        its round of 1.1, capped, whose better incumbent lets the exact
-        search prune more (without it, 3 of 11 instances at n = 10 that had
-        finished within 60 s did not); the mode ``weight=W`` keeps its round
-        of W: its plan is to be within W. The anytime mode keeps that capped
-        round of 1.1 too, for the plan it finds: at n = 15 (seeds 0-9, 60 s)
-        the anytime plans were 1.126 of their bound on average without it,
-        1.074 with it (the exact mode's, 1.054).
+        * The mode's own round of ``weight = W > 1`` runs unless the plan is
+          already proved within W (``best <= W * lower``).
+        * The capped round of :data:`~cdar.planners.lazy.IMPROVE_WEIGHT`
+          always runs: its better incumbent lets the exact search prune more
+          (without it, 3 of 11 instances at n = 10 that had finished within
+          60 s did not), and in the anytime mode it found the plans that
+          brought the mean factor at n = 15 from 1.126 to 1.074.
+        * With ``beam_widths``, the other rounds of ``weight > 1`` are left
+          out: they are there to find a first plan or a better one quickly,
+          which the beams of the seed do better (at n = 15 and 40, plans
+          below those of a minute of focal search within seconds).
+        * Without beams, the anytime mode leaves out a focal round whose
+          reach (weight times the bound) is below the best plan: it can end
+          only with a plan within ``weight`` of the bound, so below the best
+          it must first raise the bound, which the exact round, taking the
+          least f first, does with fewer expansions (measured at n = 15: one
+          minute of the round of 1.1 raised the bound 1.7%, of the exact
+          round 6.3%).
         """
+        if weight > 1.0 and weight == self.weight and not self.anytime:
+            return lower is not None and best <= weight * lower
         if weight == IMPROVE_WEIGHT:
             return False
+        if self.beam_widths:
+            return weight > 1.0
         return self.anytime and weight > 1.0 and lower is not None and weight * lower < best
 
     def scheduler(self, weight: float) -> FchsScheduler:
@@ -1461,15 +1510,18 @@ class FchsPlanner(LazyPlanner):
         cap: Optional[int],
         below: Optional[float],
         fallback: bool,
+        beam: Optional[int] = None,
     ) -> Outcome:
         """The search of ``weight`` with each stay weight in turn until its buffers are placed; the plan re-timed.
 
         Only the last stay weight's attempt may fall back (and only if
         ``fallback``). The outcome's ``fc_makespan`` is the re-timed plan's.
+        ``beam``: the beam search of that width instead of the best-first
+        search of ``weight``.
         """
         for attempt, stay_weight in enumerate(self.stay_weights, 1):
             last = attempt == len(self.stay_weights)
-            schedule = replace(self.scheduler(weight), stay_weight=stay_weight)
+            schedule = replace(self.scheduler(weight), stay_weight=stay_weight, beam=beam)
             outcome = plan_lazily(
                 instance,
                 schedule,
@@ -1493,6 +1545,50 @@ class FchsPlanner(LazyPlanner):
         return float(outcome.stats["fc_makespan"])
 
     def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
+        """The first incumbent: the MCHS seed (:meth:`_mchs_seed`), then beam searches below the best so far.
+
+        Each width of ``beam_widths`` in turn (:func:`~cdar.planners.beam.beam_search`
+        in FCHS's model, buffers placed lazily, the plan re-timed) asks for a
+        plan below the best; a wider beam runs only when its estimated cost
+        fits :data:`BEAM_SHARE` of the budget left (:func:`_beam_fits`). A
+        beam that reaches no plan, or whose buffers find no poses, leaves the
+        best as it was; at the time limit the best so far is kept (without
+        one the run times out). ``stats["generated"]`` counts the successors
+        of every search of the seed; ``stats["found_at"]`` is when the seed
+        first held a plan (seconds into the budget).
+        """
+        best = self._mchs_seed(instance, budget, rng)
+        generated = 0 if best is None else best.stats.get("generated") or 0
+        found_at = None if best is None else budget.elapsed
+        last: Optional[tuple[int, float, int]] = None  # the last beam's width, seconds and ticks
+        for width in self.beam_widths:
+            if last is not None and not _beam_fits(last, width, budget):
+                break
+            t0, n0 = budget.elapsed, budget.nodes
+            below = None if best is None else self._cost(best)
+            try:
+                out = self._round(instance, budget, rng, 1.0, None, below, False, beam=width)
+            except SearchCapReached as exc:  # no plan below the best in this beam
+                generated += exc.stats.get("generated") or 0
+                last = (width, budget.elapsed - t0, budget.nodes - n0)
+                continue
+            except BudgetExceeded as exc:
+                generated += exc.stats.get("generated") or 0
+                if best is None or exc.status != TIMEOUT:
+                    exc.stats["generated"] = generated
+                    raise
+                break
+            generated += out.stats.get("generated") or 0
+            last = (width, budget.elapsed - t0, budget.nodes - n0)
+            if out.plan is not None and (best is None or self._cost(out) < self._cost(best)):
+                best = out
+                found_at = budget.elapsed if found_at is None else found_at
+                best.stats["incumbent_source"] = "search"
+        if best is not None:
+            best.stats.update(generated=generated, found_at=found_at)
+        return best
+
+    def _mchs_seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
         """In the anytime mode with ``mchs_seed``: the MCHS plan (weight :data:`SEED_WEIGHT`), timed by ``fc_schedule``.
 
         None when that search reaches its cap (:data:`SEED_CAP`), fails or
@@ -1552,6 +1648,25 @@ class FchsPlanner(LazyPlanner):
         except (BudgetExceeded, NoPlanExists) as exc:
             exc.stats["fc_lower_bound"] = _fc_bound(exc.stats)
             raise
+
+
+def _beam_fits(last: tuple[int, float, int], width: int, budget: Budget) -> bool:
+    """Whether a beam of ``width`` fits :data:`BEAM_SHARE` of the budget left after ``last = (width, seconds, ticks)``.
+
+    Its cost is estimated as the last beam's times the ratio of the widths
+    (a layer's work grows with the width), in ticks against the node budget
+    when there is one (so a run with ``max_nodes`` decides the same on every
+    machine), and in seconds against the time left.
+
+    >>> _beam_fits((16, 1.0, 500), 64, Budget(60.0, started=0.0, clock=lambda: 10.0))
+    True
+    >>> _beam_fits((16, 4.0, 500), 64, Budget(60.0, started=0.0, clock=lambda: 10.0))
+    False
+    """
+    ratio = width / last[0]
+    if budget.max_nodes is not None:
+        return last[2] * ratio <= BEAM_SHARE * (budget.max_nodes - budget.nodes)
+    return last[1] * ratio <= BEAM_SHARE * budget.remaining
 
 
 def _fc_bound(stats: dict[Any, Any]) -> Optional[float]:

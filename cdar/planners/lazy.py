@@ -479,7 +479,11 @@ class LazyPlanner(Planner):
         return outcome.plan.makespan
 
     def _seed(self, instance: Instance, budget: Budget, rng: np.random.Generator) -> Optional[Outcome]:
-        """A first incumbent before the rounds (with ``stats["incumbent_source"]``), or None: none here."""
+        """A first incumbent before the rounds, or None: none here.
+
+        Its ``stats["incumbent_source"]`` names where it came from; ``stats["found_at"]``,
+        if given, is when it was first held (seconds into the budget), else the seed's end.
+        """
         return None
 
     def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
@@ -501,8 +505,12 @@ class LazyPlanner(Planner):
         """The best outcome of :meth:`rounds` on ``instance``, certified (``_plan``'s body)."""
         rng = np.random.default_rng(self.seed)
         best: Optional[Outcome] = self._seed(instance, budget, rng)
-        lower: Optional[float] = None
-        first_time: Optional[float] = None if best is None else budget.elapsed
+        # A seed found by a search of this planner's own model may carry that search's proven bound.
+        lower: Optional[float] = None if best is None else best.stats.get("model_lower_bound")
+        first_time: Optional[float] = None
+        if best is not None:
+            found = best.stats.pop("found_at", None)
+            first_time = budget.elapsed if found is None else float(found)
         rounds = 0
         generated = 0 if best is None else best.stats.get("generated") or 0  # by every search of the rounds
         for w, cap in self.rounds():
