@@ -274,7 +274,9 @@ def test_anytime_fchs_with_a_growing_node_budget_ends_at_the_optimum(idx):
     if not result.success:  # no buffer placement and no fall-back connection (the exact mode fails too)
         assert "bi-directional" in result.message and FchsPlanner(time_limit=60).solve(inst).status == "failure"
         return
-    assert lb == pytest.approx(best, rel=1e-9)  # the proof completed
+    # The proof completed: up to the optimum, or up to the plan itself where its buffers landed nearer
+    # than nominal and made it faster than the model's optimum (nothing below it exists in the model).
+    assert lb == pytest.approx(min(best, result.stats["fc_makespan"]), rel=1e-9)
     if result.stats["incumbent_source"] == "search" and result.metrics["buffer_moves"] == 0:
         assert result.stats["fc_makespan"] == pytest.approx(best, rel=1e-9)
 
@@ -370,3 +372,21 @@ def test_beam_widths_below_one_are_refused():
 
     with pytest.raises(PlannerError, match="beam_widths"):
         FchsPlanner(beam_widths=(16, 0))
+
+
+def test_a_forbidden_buffer_stay_is_never_committed_and_the_bound_ignores_it():
+    inst = random_instance(n=7, density=0.3, overlap=0.5, seed=3)
+    free = FcModel(inst, FC.resolve(inst))
+    stays = {(m.object, m.dst) for c in free.items(free.root()) for m in c if m.dst >= B0}
+    assert stays  # the instance's first commits include buffer moves
+    model = FcModel(inst, FC.resolve(inst), forbid=frozenset(stays))
+    for _, commit in model.successors(model.root()):
+        assert not any((m.object, m.dst) in stays for m in commit.moves)
+    assert model.lower_bound(model.root()) == free.lower_bound(free.root())
+
+
+def test_a_schedule_whose_buffer_finds_no_pose_is_repaired_instead_of_searched_again():
+    inst = random_instance(n=7, density=0.3, overlap=0.5, seed=3)
+    result = FchsPlanner(time_limit=60).solve(inst)
+    assert result.success and validate_plan(inst, result.plan).ok
+    assert result.stats["repairs"] >= 1 and not result.stats["fallback_used"]

@@ -77,9 +77,11 @@ Buffers (charged at a nominal pose)
     ties among plans with buffers (a plan without buffer moves is ranked by
     its FC makespan alone, so when FCHS returns one it is FC-optimal among
     buffer-free plans and every plan with buffers ranked ahead of it). When
-    the buffers of a schedule find no pose, FCHS searches again with the next
-    weight of :data:`STAY_WEIGHTS`; the last attempt hands over to the
-    bi-directional fall-back.
+    the buffers of a schedule find no pose, the lazy pipeline repairs it (the
+    search runs again without the stay that failed, ``forbid``); when the
+    repairs fail too, FCHS searches again with the next weight of
+    :data:`STAY_WEIGHTS`; the last attempt hands over to the bi-directional
+    fall-back.
 
 Ranks
     All event instants of the schedule (lifts, exchange starts and ends, and
@@ -285,6 +287,9 @@ class FcModel:
     region of arm k (its reach on the table) and ``2n + 5`` the shared strip.
     With a ``budget``, the set-up checks its time between rows of its tables
     and raises :class:`~cdar.planners.base.BudgetExceeded` when it runs out.
+    ``forbid``: ``(object, buffer class)`` pairs whose buffer moves no commit
+    makes (the lazy pipeline's repairs); the bound ignores it, which keeps it
+    admissible (fewer schedules can only be slower).
 
     >>> from cdar.catalog import load_instance_file
     >>> inst = load_instance_file("fig2_left")
@@ -301,6 +306,7 @@ class FcModel:
         prob: Optional[Problem] = None,
         stay_weight: float = 0.0,
         budget: Optional[Budget] = None,
+        forbid: frozenset[tuple[int, int]] = frozenset(),
     ):
         # The travel table has (6n + 6)^2 entries, about 2 s of Python at n = 300: longer than a
         # short time limit on its own, so the budget's time is checked before every row.
@@ -308,6 +314,7 @@ class FcModel:
         self.instance = instance
         self.fc = fc
         self.stay_weight = float(stay_weight)
+        self.forbid = frozenset(forbid)
         self.prob = prob if prob is not None else Problem.from_instance(instance)
         if len(self.prob.arms) != 2:
             raise ValueError("FCHS plans for two arms")
@@ -483,16 +490,25 @@ class FcModel:
         k = self.decider(state)
         other = 1 - k
         st = state.statuses
-        mine = arm_options(self.prob, st, k)
+        mine = self._allowed(arm_options(self.prob, st, k))
         excluded = state.wait[1] if state.wait is not None else ()
         out = [self.commit(state, (m,)) for m in mine if m not in excluded]
-        out += [self.commit(state, tuple(pair)) for pair in coordinated(self.prob, st)]
-        out += [self.commit(state, (m,)) for m in handoffs(self.prob, st)]
-        theirs = arm_options(self.prob, st, other)
+        pairs = coordinated(self.prob, st)
+        if self.forbid:
+            pairs = [pair for pair in pairs if len(self._allowed(pair)) == len(pair)]
+        out += [self.commit(state, tuple(pair)) for pair in pairs]
+        out += [self.commit(state, (m,)) for m in self._allowed(handoffs(self.prob, st))]
+        theirs = self._allowed(arm_options(self.prob, st, other))
         if theirs:
             wait = (k, frozenset(mine)) if mine else None
             out += [self.commit(state, (m,), wait) for m in theirs]
         return out
+
+    def _allowed(self, moves: Any) -> Any:
+        """``moves`` without the buffer moves that ``forbid`` names (``moves`` itself when it names none)."""
+        if not self.forbid:
+            return moves
+        return [m for m in moves if m.dst < B0 or (m.object, m.dst) not in self.forbid]
 
     # -- the bound -------------------------------------------------------------------
     def _init_entries(self, check: Callable[[], None] = _no_check) -> None:
@@ -1087,7 +1103,8 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     ``below``: only schedules of makespan below it are sought (successors
     with ``f >= below`` are not stored); when none exists the search raises
     :class:`~cdar.planners.base.NoPlanExists` (the model's optimum is at
-    least ``below``). ``cap``: at most that many nodes taken from the queue,
+    least ``below``), as it does when the model's ``forbid`` leaves no
+    schedule. ``cap``: at most that many nodes taken from the queue,
     else :class:`~cdar.planners.search.SearchCapReached`.
 
     A node is dropped when a node with the same arrangement, arm poses and
@@ -1252,6 +1269,8 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         }
     if below is not None:
         raise NoPlanExists(f"no schedule of the FC model below {below:g} s", counts())
+    if model.forbid:  # a repair's restriction left no schedule: the pipeline falls back from the first one
+        raise NoPlanExists("no schedule of the FC model without the forbidden buffer stays", counts())
     raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
 
@@ -1289,6 +1308,7 @@ def fchs_schedule(
     below: Optional[float] = None,
     cap: Optional[int] = None,
     beam: Optional[int] = None,
+    forbid: frozenset[tuple[int, int]] = frozenset(),
 ) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
@@ -1301,8 +1321,9 @@ def fchs_schedule(
     ``cap``: :func:`fchs_search`. ``beam``: instead, the beam search of that
     width (:func:`~cdar.planners.beam.beam_search`: no proof of quality,
     ``lower_bound`` is the root's f; ``weight`` and ``cap`` unused).
+    ``forbid``: :class:`FcModel`'s (a repair's forbidden buffer stays).
     """
-    model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget)
+    model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget, forbid=forbid)
     if beam is not None:
         commits, stats = beam_search(model, budget, beam, below=below)
     else:
@@ -1316,8 +1337,9 @@ def fchs_schedule(
 class FchsScheduler:
     """:func:`fchs_schedule` as a :class:`~cdar.planners.lazy.Scheduler` of the lazy pipeline.
 
-    It searches without buffer room or forbidden stays (``repairable`` is
-    False: the pipeline does not repair its schedules). Its length is the
+    It searches without buffer room, but honours the pipeline's forbidden
+    stays (``repairable``: a schedule whose buffers find no poses is
+    repaired by searching again without that stay). Its length is the
     number of rank instants; its ``lower_bound`` is the search's proven
     bound on the FC optimum of its model (seconds, not steps), and ``below``
     asks for a schedule of FC makespan below that many seconds. Its
@@ -1330,7 +1352,7 @@ class FchsScheduler:
     max_states: int = 2_000_000
     stay_weight: float = 0.0
     weight: float = 1.0
-    repairable: bool = False
+    repairable: bool = True
     arms: tuple[Any, ...] = (0, 1)
     beam: Optional[int] = None
 
@@ -1353,6 +1375,7 @@ class FchsScheduler:
             below=below,
             cap=cap,
             beam=self.beam,
+            forbid=forbid,
         )
         return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 

@@ -89,8 +89,8 @@ class Scheduler(Protocol):
     use; ``below`` asks for a schedule shorter than that many steps; ``cap``
     bounds the queue entries the search takes up (:class:`~cdar.planners.search.SearchCapReached`).
     A scheduler raises :class:`~cdar.planners.base.NoPlanExists` when its
-    model has no such schedule. ``repairable``: whether it honours ``room``
-    and ``forbid`` (else the pipeline does not repair). ``arms``: the arms
+    model has no such schedule. ``repairable``: whether it honours ``forbid``
+    (else the pipeline does not repair); a scheduler may ignore ``room``. ``arms``: the arms
     its schedules use (the fall-back's perturbations keep to them).
     """
 
