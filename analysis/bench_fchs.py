@@ -46,17 +46,7 @@ tables = [F.load(p) for p in (results, results.with_name("stale.parquet")) if p.
 df = pd.concat(tables, ignore_index=True).drop_duplicates("job_key", keep="first")
 
 
-def mode(row) -> str:
-    """The row's planner mode, as the figure labels it."""
-    if row["planner"] != "fchs":
-        return str(row["planner"])
-    if row["planner.anytime"]:
-        return "fchs anytime"
-    w = row["planner.weight"]
-    return "fchs exact" if w == 1 else f"fchs W={w:g}"
-
-
-df["mode"] = df.apply(mode, axis=1)
+df["mode"] = df.apply(F.planner_mode, axis=1)
 # A job run again by other code has a row of each: the latest run of each (mode, n, seed) counts.
 df = df.sort_values("created").drop_duplicates(["mode", "n", "seed"], keep="last")
 limit = df["planner.time_limit"].max()

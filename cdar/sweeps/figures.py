@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Iterable, Optional, Sequence
+from typing import Any, Iterable, Optional, Sequence
 
 import matplotlib
 import numpy as np
@@ -156,6 +156,22 @@ def one_experiment(df: pd.DataFrame, source: str | Path) -> str:
     if len(experiments) != 1:
         raise SystemExit(f"error: {source} holds rows of {len(experiments)} experiments {experiments}; give one")
     return experiments[0]
+
+
+def planner_mode(row: Any) -> str:
+    """A result row's planner, with FCHS named by its mode: ``fchs exact``, ``fchs W=1.1``, ``fchs anytime``.
+
+    >>> planner_mode({"planner": "fchs", "planner.anytime": False, "planner.weight": 1.1})
+    'fchs W=1.1'
+    >>> planner_mode({"planner": "mchs", "planner.anytime": True, "planner.weight": 1.0})
+    'mchs'
+    """
+    if row["planner"] != "fchs":
+        return str(row["planner"])
+    if row["planner.anytime"]:
+        return "fchs anytime"
+    w = row["planner.weight"]
+    return "fchs exact" if w == 1 else f"fchs W={w:g}"
 
 
 def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list[str]]:
