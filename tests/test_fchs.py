@@ -390,3 +390,22 @@ def test_a_schedule_whose_buffer_finds_no_pose_is_repaired_instead_of_searched_a
     result = FchsPlanner(time_limit=60).solve(inst)
     assert result.success and validate_plan(inst, result.plan).ok
     assert result.stats["repairs"] >= 1 and not result.stats["fallback_used"]
+
+
+@pytest.mark.parametrize("idx", range(0, len(TINY), 2))
+def test_a_search_that_accepts_an_incumbent_within_its_factor_stops_with_a_sound_bound(idx):
+    from cdar.planners.base import IncumbentProved
+
+    inst, best = TINY[idx], optimum(idx)
+    model = FcModel(inst, FC.resolve(inst))
+    with pytest.raises(IncumbentProved) as proved:  # an incumbent 5% above the optimum, accepted within 1.1
+        fchs_search(model, Budget(60.0, None), below=1.05 * best, accept=1.1)
+    lb = proved.value.stats["model_lower_bound"]
+    assert lb <= best + 1e-9 and 1.05 * best <= 1.1 * lb + 1e-9
+    # Without the factor the same search goes on to the optimum, below the incumbent.
+    _, stats = fchs_search(model, Budget(60.0, None), below=1.05 * best)
+    assert stats["schedule_fc"] == pytest.approx(best, rel=1e-9)
+    # A repair's model (forbidden stays) proves nothing about the whole model: it does not stop so.
+    restricted = FcModel(inst, FC.resolve(inst), forbid=frozenset({(-1, B0)}))
+    _, stats = fchs_search(restricted, Budget(60.0, None), below=1.05 * best, accept=1.1)
+    assert stats["schedule_fc"] == pytest.approx(best, rel=1e-9)

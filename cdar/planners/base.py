@@ -62,6 +62,18 @@ class NoPlanExists(Exception):
         self.stats = dict(stats or {})
 
 
+class IncumbentProved(Exception):
+    """Raised when a search asked for a plan below an incumbent has proved that incumbent within its factor.
+
+    ``stats["model_lower_bound"]`` is the bound proved on the model's optimum; the
+    incumbent's cost is at most the factor times it, so searching on is not needed.
+    """
+
+    def __init__(self, message: str, stats: Optional[dict[str, Any]] = None):
+        super().__init__(message)
+        self.stats = dict(stats or {})
+
+
 @dataclass
 class Budget:
     """A wall-clock limit (seconds) and a deterministic node limit.

@@ -155,7 +155,17 @@ from cdar.planners.actions import (
     coordinated,
     handoffs,
 )
-from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, register
+from cdar.planners.base import (
+    FAILURE,
+    SUCCESS,
+    TIMEOUT,
+    Budget,
+    BudgetExceeded,
+    IncumbentProved,
+    NoPlanExists,
+    Outcome,
+    register,
+)
 from cdar.planners.beam import beam_search
 from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
@@ -1065,6 +1075,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     weight: float = 1.0,
     below: Optional[float] = None,
     cap: Optional[int] = None,
+    accept: Optional[float] = None,
 ) -> tuple[Any, ...]:
     """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
 
@@ -1104,8 +1115,12 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     with ``f >= below`` are not stored); when none exists the search raises
     :class:`~cdar.planners.base.NoPlanExists` (the model's optimum is at
     least ``below``), as it does when the model's ``forbid`` leaves no
-    schedule. ``cap``: at most that many nodes taken from the queue,
-    else :class:`~cdar.planners.search.SearchCapReached`.
+    schedule. ``accept``: with ``below`` (an incumbent's makespan), the
+    search raises :class:`~cdar.planners.base.IncumbentProved` as soon as
+    ``below <= accept * L``: the incumbent is then proved within ``accept``
+    of the optimum (not with ``forbid``, whose bound is of a smaller model).
+    ``cap``: at most that many nodes taken from the queue, else
+    :class:`~cdar.planners.search.SearchCapReached`.
 
     A node is dropped when a node with the same arrangement, arm poses and
     wait restriction (or none) has every time no later (*dominance*: FC
@@ -1173,6 +1188,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         return max(h_start, bound) if bound < math.inf else h_start
 
     progress = budget.progress
+    accepting = accept is not None and below is not None and not model.forbid
     try:
         while heap or waiting:
             if w != 1.0:
@@ -1187,6 +1203,12 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             taken += 1
             if cap is not None and taken > cap:
                 raise SearchCapReached(f"search cap of {cap} queue entries reached")
+            if accepting and below is not None and accept is not None and below <= accept * proved() + tol:
+                lb = proved()
+                raise IncumbentProved(
+                    f"the incumbent of {below:g} s is within {accept:g} of the bound {lb:g} s",
+                    {**counts(), "lower_bound": lb, "model_lower_bound": lb},
+                )
             progress["f"] = fval[node]  # the heartbeat shows the f of the node taken (focal: not its key)
             state = states[node]
             closed[node] = True
@@ -1309,6 +1331,7 @@ def fchs_schedule(
     cap: Optional[int] = None,
     beam: Optional[int] = None,
     forbid: frozenset[tuple[int, int]] = frozenset(),
+    accept: Optional[float] = None,
 ) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
@@ -1321,13 +1344,14 @@ def fchs_schedule(
     ``cap``: :func:`fchs_search`. ``beam``: instead, the beam search of that
     width (:func:`~cdar.planners.beam.beam_search`: no proof of quality,
     ``lower_bound`` is the root's f; ``weight`` and ``cap`` unused).
-    ``forbid``: :class:`FcModel`'s (a repair's forbidden buffer stays).
+    ``forbid``: :class:`FcModel`'s (a repair's forbidden buffer stays);
+    ``accept``: :func:`fchs_search`'s.
     """
     model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget, forbid=forbid)
     if beam is not None:
         commits, stats = beam_search(model, budget, beam, below=below)
     else:
-        commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap)
+        commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap, accept=accept)
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
     return moves, stats
@@ -1345,7 +1369,8 @@ class FchsScheduler:
     asks for a schedule of FC makespan below that many seconds. Its
     bounded-suboptimal variant (:meth:`fast`) is the search of weight at
     least ``weight``. With ``beam`` it runs the beam search of that width
-    instead (a plan finder: its ``lower_bound`` is the root's f).
+    instead (a plan finder: its ``lower_bound`` is the root's f); ``accept``
+    is :func:`fchs_search`'s.
     """
 
     fc: FCParams
@@ -1355,6 +1380,7 @@ class FchsScheduler:
     repairable: bool = True
     arms: tuple[Any, ...] = (0, 1)
     beam: Optional[int] = None
+    accept: Optional[float] = None
 
     def __call__(
         self,
@@ -1376,6 +1402,7 @@ class FchsScheduler:
             cap=cap,
             beam=self.beam,
             forbid=forbid,
+            accept=self.accept,
         )
         return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
@@ -1477,16 +1504,24 @@ class FchsPlanner(LazyPlanner):
         limit (:func:`fchs_search`) with a plan and its proven factor. The
         anytime mode's round of :data:`~cdar.planners.lazy.IMPROVE_WEIGHT` is
         capped as the exact mode's is (:data:`~cdar.planners.lazy.IMPROVE_CAP`
-        queue entries) and always run (:meth:`_skip`).
+        queue entries) and always run (:meth:`_skip`). With beams, the mode
+        ``weight = W`` runs a focal round for a first plan only if the beams
+        found none, then the exact search below the best, which stops as soon
+        as the best is proved within W (``accept``, :meth:`scheduler`): it
+        raises the bound faster than focal search of W, which takes only
+        nodes within W of the least f (measured at n = 15: one minute raised
+        it 6.3% against 1.7% for the round of 1.1).
 
-        >>> FchsPlanner(weight=1.1).rounds(), FchsPlanner(weight=1.5).rounds()
-        ([(1.25, None), (1.1, None)], [(1.5, None)])
+        >>> FchsPlanner(weight=1.1).rounds(), FchsPlanner(weight=1.5, beam_widths=()).rounds()
+        ([(1.25, None), (1.0, None)], [(1.5, None)])
         >>> FchsPlanner(anytime=True).rounds()
         [(2.0, None), (1.5, None), (1.25, None), (1.1, 20000), (1.0, None)]
         """
         rounds = super().rounds()
         if self.anytime:
             return [(w, IMPROVE_CAP if w == IMPROVE_WEIGHT else cap) for w, cap in rounds]
+        if self.weight > 1.0 and self.beam_widths:
+            return [(max(self.weight, INCUMBENT_WEIGHT), None), (1.0, None)]
         if 1.0 < self.weight < INCUMBENT_WEIGHT:
             return [(INCUMBENT_WEIGHT, None), *rounds]
         return rounds
@@ -1494,13 +1529,14 @@ class FchsPlanner(LazyPlanner):
     def _skip(self, weight: float, best: float, lower: Optional[float]) -> bool:
         """Whether to leave out the round of ``weight`` while a plan of FC makespan ``best`` is held.
 
-        * The mode's own round of ``weight = W > 1`` runs unless the plan is
-          already proved within W (``best <= W * lower``).
+        * Mode ``weight = W > 1``: every round once the plan is proved within
+          W (``best <= W * lower``); with beams, also the focal round for a
+          first plan (:meth:`rounds`), which the beams have given.
         * The capped round of :data:`~cdar.planners.lazy.IMPROVE_WEIGHT`
-          always runs: its better incumbent lets the exact search prune more
-          (without it, 3 of 11 instances at n = 10 that had finished within
-          60 s did not), and in the anytime mode it found the plans that
-          brought the mean factor at n = 15 from 1.126 to 1.074.
+          always runs in the other modes: its better incumbent lets the exact
+          search prune more (without it, 3 of 11 instances at n = 10 that had
+          finished within 60 s did not), and in the anytime mode it found the
+          plans that brought the mean factor at n = 15 from 1.126 to 1.074.
         * With ``beam_widths``, the other rounds of ``weight > 1`` are left
           out: they are there to find a first plan or a better one quickly,
           which the beams of the seed do better (at n = 15 and 40, plans
@@ -1513,8 +1549,10 @@ class FchsPlanner(LazyPlanner):
           minute of the round of 1.1 raised the bound 1.7%, of the exact
           round 6.3%).
         """
-        if weight > 1.0 and weight == self.weight and not self.anytime:
-            return lower is not None and best <= weight * lower
+        if self.weight > 1.0 and not self.anytime:
+            if lower is not None and best <= self.weight * lower:
+                return True
+            return bool(self.beam_widths) and weight > 1.0
         if weight == IMPROVE_WEIGHT:
             return False
         if self.beam_widths:
@@ -1522,7 +1560,9 @@ class FchsPlanner(LazyPlanner):
         return self.anytime and weight > 1.0 and lower is not None and weight * lower < best
 
     def scheduler(self, weight: float) -> FchsScheduler:
-        return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight)
+        """The search of ``weight``; in the mode ``weight = W`` it accepts an incumbent proved within W."""
+        accept = self.weight if self.weight > 1.0 and not self.anytime else None
+        return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight, accept=accept)
 
     def _round(
         self,

@@ -39,7 +39,17 @@ import numpy as np
 from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.plan import Plan, join
-from cdar.planners.base import FAILURE, SUCCESS, TIMEOUT, Budget, BudgetExceeded, NoPlanExists, Outcome, Planner
+from cdar.planners.base import (
+    FAILURE,
+    SUCCESS,
+    TIMEOUT,
+    Budget,
+    BudgetExceeded,
+    IncumbentProved,
+    NoPlanExists,
+    Outcome,
+    Planner,
+)
 from cdar.planners.buffers import Allocation, TimedMove, allocate_buffers
 from cdar.planners.room import BufferRoom, RoomGrid, place_stays, schedule_stays
 from cdar.planners.search import SearchCapReached
@@ -530,6 +540,10 @@ class LazyPlanner(Planner):
                 if best is None:
                     raise
                 lower = self._cost(best)  # nothing shorter exists in the model: the incumbent is optimal
+                break
+            except IncumbentProved as exc:  # the incumbent is within the planner's factor of the proved bound
+                generated += exc.stats.get("generated") or 0
+                lower = _larger(lower, exc.stats.get("model_lower_bound"))
                 break
             except BudgetExceeded as exc:
                 generated += exc.stats.get("generated") or 0
