@@ -409,3 +409,11 @@ def test_a_search_that_accepts_an_incumbent_within_its_factor_stops_with_a_sound
     restricted = FcModel(inst, FC.resolve(inst), forbid=frozenset({(-1, B0)}))
     _, stats = fchs_search(restricted, Budget(60.0, None), below=1.05 * best, accept=1.1)
     assert stats["schedule_fc"] == pytest.approx(best, rel=1e-9)
+
+
+def test_an_exact_round_that_reaches_the_memory_bound_keeps_the_plan_it_holds():
+    inst = random_instance(n=10, density=0.3, overlap=0.5, seed=6)
+    result = FchsPlanner(time_limit=60, max_states=3000).solve(inst)
+    assert result.success and validate_plan(inst, result.plan).ok
+    st = result.stats
+    assert not st["model_optimal"] and st["fc_lower_bound"] <= st["fc_makespan"]

@@ -1615,8 +1615,8 @@ class FchsPlanner(LazyPlanner):
         plan below the best; a wider beam runs only when its estimated cost
         fits :data:`BEAM_SHARE` of the budget left (:func:`_beam_fits`). A
         beam that reaches no plan, or whose buffers find no poses, leaves the
-        best as it was; at the time limit the best so far is kept (without
-        one the run times out). ``stats["generated"]`` counts the successors
+        best as it was; at the time limit (or the memory bound) the best so
+        far is kept (without one the run stops with that status). ``stats["generated"]`` counts the successors
         of every search of the seed; ``stats["found_at"]`` is when the seed
         first held a plan (seconds into the budget).
         """
@@ -1635,9 +1635,9 @@ class FchsPlanner(LazyPlanner):
                 generated += exc.stats.get("generated") or 0
                 last = (width, budget.elapsed - t0, budget.nodes - n0)
                 continue
-            except BudgetExceeded as exc:
+            except BudgetExceeded as exc:  # out of time or memory: the best so far, if any, is kept
                 generated += exc.stats.get("generated") or 0
-                if best is None or exc.status != TIMEOUT:
+                if best is None:
                     exc.stats["generated"] = generated
                     raise
                 break

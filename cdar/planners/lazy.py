@@ -42,7 +42,6 @@ from cdar.plan import Plan, join
 from cdar.planners.base import (
     FAILURE,
     SUCCESS,
-    TIMEOUT,
     Budget,
     BudgetExceeded,
     IncumbentProved,
@@ -429,7 +428,8 @@ class LazyPlanner(Planner):
         (:data:`INCUMBENT_WEIGHT`), one to improve it within
         :data:`IMPROVE_CAP` queue entries, then the exact search below the
         best, which proves it optimal or finds the optimum; at the time limit
-        the best plan is returned with the bound the exact search had proved.
+        (or the node budget, or the memory bound ``max_states``) the best plan
+        is returned with the bound the exact search had proved.
         ``weight > 1``: that search alone. ``anytime``: decreasing weights
         from ``weight`` (or :data:`ANYTIME_WEIGHTS`' first) down to exact,
         uncapped. ``cap`` None: no cap but the budget.
@@ -545,9 +545,9 @@ class LazyPlanner(Planner):
                 generated += exc.stats.get("generated") or 0
                 lower = _larger(lower, exc.stats.get("model_lower_bound"))
                 break
-            except BudgetExceeded as exc:
+            except BudgetExceeded as exc:  # time, node budget or memory bound: keep the best plan, if any
                 generated += exc.stats.get("generated") or 0
-                if best is None or exc.status != TIMEOUT:
+                if best is None:
                     exc.stats["generated"] = generated
                     raise
                 lower = _larger(lower, exc.stats.get("model_lower_bound"))  # what the stopped search had proved
