@@ -9,6 +9,7 @@ FCHS's optimality rests on.
 
 import math
 import random
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -18,7 +19,8 @@ from cdar.generators import random_instance
 from cdar.plan import plan_metrics
 from cdar.planners.actions import ARM_BIT, B0, BS, G, S
 from cdar.planners.base import Budget
-from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
+from cdar.planners.fchs import FchsPlanner, FchsScheduler, FcModel, fchs_search
+from cdar.planners.lazy import plan_lazily
 from cdar.planners.mchs import MchsPlanner
 from cdar.timing import FCParams, TimingError, fc_schedule
 from cdar.validate import validate_plan
@@ -385,11 +387,56 @@ def test_a_forbidden_buffer_stay_is_never_committed_and_the_bound_ignores_it():
     assert model.lower_bound(model.root()) == free.lower_bound(free.root())
 
 
-def test_a_schedule_whose_buffer_finds_no_pose_is_repaired_instead_of_searched_again():
-    inst = random_instance(n=7, density=0.3, overlap=0.5, seed=3)
+def _places(inst, moves) -> bool:
+    """Whether the lazy pipeline places the buffers of ``moves``."""
+    from cdar.planners.lazy import place
+    from cdar.planners.room import BufferRoom
+
+    return place(inst, BufferRoom(inst), moves, np.random.default_rng(1))[0].complete
+
+
+@dataclass(frozen=True)
+class _Roomless:
+    """FchsScheduler searching as if the pipeline had passed no buffer room (its goals untested)."""
+
+    inner: FchsScheduler
+    repairable: bool = True
+    arms: tuple = (0, 1)
+
+    def __call__(self, instance, budget, room=None, forbid=frozenset(), below=None, cap=None):
+        return self.inner(instance, budget, None, forbid, below, cap)
+
+    def fast(self, weight=1.5):
+        return _Roomless(self.inner.fast(weight))
+
+
+# n = 7, seed 3: the FC model's optimal schedule sets a buffer down where the grid has no pose for it.
+UNPLACEABLE = dict(n=7, density=0.3, overlap=0.5, seed=3)
+
+
+@pytest.mark.parametrize("beam", [None, 16])
+def test_the_search_takes_only_schedules_whose_buffers_find_poses(beam):
+    from cdar.planners.room import BufferRoom
+
+    inst = random_instance(**UNPLACEABLE)
+    scheduler = FchsScheduler(FC, stay_weight=0.01, beam=beam)
+    blind = scheduler(inst, Budget(60.0))
+    assert not _places(inst, blind.moves)  # the instance's point: without the room its schedule fails
+    sched = scheduler(inst, Budget(60.0), BufferRoom(inst))
+    assert _places(inst, sched.moves)
+    assert sched.stats["unplaced"] + sched.stats.get("not_viable", 0) >= 1
+    assert sched.lower_bound <= blind.stats["schedule_fc"] + 1e-9  # the bound still covers the refused goal
     result = FchsPlanner(time_limit=60).solve(inst)
     assert result.success and validate_plan(inst, result.plan).ok
-    assert result.stats["repairs"] >= 1 and not result.stats["fallback_used"]
+    assert result.stats["repairs"] == 0 and not result.stats["fallback_used"]
+
+
+def test_a_schedule_whose_buffer_finds_no_pose_is_repaired_instead_of_searched_again():
+    inst = random_instance(**UNPLACEABLE)
+    scheduler = _Roomless(FchsScheduler(FC, stay_weight=0.01))
+    out = plan_lazily(inst, scheduler, Budget(60.0), np.random.default_rng(0), fallback=False)
+    assert out.plan is not None and validate_plan(inst, out.plan).ok
+    assert out.stats["repairs"] >= 1 and not out.stats["fallback_used"]
 
 
 @pytest.mark.parametrize("idx", range(0, len(TINY), 2))

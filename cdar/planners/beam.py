@@ -20,7 +20,7 @@ signature are duplicates: only the one of least rank is kept).
 from __future__ import annotations
 
 import math
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 from cdar.planners.base import Budget, BudgetExceeded
 from cdar.planners.bestfirst import path_to
@@ -28,7 +28,13 @@ from cdar.planners.search import SearchCapReached
 
 
 def beam_search(
-    model: Any, budget: Budget, width: int, below: Optional[float] = None
+    model: Any,
+    budget: Budget,
+    width: int,
+    below: Optional[float] = None,
+    placeable: Optional[Callable[[list[Any]], bool]] = None,
+    max_unplaced: int = 32,
+    viable: Optional[Callable[[Any, Callable[[], list[Any]]], bool]] = None,
 ) -> tuple[list[Any], dict[str, Any]]:
     """A schedule of ``model`` found by beam search of ``width`` nodes per layer: ``(edges, stats)``.
 
@@ -39,10 +45,17 @@ def beam_search(
     signature the one of least rank (``f + stay_term``; ties: the one
     generated first) is kept; the next layer is the ``width`` of least rank. A
     successor that is a goal becomes the best goal if its makespan is the
-    least so far. The search ends when a layer is empty.
+    least so far and ``placeable`` (if given) accepts its edges; a goal it
+    refuses (``unplaced``) is dropped and the beam goes on; after
+    ``max_unplaced`` refusals goals are taken untested. The search ends
+    when a layer is empty. ``viable(state, edges)`` (``edges()`` gives the
+    edges from the root): a test of a node before it joins its layer, taken
+    in rank order until the layer is full; a node it refuses
+    (``not_viable``) is dropped, so the layer keeps nodes that can still
+    become accepted goals instead of filling up with dead ones.
 
     ``stats``: ``expanded``, ``generated``, ``pruned`` (duplicates),
-    ``cut_off``, ``h_start`` (the root's f), ``lower_bound`` (the least of
+    ``cut_off``, ``unplaced``, ``not_viable``, ``h_start`` (the root's f), ``lower_bound`` (the least of
     ``h_start`` and the schedule's makespan: a proven bound on the model's
     optimum, as f is admissible), ``schedule_fc`` (the schedule's makespan)
     and ``beam_width``. Raises
@@ -70,7 +83,7 @@ def beam_search(
     parent: list[Any] = [None]
     layer = [0]
     best, best_node = math.inf, -1
-    expanded = generated = pruned = cut_off = 0
+    expanded = generated = pruned = cut_off = unplaced = not_viable = 0
 
     def counts() -> dict[str, Any]:
         return {
@@ -78,6 +91,8 @@ def beam_search(
             "generated": generated,
             "pruned": pruned,
             "cut_off": cut_off,
+            "unplaced": unplaced,
+            "not_viable": not_viable,
             "pops": expanded,
             "h_start": h_start,
             "beam_width": int(width),
@@ -98,10 +113,17 @@ def beam_search(
                         cut_off += 1
                         continue
                     if model.is_goal(nxt):
-                        best = float(model.makespan(nxt))
                         states.append(nxt)
                         fval.append(f)
                         parent.append((node, edge))
+                        if (
+                            placeable is not None
+                            and unplaced < max_unplaced
+                            and not placeable(path_to(parent, len(states) - 1))
+                        ):
+                            unplaced += 1
+                            continue
+                        best = float(model.makespan(nxt))
                         best_node = len(states) - 1
                         continue
                     sig = model.signature(nxt)
@@ -112,10 +134,14 @@ def beam_search(
                         if held[0] <= rank:
                             continue
                     chosen[sig] = (rank, nxt, f, node, edge)
-            kept = sorted(chosen.values(), key=lambda c: c[0])[: int(width)]  # stable: ties keep their order
             layer = []
-            for _rank, nxt, f, node, edge in kept:
+            for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
+                if len(layer) == width:
+                    break
                 if f >= min(best, limit):  # a goal found later in this layer cut it off
+                    continue
+                if viable is not None and not viable(nxt, _edges_to(parent, node, edge)):
+                    not_viable += 1
                     continue
                 states.append(nxt)
                 fval.append(f)
@@ -130,3 +156,8 @@ def beam_search(
         gave_up.stats.update(counts(), lower_bound=h_start)
         raise gave_up
     return path_to(parent, best_node), {**counts(), "lower_bound": min(h_start, best), "schedule_fc": best}
+
+
+def _edges_to(parent: list[Any], node: int, edge: Any) -> Callable[[], list[Any]]:
+    """The edges from the root through ``node`` and then ``edge``, built only when called."""
+    return lambda: [*path_to(parent, node), edge]

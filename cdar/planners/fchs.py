@@ -177,8 +177,10 @@ from cdar.planners.lazy import (
     INCUMBENT_WEIGHT,
     LazyPlanner,
     Schedule,
+    place,
     plan_lazily,
 )
+from cdar.planners.room import BufferRoom
 from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
@@ -202,6 +204,10 @@ INCUMBENT_RESERVE = 0.1
 #: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
 #: bytes each): enough for every distinct term of a search of minutes at n = 15.
 TERM_CACHE = 1_000_000
+
+#: Goals a search refuses as unplaceable before it takes them untested (see :func:`fchs_search`):
+#: each test places the schedule's buffers, and a model whose goals all fail it must still end.
+MAX_UNPLACED = 32
 
 #: Event kinds of a committed move, in the order that breaks ties between equal instants.
 LIFT, EX0, EX1, PLACE = 0, 1, 2, 3
@@ -1076,6 +1082,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     below: Optional[float] = None,
     cap: Optional[int] = None,
     accept: Optional[float] = None,
+    placeable: Optional[Callable[[list[Any]], bool]] = None,
 ) -> tuple[Any, ...]:
     """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
 
@@ -1120,7 +1127,14 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     ``below <= accept * L``: the incumbent is then proved within ``accept``
     of the optimum (not with ``forbid``, whose bound is of a smaller model).
     ``cap``: at most that many nodes taken from the queue, else
-    :class:`~cdar.planners.search.SearchCapReached`.
+    :class:`~cdar.planners.search.SearchCapReached`. ``placeable``: a test
+    of a goal's commits (whether its buffers find poses); a goal it refuses
+    is not an incumbent and the search goes on, and the least makespan of
+    the refused goals (``unplaced`` counts them) caps the proven bound, so
+    that the bound stays one on the whole model. After
+    :data:`MAX_UNPLACED` refusals goals are taken untested, and when the
+    queue empties with every goal refused the least of them is returned
+    (the pipeline repairs a schedule whose buffers find no poses).
 
     A node is dropped when a node with the same arrangement, arm poses and
     wait restriction (or none) has every time no later (*dominance*: FC
@@ -1165,9 +1179,11 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     waiting: list[Any] = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
     front = _Front(tol)
     front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
-    expanded = generated = pruned = cut_off = taken = 0
+    expanded = generated = pruned = cut_off = taken = unplaced = 0
     incumbent: Optional[int] = None
     best = math.inf  # the incumbent's makespan
+    refused = math.inf  # the least makespan of a goal that ``placeable`` refused, and its node
+    refused_node: Optional[int] = None
 
     def counts() -> dict[str, Any]:
         return {
@@ -1175,6 +1191,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             "generated": generated,
             "pruned": pruned,
             "cut_off": cut_off,
+            "unplaced": unplaced,
             "pops": taken,
             "h_start": h_start,
         }
@@ -1182,7 +1199,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     current: Optional[int] = None  # the node being expanded: open until all its successors are stored
 
     def proved() -> float:
-        bound = min(_open_lower_bound(fheap, fval, closed, dead), best, limit + tol)
+        bound = min(_open_lower_bound(fheap, fval, closed, dead), best, refused, limit + tol)
         if current is not None:
             bound = min(bound, fval[current])
         return max(h_start, bound) if bound < math.inf else h_start
@@ -1215,6 +1232,16 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             current = node
             if model.is_goal(state):
                 c = model.makespan(state)
+                if (
+                    c < best
+                    and placeable is not None
+                    and unplaced < MAX_UNPLACED
+                    and not placeable(path_to(parent, node))
+                ):
+                    unplaced += 1
+                    if c < refused:
+                        refused, refused_node = c, node
+                    continue
                 if c < best:
                     best, incumbent = c, node
                 bound = proved()
@@ -1281,12 +1308,20 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             "weight": w,
             "settled": True,
         }
-    if incumbent is not None:  # every node left was worse than the incumbent: it is optimal
+    if incumbent is not None:  # every node left was worse than the incumbent: it is optimal (or a refused goal was)
         return path_to(parent, incumbent), {
             **counts(),
-            "lower_bound": best,
+            "lower_bound": min(best, refused),
             "schedule_fc": best,
             "schedule_stay": states[incumbent].stay,
+            "weight": w,
+        }
+    if refused_node is not None:  # every goal was refused: the least of them, for the pipeline to repair
+        return path_to(parent, refused_node), {
+            **counts(),
+            "lower_bound": refused,
+            "schedule_fc": refused,
+            "schedule_stay": states[refused_node].stay,
             "weight": w,
         }
     if below is not None:
@@ -1332,6 +1367,7 @@ def fchs_schedule(
     beam: Optional[int] = None,
     forbid: frozenset[tuple[int, int]] = frozenset(),
     accept: Optional[float] = None,
+    room: Optional[BufferRoom] = None,
 ) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
@@ -1345,13 +1381,38 @@ def fchs_schedule(
     width (:func:`~cdar.planners.beam.beam_search`: no proof of quality,
     ``lower_bound`` is the root's f; ``weight`` and ``cap`` unused).
     ``forbid``: :class:`FcModel`'s (a repair's forbidden buffer stays);
-    ``accept``: :func:`fchs_search`'s.
+    ``accept``: :func:`fchs_search`'s. ``room``: the buffer room of
+    ``instance`` (:class:`~cdar.planners.room.BufferRoom`); with it, a goal
+    is taken only when the lazy pipeline places its buffers
+    (:func:`~cdar.planners.lazy.place`), so that a schedule is seldom repaired (a repair
+    forbids a stay outright, which can cost far more than another goal of
+    the same search).
     """
     model = FcModel(instance, fc.resolve(instance), stay_weight=stay_weight, budget=budget, forbid=forbid)
+    placeable = viable = None
+    if room is not None:
+
+        def placeable(commits: list[Commit]) -> bool:
+            # The pipeline's own placement (grid, then sampling), with a generator of its own so that
+            # the test gives the same answer for the same schedule.
+            return place(instance, room, rank_timed_moves(commits), np.random.default_rng(0), budget=budget)[0].complete
+
+        def viable(state: FcState, commits: Callable[[], list[Commit]]) -> bool:
+            # A partial schedule's stays placed, open ones lasting to the end: every completion fills
+            # more goals and adds stays, so a failure here dooms the node, but for one case: a goal
+            # committed by one arm for later than the other arm's future lift of a buffered object
+            # counts as filled during that stay. The beam drops such a node, a heuristic choice (it
+            # proves nothing). Without an open stay the closed ones are as the parent's, which passed.
+            return not any(st >= B0 for st in state.statuses) or placeable(commits())
+
     if beam is not None:
-        commits, stats = beam_search(model, budget, beam, below=below)
+        commits, stats = beam_search(
+            model, budget, beam, below=below, placeable=placeable, max_unplaced=MAX_UNPLACED, viable=viable
+        )
     else:
-        commits, stats = fchs_search(model, budget, max_states, weight=weight, below=below, cap=cap, accept=accept)
+        commits, stats = fchs_search(
+            model, budget, max_states, weight=weight, below=below, cap=cap, accept=accept, placeable=placeable
+        )
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
     return moves, stats
@@ -1361,9 +1422,11 @@ def fchs_schedule(
 class FchsScheduler:
     """:func:`fchs_schedule` as a :class:`~cdar.planners.lazy.Scheduler` of the lazy pipeline.
 
-    It searches without buffer room, but honours the pipeline's forbidden
-    stays (``repairable``: a schedule whose buffers find no poses is
-    repaired by searching again without that stay). Its length is the
+    Given the pipeline's buffer room, it takes only goals whose buffers
+    the pipeline places (``room`` of :func:`fchs_schedule`), and
+    it honours the pipeline's forbidden stays (``repairable``: a schedule
+    whose buffers find no poses is repaired by searching again without
+    that stay). Its length is the
     number of rank instants; its ``lower_bound`` is the search's proven
     bound on the FC optimum of its model (seconds, not steps), and ``below``
     asks for a schedule of FC makespan below that many seconds. Its
@@ -1386,7 +1449,7 @@ class FchsScheduler:
         self,
         instance: Instance,
         budget: Budget,
-        room: object = None,
+        room: Optional[BufferRoom] = None,
         forbid: frozenset[Any] = frozenset(),
         below: Optional[float] = None,
         cap: Optional[int] = None,
@@ -1403,6 +1466,7 @@ class FchsScheduler:
             beam=self.beam,
             forbid=forbid,
             accept=self.accept,
+            room=room,
         )
         return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
