@@ -76,12 +76,15 @@ Buffers (charged at a nominal pose)
     buffer occupancy (seconds; :meth:`FcModel.priority`), which only breaks
     ties among plans with buffers (a plan without buffer moves is ranked by
     its FC makespan alone, so when FCHS returns one it is FC-optimal among
-    buffer-free plans and every plan with buffers ranked ahead of it). When
-    the buffers of a schedule find no pose, the lazy pipeline repairs it (the
-    search runs again without the stay that failed, ``forbid``); when the
-    repairs fail too, FCHS searches again with the next weight of
-    :data:`STAY_WEIGHTS`; the last attempt hands over to the bi-directional
-    fall-back.
+    buffer-free plans and every plan with buffers ranked ahead of it). The
+    searches take only schedules whose buffers the lazy pipeline places
+    (:func:`fchs_schedule`'s ``room``: a goal is tested before it becomes
+    the incumbent, and beam search also drops nodes whose stays so far find
+    no pose). When the buffers of a schedule still find no pose, the lazy
+    pipeline repairs it (the search runs again without the stay that
+    failed, ``forbid``); when the repairs fail too, FCHS searches again with
+    the next weight of :data:`STAY_WEIGHTS`; the last attempt hands over to
+    the bi-directional fall-back.
 
 Ranks
     All event instants of the schedule (lifts, exchange starts and ends, and
