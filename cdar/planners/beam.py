@@ -136,7 +136,7 @@ def beam_search(
                     chosen[sig] = (rank, nxt, f, node, edge)
             layer = []
             for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
-                if len(layer) == width:
+                if len(layer) == int(width):
                     break
                 if f >= min(best, limit):  # a goal found later in this layer cut it off
                     continue
