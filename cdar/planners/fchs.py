@@ -183,7 +183,7 @@ from cdar.planners.lazy import (
     place,
     plan_lazily,
 )
-from cdar.planners.room import BufferRoom
+from cdar.planners.room import BufferRoom, schedule_stays
 from cdar.planners.search import SearchCapReached
 from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 
@@ -1401,12 +1401,16 @@ def fchs_schedule(
             return place(instance, room, rank_timed_moves(commits), np.random.default_rng(0), budget=budget)[0].complete
 
         def viable(state: FcState, commits: Callable[[], list[Commit]]) -> bool:
-            # A partial schedule's stays placed, open ones lasting to the end: every completion fills
-            # more goals and adds stays, so a failure here dooms the node, but for one case: a goal
-            # committed by one arm for later than the other arm's future lift of a buffered object
-            # counts as filled during that stay. The beam drops such a node, a heuristic choice (it
-            # proves nothing). Without an open stay the closed ones are as the parent's, which passed.
-            return not any(st >= B0 for st in state.statuses) or placeable(commits())
+            # Each stay of the partial schedule, open ones lasting to the end, keeps a free pose on
+            # the room's grid (one stay at a time: the joint placement is the goal's test, and costs
+            # several times more). Every completion fills more goals and adds stays, so a failure
+            # here dooms the node, but for one case: a goal committed by one arm for later than the
+            # other arm's future lift of a buffered object counts as filled during that stay. The
+            # beam drops such a node, a heuristic choice (it proves nothing). Without an open stay
+            # the closed ones are as the parent's, which passed.
+            if not any(st >= B0 for st in state.statuses):
+                return True
+            return all(stay.free for stay in schedule_stays(instance, room, rank_timed_moves(commits())))
 
     if beam is not None:
         commits, stats = beam_search(
