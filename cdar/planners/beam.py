@@ -23,7 +23,7 @@ import math
 from typing import Any, Callable, Optional
 
 from cdar.planners.base import Budget, BudgetExceeded
-from cdar.planners.bestfirst import path_to
+from cdar.planners.bestfirst import MAX_UNPLACED, path_to
 from cdar.planners.search import SearchCapReached
 
 
@@ -33,7 +33,7 @@ def beam_search(
     width: int,
     below: Optional[float] = None,
     placeable: Optional[Callable[[list[Any]], bool]] = None,
-    max_unplaced: int = 32,
+    max_unplaced: int = MAX_UNPLACED,
     viable: Optional[Callable[[Any, Callable[[], list[Any]]], bool]] = None,
 ) -> tuple[list[Any], dict[str, Any]]:
     """A schedule of ``model`` found by beam search of ``width`` nodes per layer: ``(edges, stats)``.

@@ -1,4 +1,4 @@
-"""What the best-first searches share: the path from the root to a node, how they stop, and how they run.
+"""What the searches share: the path from the root to a node, how they stop, and how they run.
 
 Both searches (:func:`cdar.planners.search.astar` and :func:`cdar.planners.fchs.fchs_search`)
 store, for every node, ``parent[node] = (previous node, edge)``, and ``None``
@@ -27,6 +27,11 @@ class ParentLinks(Protocol[N, E_co]):
 
     def __getitem__(self, node: N, /) -> Optional[tuple[N, E_co]]: ...
 
+
+#: Goals a search refuses (its ``placeable`` test fails: their buffers find no poses) before it
+#: takes the next goals untested: each test places the schedule's buffers, and a model whose goals
+#: all fail it must still end. Beam search and FCHS's best-first search both count against it.
+MAX_UNPLACED = 32
 
 #: Why a search stops that has expanded its whole model without reaching the goal.
 EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"

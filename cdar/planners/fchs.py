@@ -170,7 +170,7 @@ from cdar.planners.base import (
     register,
 )
 from cdar.planners.beam import beam_search
-from cdar.planners.bestfirst import EXHAUSTED, memory_bound_reached, path_to
+from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
 from cdar.planners.lazy import (
@@ -207,10 +207,6 @@ INCUMBENT_RESERVE = 0.1
 #: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
 #: bytes each): enough for every distinct term of a search of minutes at n = 15.
 TERM_CACHE = 1_000_000
-
-#: Goals a search refuses as unplaceable before it takes them untested (see :func:`fchs_search`):
-#: each test places the schedule's buffers, and a model whose goals all fail it must still end.
-MAX_UNPLACED = 32
 
 #: Event kinds of a committed move, in the order that breaks ties between equal instants.
 LIFT, EX0, EX1, PLACE = 0, 1, 2, 3
@@ -1135,7 +1131,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     is not an incumbent and the search goes on, and the least makespan of
     the refused goals (``unplaced`` counts them) caps the proven bound, so
     that the bound stays one on the whole model. After
-    :data:`MAX_UNPLACED` refusals goals are taken untested, and when the
+    :data:`~cdar.planners.bestfirst.MAX_UNPLACED` refusals goals are taken untested, and when the
     queue empties with every goal refused the least of them is returned
     (the pipeline repairs a schedule whose buffers find no poses).
 
@@ -1413,9 +1409,7 @@ def fchs_schedule(
             return all(stay.free for stay in schedule_stays(instance, room, rank_timed_moves(commits())))
 
     if beam is not None:
-        commits, stats = beam_search(
-            model, budget, beam, below=below, placeable=placeable, max_unplaced=MAX_UNPLACED, viable=viable
-        )
+        commits, stats = beam_search(model, budget, beam, below=below, placeable=placeable, viable=viable)
     else:
         commits, stats = fchs_search(
             model, budget, max_states, weight=weight, below=below, cap=cap, accept=accept, placeable=placeable
