@@ -1489,6 +1489,16 @@ BEAM_WIDTHS = (16, 64, 256)
 #: most this share of what is left of the budget: the rounds after it need the rest to prove a bound.
 BEAM_SHARE = 0.25
 
+#: The beams of the mode ``weight = W`` (``beam_widths`` left at None) and their share of the budget
+#: left. There the plan must come within W of a bound that the search after the beams raises only
+#: slowly at large n (1-2 % in 50 s at n = 30, fig7 instances), so a better plan is worth more of the
+#: budget than a higher bound. Measured on the fig7 instances (rho = 0.5, D = 0.3) where the weight
+#: 1.1 missed its factor with the default beams: at n = 30, width 256 (17-32 s of CPU) gave schedules
+#: within 1.1 of the bound proved on 7 of 8 (width 64: 2); at n = 20 (seeds 1 and 3), width 1024
+#: (22-32 s) did on both (width 256: on neither).
+BOUNDED_BEAM_WIDTHS = (16, 64, 256, 1024)
+BOUNDED_BEAM_SHARE = 0.6
+
 
 @register
 class FchsPlanner(LazyPlanner):
@@ -1511,7 +1521,9 @@ class FchsPlanner(LazyPlanner):
     is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
     Every mode first runs the beam searches of ``beam_widths`` (:meth:`_seed`),
     whose plan takes the place of the incumbent rounds (:meth:`_skip`);
-    ``beam_widths=()`` leaves them out.
+    ``beam_widths=()`` leaves them out, None (the default) takes
+    :data:`BEAM_WIDTHS`, or :data:`BOUNDED_BEAM_WIDTHS` with a larger share
+    of the budget (:data:`BOUNDED_BEAM_SHARE`) in the mode ``weight = W``.
 
     Certificate (:meth:`_certify`): ``fc_lower_bound`` (seconds) is the
     largest bound a round proved on the optimum of FCHS's model (its
@@ -1531,7 +1543,7 @@ class FchsPlanner(LazyPlanner):
         fc: Optional[FCParams] = None,
         stay_weights: tuple[Any, ...] = STAY_WEIGHTS,
         mchs_seed: bool = True,
-        beam_widths: tuple[Any, ...] = BEAM_WIDTHS,
+        beam_widths: Optional[tuple[Any, ...]] = None,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
@@ -1545,7 +1557,11 @@ class FchsPlanner(LazyPlanner):
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
         self.mchs_seed = bool(mchs_seed)
+        bounded = self.weight > 1.0 and not self.anytime
+        if beam_widths is None:
+            beam_widths = BOUNDED_BEAM_WIDTHS if bounded else BEAM_WIDTHS
         self.beam_widths = tuple(int(w) for w in beam_widths)
+        self.beam_share = BOUNDED_BEAM_SHARE if bounded else BEAM_SHARE
         if any(w < 1 for w in self.beam_widths):
             raise PlannerError(f"beam_widths must be widths >= 1, got {beam_widths!r}")
         if fc is None:
@@ -1678,7 +1694,8 @@ class FchsPlanner(LazyPlanner):
         Each width of ``beam_widths`` in turn (:func:`~cdar.planners.beam.beam_search`
         in FCHS's model, buffers placed lazily, the plan re-timed) asks for a
         plan below the best; a wider beam runs only when its estimated cost
-        fits :data:`BEAM_SHARE` of the budget left (:func:`_beam_fits`). A
+        fits the mode's share of the budget left (:data:`BEAM_SHARE`,
+        :data:`BOUNDED_BEAM_SHARE`; :func:`_beam_fits`). A
         beam that reaches no plan, or whose buffers find no poses, leaves the
         best as it was; at the time limit (or the memory bound) the best so
         far is kept (without one the run stops with that status). ``stats["generated"]`` counts the successors
@@ -1690,7 +1707,7 @@ class FchsPlanner(LazyPlanner):
         found_at = None if best is None else budget.elapsed
         last: Optional[tuple[int, float, int]] = None  # the last beam's width, seconds and ticks
         for width in self.beam_widths:
-            if last is not None and not _beam_fits(last, width, budget):
+            if last is not None and not _beam_fits(last, width, budget, self.beam_share):
                 break
             t0, n0 = budget.elapsed, budget.nodes
             below = None if best is None else self._cost(best)
@@ -1778,8 +1795,8 @@ class FchsPlanner(LazyPlanner):
             raise
 
 
-def _beam_fits(last: tuple[int, float, int], width: int, budget: Budget) -> bool:
-    """Whether a beam of ``width`` fits :data:`BEAM_SHARE` of the budget left after ``last = (width, seconds, ticks)``.
+def _beam_fits(last: tuple[int, float, int], width: int, budget: Budget, share: float = BEAM_SHARE) -> bool:
+    """Whether a beam of ``width`` fits ``share`` of the budget left after ``last = (width, seconds, ticks)``.
 
     Its cost is estimated as the last beam's times the ratio of the widths
     (a layer's work grows with the width), in ticks against the node budget
@@ -1790,11 +1807,13 @@ def _beam_fits(last: tuple[int, float, int], width: int, budget: Budget) -> bool
     True
     >>> _beam_fits((16, 4.0, 500), 64, Budget(60.0, started=0.0, clock=lambda: 10.0))
     False
+    >>> _beam_fits((16, 4.0, 500), 64, Budget(60.0, started=0.0, clock=lambda: 10.0), BOUNDED_BEAM_SHARE)
+    True
     """
     ratio = width / last[0]
     if budget.max_nodes is not None:
-        return last[2] * ratio <= BEAM_SHARE * (budget.max_nodes - budget.nodes)
-    return last[1] * ratio <= BEAM_SHARE * budget.remaining
+        return last[2] * ratio <= share * (budget.max_nodes - budget.nodes)
+    return last[1] * ratio <= share * budget.remaining
 
 
 def _fc_bound(stats: dict[Any, Any]) -> Optional[float]:
