@@ -38,12 +38,13 @@ print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna
 
 # %% [markdown]
 # Execution time needs an executor (`executor=kinematic` or `pybullet`); the FC makespan of
-# `cdar.timing` is the planner-side estimate of it.
+# `cdar.timing` is the planner-side estimate of it; `fc_lower_bound` is the bound FCHS proved on
+# the FC optimum of its model (none for MCHS, whose bound counts steps).
 
 # %%
 fig, missing = F.line_figure(
     df,
-    ["exec_time", "fc_makespan", "mc_makespan", "plan_time"],
+    ["exec_time", "fc_makespan", "fc_lower_bound", "mc_makespan", "plan_time"],
     title="Fig. 7: FCHS vs MCHS, rho = 0.5, D = 0.3",
     paper=PAPER,
 )
