@@ -19,7 +19,16 @@ from cdar.generators import random_instance
 from cdar.plan import plan_metrics
 from cdar.planners.actions import ARM_BIT, B0, BS, G, S
 from cdar.planners.base import Budget
-from cdar.planners.fchs import FchsPlanner, FchsScheduler, FcModel, fchs_search
+from cdar.planners.fchs import (
+    BEAM_SHARE,
+    BEAM_WIDTHS,
+    BOUNDED_BEAM_SHARE,
+    BOUNDED_BEAM_WIDTHS,
+    FchsPlanner,
+    FchsScheduler,
+    FcModel,
+    fchs_search,
+)
 from cdar.planners.lazy import plan_lazily
 from cdar.planners.mchs import MchsPlanner
 from cdar.timing import FCParams, TimingError, fc_schedule
@@ -374,6 +383,25 @@ def test_beam_widths_below_one_are_refused():
 
     with pytest.raises(PlannerError, match="beam_widths"):
         FchsPlanner(beam_widths=(16, 0))
+
+
+@pytest.mark.parametrize(
+    "options, widths",
+    [({}, BEAM_WIDTHS), ({"anytime": True}, BEAM_WIDTHS), ({"weight": 1.1}, BOUNDED_BEAM_WIDTHS)],
+)
+def test_each_mode_seeds_with_its_beam_widths_while_the_budget_allows(options, widths):
+    class Recorded(FchsPlanner):
+        def _round(self, *args, beam=None, **kwargs):
+            run.append(beam)
+            return super()._round(*args, beam=beam, **kwargs)
+
+    inst = random_instance(n=6, density=0.3, overlap=0.5, seed=0)
+    run: list = []
+    planner = Recorded(time_limit=60, max_nodes=10**8, mchs_seed=False, **options)
+    planner._seed(inst, Budget(60.0, 10**8), np.random.default_rng(0))
+    assert tuple(run) == widths  # a node budget this large fits every width
+    assert planner.beam_share == (BOUNDED_BEAM_SHARE if "weight" in options else BEAM_SHARE)
+    assert Recorded(beam_widths=(8,), **options).beam_widths == (8,)
 
 
 def test_a_forbidden_buffer_stay_is_never_committed_and_the_bound_ignores_it():
