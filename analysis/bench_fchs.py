@@ -64,7 +64,9 @@ def cell(name: str, g: pd.DataFrame) -> dict:
     s = g[g.status == "success"]
     gap = s.fc_makespan / s.fc_lower_bound
     ref = mchs.reindex(list(zip(s.n, s.seed)))
-    beats = int((s.fc_makespan.to_numpy() < ref.to_numpy() - 1e-9).sum()) if name != "mchs" else None
+    # Blank, not 0, where the table holds no MCHS run of these instances (a part run on its own).
+    compared = name != "mchs" and bool(ref.notna().any())
+    beats = int((s.fc_makespan.to_numpy() < ref.to_numpy() - 1e-9).sum()) if compared else None
     sources = s.incumbent_source.value_counts().to_dict()
     return dict(
         {
@@ -87,6 +89,7 @@ def cell(name: str, g: pd.DataFrame) -> dict:
 
 
 table = pd.DataFrame([cell(m, g) for (m, _), g in df.groupby(["mode", "n"])])
+table = table.astype({"gap <= 1.1": "Int64", "FC below MCHS's": "Int64"})  # counts, blank where none
 print(F.markdown_table(table.astype(object).where(table.notna(), "")))
 
 # %% [markdown]

@@ -85,6 +85,18 @@ def test_the_fchs_modes_notebook_prints_its_table_and_writes_its_png(fixture_swe
     rows = [line for line in text.splitlines() if line.startswith("| fchs exact |")]
     assert len(rows) == 2  # n = 4 and 5, with the FC gap of its plans against their proven bound
     assert all(float(r.split(" | ")[5]) >= 0.9 for r in rows)
+    assert all(r.rstrip(" |").split(" | ")[-1].isdigit() for r in rows)  # FC below MCHS's, counted
+
+
+def test_the_fchs_modes_notebook_leaves_the_mchs_comparison_blank_without_mchs_runs(fixture_sweep, tmp_path, capsys):
+    import pandas as pd
+
+    fchs_only = tmp_path / "fchs_only.parquet"
+    table = pd.read_parquet(fixture_sweep)
+    table[table.planner == "fchs"].to_parquet(fchs_only)
+    text = run_notebook("bench_fchs", fchs_only, tmp_path, capsys)
+    rows = [line for line in text.splitlines() if line.startswith("| fchs exact |")]
+    assert len(rows) == 2 and all(r.endswith("|  |") for r in rows)
 
 
 def run_claims(tables, out):
