@@ -1557,11 +1557,10 @@ class FchsPlanner(LazyPlanner):
         if not self.stay_weights or min(self.stay_weights) < 0:
             raise ValueError(f"stay_weights must be a non-empty list of weights >= 0, got {stay_weights!r}")
         self.mchs_seed = bool(mchs_seed)
-        bounded = self.weight > 1.0 and not self.anytime
         if beam_widths is None:
-            beam_widths = BOUNDED_BEAM_WIDTHS if bounded else BEAM_WIDTHS
+            beam_widths = BOUNDED_BEAM_WIDTHS if self.bounded else BEAM_WIDTHS
         self.beam_widths = tuple(int(w) for w in beam_widths)
-        self.beam_share = BOUNDED_BEAM_SHARE if bounded else BEAM_SHARE
+        self.beam_share = BOUNDED_BEAM_SHARE if self.bounded else BEAM_SHARE
         if any(w < 1 for w in self.beam_widths):
             raise PlannerError(f"beam_widths must be widths >= 1, got {beam_widths!r}")
         if fc is None:
@@ -1574,6 +1573,11 @@ class FchsPlanner(LazyPlanner):
                 handoff_point=None if handoff_point is None else tuple(handoff_point),
             )
         self.fc = fc
+
+    @property
+    def bounded(self) -> bool:
+        """Whether this is the mode ``weight = W``: a plan proved within W, not the anytime mode."""
+        return self.weight > 1.0 and not self.anytime
 
     def rounds(self) -> list[Any]:
         """The shared rounds, with an incumbent search of weight 1.25 before a weight below it.
@@ -1630,7 +1634,7 @@ class FchsPlanner(LazyPlanner):
           minute of the round of 1.1 raised the bound 1.7%, of the exact
           round 6.3%).
         """
-        if self.weight > 1.0 and not self.anytime:
+        if self.bounded:
             if lower is not None and best <= self.weight * lower:
                 return True
             return bool(self.beam_widths) and weight > 1.0
@@ -1642,7 +1646,7 @@ class FchsPlanner(LazyPlanner):
 
     def scheduler(self, weight: float) -> FchsScheduler:
         """The search of ``weight``; in the mode ``weight = W`` it accepts an incumbent proved within W."""
-        accept = self.weight if self.weight > 1.0 and not self.anytime else None
+        accept = self.weight if self.bounded else None
         return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight, accept=accept)
 
     def _round(
