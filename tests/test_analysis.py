@@ -153,6 +153,30 @@ def test_claims_are_read_per_figure_and_cell_with_counts_and_intervals(figure_sw
     assert len(steps) == 2 and steps.agreement.notna().all()  # n = 5 and 6 at rho = 1
 
 
+def test_the_failure_claim_counts_fchs_searches_the_budget_stopped():
+    from cdar.sweeps.claims import cell_table
+
+    # The committed fig7 rows (PyBullet, 300 s): FCHS planned every instance; the searches that
+    # ran into the budget are those with at least 270 s of planning time.
+    df = pd.read_parquet(REPO / "benchmarks" / "results" / "fig7" / "results.parquet")
+    rows = cell_table({"fig7": ("fig7", df)})
+    failure = rows[rows.claim == "FCHS fails to plan more often than MCHS"].set_index("cell")
+    fchs = df[df.planner == "fchs"]
+    for n, g in fchs.groupby("n"):
+        row = failure.loc[f"D = 0.3, rho = 0.5, n = {n}"]
+        assert row.solved == "20/20 vs 20/20" and row.agreement == "no (FCHS fails no more)"
+        stopped = int((g.plan_time >= 270).sum())
+        assert (f"the budget stopped {stopped} of its 20 searches" in row.cause) == (stopped > 0)
+    assert "stopped 13 of its 20" in failure.loc["D = 0.3, rho = 0.5, n = 15"].cause  # 7 finished
+    assert failure.loc["D = 0.3, rho = 0.5, n = 10"].cause == ""  # every search finished
+    # A run without a plan is a failure, and then no stopped-search note is added.
+    lost = df.copy()
+    lost.loc[lost.index[(lost.planner == "fchs") & (lost.n == 20)][:3], "status"] = "timeout"
+    row = cell_table({"fig7": ("fig7", lost)}).set_index("cell").loc["D = 0.3, rho = 0.5, n = 20"]
+    row = row[row.claim == "FCHS fails to plan more often than MCHS"].iloc[0]
+    assert row.solved == "17/20 vs 20/20" and row.agreement == "yes" and row.cause == ""
+
+
 @pytest.mark.slow
 def test_claims_from_another_figure_s_experiment_do_not_enter_the_u_over_rho(figure_sweeps, tmp_path):
     # fig7's and fig8's sweeps hold MCHS at rho = 0.5, D = 0.3 too: the U reads fig9's rows alone

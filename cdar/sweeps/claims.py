@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
+from cdar.planners.fchs import INCUMBENT_RESERVE
 from cdar.sweeps.stats import compare, mean_ci, one_table
 
 #: The paper's protocol (Sec. VI): PyBullet execution, 300 s per instance, 20 instances per point.
@@ -427,8 +428,24 @@ def _compare_rows(claim: Claim, experiment: str, df: pd.DataFrame) -> list[dict]
     return rows
 
 
+def _stopped_by_budget(g: pd.DataFrame) -> Optional[int]:
+    """How many of FCHS's runs ``g`` ended with the search stopped by the budget, or None if unknown.
+
+    FCHS keeps its best plan when a share :data:`~cdar.planners.fchs.INCUMBENT_RESERVE` of the
+    time limit is left, so a search that finished took less than the rest: a run of at least
+    that much planning time was stopped (a success all the same, with its proven factor).
+    """
+    if "planner.time_limit" not in g or "plan_time" not in g:
+        return None
+    limit = pd.to_numeric(g["planner.time_limit"], errors="coerce")
+    if limit.isna().all():
+        return None
+    return int((pd.to_numeric(g["plan_time"], errors="coerce") >= (1.0 - INCUMBENT_RESERVE) * limit).sum())
+
+
 def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
-    """Fig. 7: FCHS is more prone to planning failure: success counts per n (no interval: counts)."""
+    """Fig. 7: FCHS is more prone to planning failure: success counts per n (no interval: counts),
+    and where FCHS planned as often as MCHS, how many of its searches the budget stopped."""
     rows = []
     half = df[df["planner"].isin(["fchs", "mchs"])]
     for (d, rho, n), g in half.groupby(["density", "overlap", "n"]):
@@ -437,6 +454,13 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
         if not total["fchs"] or not total["mchs"]:
             continue
         verdict = "yes" if k["fchs"] / total["fchs"] < k["mchs"] / total["mchs"] else "no (FCHS fails no more)"
+        causes = [] if verdict == "yes" else _protocol_causes(df)
+        stopped = _stopped_by_budget(g[g.planner == "fchs"])
+        if verdict != "yes" and stopped:
+            causes.append(
+                f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its "
+                f"{total['fchs']} searches"
+            )
         rows.append(
             dict(
                 claim="FCHS fails to plan more often than MCHS",
@@ -448,7 +472,7 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
                 compared="fchs vs mchs",
                 solved=f"{k['fchs']}/{total['fchs']} vs {k['mchs']}/{total['mchs']}",
                 agreement=verdict,
-                cause="" if verdict == "yes" else "; ".join(_protocol_causes(df)),
+                cause="; ".join(causes),
             )
         )
     return rows
