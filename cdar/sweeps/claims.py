@@ -458,8 +458,7 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
         stopped = _stopped_by_budget(g[g.planner == "fchs"])
         if verdict != "yes" and stopped:
             causes.append(
-                f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its "
-                f"{total['fchs']} searches"
+                f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its {total['fchs']} searches"
             )
         rows.append(
             dict(
