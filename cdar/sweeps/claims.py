@@ -433,7 +433,8 @@ def _stopped_by_budget(g: pd.DataFrame) -> Optional[int]:
 
     FCHS keeps its best plan when a share :data:`~cdar.planners.fchs.INCUMBENT_RESERVE` of the
     time limit is left, so a search that finished took less than the rest: a run of at least
-    that much planning time was stopped (a success all the same, with its proven factor).
+    that much planning time is counted as stopped (a success all the same, with its proven
+    factor; a search that finished just before, its buffers placed after, would count too).
     """
     if "planner.time_limit" not in g or "plan_time" not in g:
         return None
