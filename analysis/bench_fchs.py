@@ -39,6 +39,7 @@ from pathlib import Path
 import pandas as pd
 
 from cdar.sweeps import figures as F
+from cdar.sweeps.stats import settle_time
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 results = Path(RESULTS) / "results.parquet" if Path(RESULTS).is_dir() else Path(RESULTS)  # a sweep folder too
@@ -74,7 +75,7 @@ def cell(name: str, g: pd.DataFrame) -> dict:
             "n": g.n.iloc[0],
             "runs": len(g),
             "plans": len(s),
-            "finished": int((g.plan_time < 0.9 * limit).sum()),
+            "finished": int((g.plan_time < settle_time(g)).sum()),
             "mean gap": round(gap.mean(), 3) if len(gap.dropna()) else None,
             "max gap": round(gap.max(), 3) if len(gap.dropna()) else None,
             "gap <= 1.1": int((gap <= 1.1 + 1e-9).sum()) if len(gap.dropna()) else None,
@@ -97,7 +98,7 @@ print(F.markdown_table(table.astype(object).where(table.notna(), "")))
 # gap that more expansions would have to close), and the expansions they made.
 
 # %%
-exact = df[(df["mode"] == "fchs exact") & (df.plan_time >= 0.9 * limit)]
+exact = df[(df["mode"] == "fchs exact") & (df.plan_time >= settle_time(df))]
 if len(exact):
     left = exact.assign(gap=exact.fc_makespan / exact.fc_lower_bound)[["n", "seed", "status", "gap", "nodes"]]
     print(F.markdown_table(left.sort_values(["n", "seed"]).round(3)))

@@ -31,8 +31,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
-from cdar.planners.fchs import INCUMBENT_RESERVE
-from cdar.sweeps.stats import compare, mean_ci, one_table
+from cdar.sweeps.stats import compare, mean_ci, one_table, settle_time
 
 #: The paper's protocol (Sec. VI): PyBullet execution, 300 s per instance, 20 instances per point.
 PAPER_EXECUTOR = "pybullet"
@@ -428,22 +427,6 @@ def _compare_rows(claim: Claim, experiment: str, df: pd.DataFrame) -> list[dict]
     return rows
 
 
-def _stopped_by_budget(g: pd.DataFrame) -> Optional[int]:
-    """How many of FCHS's runs ``g`` ended with the search stopped by the budget, or None if unknown.
-
-    FCHS keeps its best plan when a share :data:`~cdar.planners.fchs.INCUMBENT_RESERVE` of the
-    time limit is left, so a search that finished took less than the rest: a run of at least
-    that much planning time is counted as stopped (a success all the same, with its proven
-    factor; a search that finished just before, its buffers placed after, would count too).
-    """
-    if "planner.time_limit" not in g or "plan_time" not in g:
-        return None
-    limit = pd.to_numeric(g["planner.time_limit"], errors="coerce")
-    if limit.isna().all():
-        return None
-    return int((pd.to_numeric(g["plan_time"], errors="coerce") >= (1.0 - INCUMBENT_RESERVE) * limit).sum())
-
-
 def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
     """Fig. 7: FCHS is more prone to planning failure: success counts per n (no interval: counts),
     and where FCHS planned as often as MCHS, how many of its searches the budget stopped."""
@@ -456,7 +439,8 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
             continue
         verdict = "yes" if k["fchs"] / total["fchs"] < k["mchs"] / total["mchs"] else "no (FCHS fails no more)"
         causes = [] if verdict == "yes" else _protocol_causes(df)
-        stopped = _stopped_by_budget(g[g.planner == "fchs"])
+        fchs = g[g.planner == "fchs"]
+        stopped = int((fchs["plan_time"] >= settle_time(fchs)).sum())
         if verdict != "yes" and stopped:
             causes.append(
                 f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its {total['fchs']} searches"

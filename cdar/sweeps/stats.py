@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
+from cdar.planners.fchs import INCUMBENT_RESERVE
 
 #: Bootstrap resamples and the seed of their generator.
 RESAMPLES = 10_000
@@ -98,6 +99,22 @@ def ratio_ci(a: Sequence[float], b: Sequence[float], paired: bool) -> tuple[floa
         num, den = _resampled_means(a, rng), _resampled_means(b, rng)
     with np.errstate(divide="ignore", invalid="ignore"):
         return _interval(np.where(den > 0, num / den, np.nan))
+
+
+def settle_time(df: pd.DataFrame) -> pd.Series:
+    """Each run's planning time from which its search counts as stopped by the budget (seconds).
+
+    FCHS keeps its best plan when a share :data:`~cdar.planners.fchs.INCUMBENT_RESERVE` of the
+    time limit is left, so a search that finished took less: a run with at least this planning
+    time was stopped (a success all the same, with its proven factor; a search that finished just
+    before, its buffers placed after, counts too). NaN where the row has no time limit.
+
+    >>> settle_time(pd.DataFrame({"planner.time_limit": [60.0, 300.0]})).tolist()
+    [54.0, 270.0]
+    """
+    if "planner.time_limit" not in df:
+        return pd.Series(np.nan, index=df.index)
+    return (1.0 - INCUMBENT_RESERVE) * pd.to_numeric(df["planner.time_limit"], errors="coerce")
 
 
 def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = None) -> None:
