@@ -1495,9 +1495,13 @@ BEAM_SHARE = 0.25
 #: budget than a higher bound. Measured on the fig7 instances (rho = 0.5, D = 0.3) where the weight
 #: 1.1 missed its factor with the default beams: at n = 30, width 256 (17-32 s of CPU) gave schedules
 #: within 1.1 of the bound proved on 7 of 8 (width 64: 2); at n = 20 (seeds 1 and 3), width 1024
-#: (22-32 s) did on both (width 256: on neither).
+#: (22-32 s) did on both (width 256: on neither). The share is large because the widest beam runs
+#: on an estimate from the narrower beam's time: with 60 % the estimate for n = 30 seed 13 fell at
+#: the share's line, and the plan was proved within 1.1 when the beam ran and missed (1.108) when
+#: it did not; with 80 %: 20/20 within 1.1 at n = 20 and 30 (benchmarks/README.md, "Weight 1.1
+#: with 80 % of the budget left for the beams").
 BOUNDED_BEAM_WIDTHS = (16, 64, 256, 1024)
-BOUNDED_BEAM_SHARE = 0.6
+BOUNDED_BEAM_SHARE = 0.8
 
 
 @register
