@@ -27,8 +27,10 @@ The experiment
 What is fitted
     The FC parameters of cdar/conf/fc/ur5e.yaml (``speed``, ``t_grasp``,
     ``t_release``, ``t_handoff``, ``t_move`` and ``rest_margin``) and the
-    kinematic executor's conflict geometry (``arm_radius``, ``clearance``) in
-    cdar/conf/executor/kinematic_ur5e.yaml; see :func:`fit`.
+    kinematic executor's conflict parameters (``arm_radius``, ``clearance``,
+    ``resume_time``, and whether its arms have a wrist disc: ``wrist_back``,
+    ``wrist_side``) in cdar/conf/executor/kinematic_ur5e.yaml, the best of
+    :data:`GRID` on the fit seeds; see :func:`fit_geometry`.
 
 What is scored, on the held-out plans whose PyBullet execution succeeded
     * per plan, the ratio kinematic / PyBullet execution time (both: simulated
@@ -61,6 +63,7 @@ from executors_compare import SECTION as COMPARE_SECTION
 from executors_compare import compose_cfg, op_spans, write_section
 from machine import machine_line
 
+from cdar.executors.geometry import TOP_VIEW_WRIST
 from cdar.executors.kinematic import KinematicExecutor
 from cdar.executors.pybullet_exec import CARRY_HEIGHT
 from cdar.formats import atomic_write_bytes, plan_from_dict, plan_to_dict
@@ -78,12 +81,17 @@ FIT_SEEDS = range(0, 5)
 HELD_OUT = range(5, 10)
 PLANNERS = ("mchs", "split", "greedy", "single")
 TIME_LIMIT = 10.0
-#: The kinematic executor's conflict parameters tried in the fit (every combination).
+#: The kinematic executor's conflict parameters tried in the fit (every combination, the wrist's two
+#: offsets together: both 0, no wrist disc, or :data:`WRIST`).
 GRID = {
-    "arm_radius": (0.045, 0.06),
-    "clearance": (0.02, 0.03, 0.04),
-    "resume_time": (0.15, 0.3, 0.45),
+    "arm_radius": (0.035, 0.045),
+    "clearance": (0.02, 0.025, 0.03),
+    "resume_time": (0.15, 0.2, 0.3),
+    "wrist_back": (0.0, TOP_VIEW_WRIST[0]),
+    "wrist_side": (0.0, TOP_VIEW_WRIST[1]),
 }
+#: Where the UR5e holds wrist 1 seen from above (:data:`cdar.executors.geometry.TOP_VIEW_WRIST`).
+WRIST = TOP_VIEW_WRIST
 #: Rest margins tried for the moves from and to rest (m, see :func:`measure_fc`).
 REST_MARGINS = np.round(np.arange(0.0, 0.4001, 0.005), 3)
 WITHIN, SHARE, CP_WITHIN = 0.10, 0.90, 0.03
@@ -332,6 +340,8 @@ def fit_geometry(records, fc: FCParams, log=sys.stderr) -> tuple[dict, list]:
     tried = []
     for values in itertools.product(*GRID.values()):
         geometry = dict(zip(GRID, values))
+        if (geometry["wrist_back"], geometry["wrist_side"]) not in ((0.0, 0.0), WRIST):
+            continue
         a = agreement(records, execute(records, fc, geometry))
         tried.append((geometry, a))
         print(
@@ -366,7 +376,8 @@ def executor_yaml(geometry: dict, n_plans: int) -> str:
         f"# `{COMMAND}` on {n_plans} plans of its fit seeds (use with fc=ur5e, whose durations\n"
         "# the same script measures). arm_radius and clearance: the top-view capsules and the gap kept between\n"
         "# them; resume_time: the dwell of a yielding arm before it re-approaches (PyBullet's yielding arm\n"
-        "# waits until its way is clear by 1.5 margins and comes back via carry height).\n"
+        "# waits until its way is clear by 1.5 margins and comes back via carry height); wrist_back and\n"
+        "# wrist_side: where the disc of the wrist is (0: none), from the UR5e's forward kinematics.\n"
         "# Keys and defaults: the constructor of cdar.executors.kinematic.KinematicExecutor, and `name`.\n"
         "defaults:\n  - base_kinematic\n\n"
         "fc: ${fc}  # the run's FC model: the executor moves at its speed and durations\n"

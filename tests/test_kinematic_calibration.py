@@ -1,9 +1,13 @@
 """The kinematic executor's parameters calibrated to PyBullet: the configs that hold them load, and
-each parameter does what the executor's docstring says (handoffs, the resume dwell)."""
+each parameter does what the executor's docstring says (handoffs, the resume dwell, the wrist disc)."""
 
+import math
+
+import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from cdar.executors.geometry import arm_clearance, wrist_points
 from cdar.executors.kinematic import KinematicError, KinematicExecutor
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
@@ -78,3 +82,50 @@ def test_the_two_arms_of_every_handoff_exchange_together():
         assert len(spans[0]) == len(spans[1]) == 1 and spans[0] == spans[1], (i, spans)
     # Near the handoff point after an exchange the arms are not in conflict: a few yields at most.
     assert res.execution_time < 1.1 * fc_makespan(inst, plan, fc)
+
+
+def test_the_wrist_disc_sits_where_the_ur5e_holds_wrist_1():
+    # TOP_VIEW_WRIST is read off the UR5e's kinematics: within 2.5 cm of wrist 1 at every reach of the
+    # table work, at grasp and at carry height.
+    from cdar.executors.geometry import TOP_VIEW_WRIST, wrist_offset
+
+    for reach in np.linspace(0.4, 0.85, 10):
+        for height in (-0.04, 0.05):
+            back, side = wrist_offset(float(reach), height)
+            assert abs(back - TOP_VIEW_WRIST[0]) < 0.025 and abs(side - TOP_VIEW_WRIST[1]) < 0.025, (reach, back, side)
+
+
+def test_a_wrist_disc_only_narrows_the_gap_and_is_exact_below_the_cut():
+    rng = np.random.default_rng(3)
+    base_a, base_b = (-0.17, 0.3), (0.77, 0.3)
+    ee_a, ee_b = rng.uniform(0, 0.6, (400, 2)), rng.uniform(0, 0.6, (400, 2))
+    plain = arm_clearance(base_a, ee_a, base_b, ee_b, 0.045, 0.05)
+    wrist = arm_clearance(base_a, ee_a, base_b, ee_b, 0.045, 0.05, wrist=(0.13, 0.10))
+    assert np.all(wrist <= plain) and np.any(wrist < plain - 0.01)
+    # The same pair seen from the other arm.
+    assert np.allclose(wrist, arm_clearance(base_b, ee_b, base_a, ee_a, 0.045, 0.05, wrist=(0.13, 0.10)))
+    # Gaps below the cut are exact; the others are reported at least as large as the cut.
+    cut = arm_clearance(base_a, ee_a, base_b, ee_b, 0.045, 0.05, wrist=(0.13, 0.10), exact_below=0.05)
+    below = wrist < 0.05
+    assert np.array_equal(cut[below], wrist[below]) and np.all(cut[~below] >= 0.05)
+    # The wrist is the disc wrist_points puts beside each end-effector: a lone point there touches it.
+    wx, wy = wrist_points(base_a, ee_a[:, 0], ee_a[:, 1], (0.13, 0.10))
+    assert np.allclose(np.hypot(ee_a[:, 0] - wx, ee_a[:, 1] - wy), math.hypot(0.13, 0.10))
+
+
+def test_an_execution_with_wrist_discs_keeps_them_apart():
+    # rho = 1, 0.6 x 0.6: arm 0 carries along y = 0.4 to the right, arm 1 comes down from (0.5, 0.35):
+    # the capsules clear each other, the wrist discs (each beside its tool, to its right) do not.
+    s0, g0, s1, g1 = (0.25, 0.4), (0.45, 0.4), (0.5, 0.35), (0.4, 0.25)
+    inst = Instance(0.6, 0.6, 0.04, strip_reach(0.6, 1.0), [s0, s1], [g0, g1]).checked()
+    plan = Plan("steps", (Action(0, (0,), s0, g0, 0, 1), Action(1, (1,), s1, g1, 0, 1)))
+    fc = FCParams(speed=0.97, t_grasp=0.55, t_release=0.54, t_handoff=0.4)
+    with pytest.raises(KinematicError, match="wrist_side"):
+        KinematicExecutor(wrist_side=-0.1)
+    base = KinematicExecutor(fc=fc, clearance=0.025).execute(inst, plan)
+    res = KinematicExecutor(fc=fc, clearance=0.025, wrist_back=0.13, wrist_side=0.10).execute(inst, plan)
+    assert base.success and res.success and res.meta["contact_time"] == 0.0
+    assert res.meta["wrist"] == [0.13, 0.10] and base.meta["wrist"] is None
+    # Without the wrists nobody yields; with them one arm gives way, and the execution is longer.
+    assert sum(base.yielding) == 0.0 and sum(res.yielding) > 0.3 and res.n_yields >= 1
+    assert res.execution_time > base.execution_time

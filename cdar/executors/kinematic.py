@@ -6,7 +6,13 @@ Model
     its base to its end-effector. Arm ``k`` is therefore a *capsule*: the
     segment from its base to its end-effector, ``arm_radius`` wide on each
     side, plus a disc of radius ``max(arm_radius, r)`` at the end-effector
-    for the gripper and the object it holds. The bases stand where the
+    for the gripper and the object it holds. With ``wrist_back`` and
+    ``wrist_side`` the arm also has a disc of radius ``arm_radius`` at its
+    wrist: that far back from the end-effector towards the base and that far
+    to the right of the base-to-end-effector line, seen from above, where a
+    UR5e working tool-down with its elbow up holds wrist 1 (its DH offset
+    ``d4`` puts the wrist beside the plane of the upper arm and forearm;
+    :func:`cdar.executors.geometry.wrist_points`). The bases stand where the
     PyBullet executor's do (:func:`cdar.model.arm_mounts`, beside the left
     and right table edges, or beside the long edges for strips the UR5e
     cannot reach from there); at rest the end-effector is at the FC model's
@@ -30,7 +36,11 @@ Conflicts
     the segment from a fixed base to the end-effector), so with the defaults
     (``dt = 0.01`` s, ``0.5`` m/s, ``clearance = 0.01`` m) a contact cannot
     slip between samples: at the nearest sample the shapes are closer than
-    ``speed * dt <= clearance``. The two arms of a handoff are not checked
+    ``speed * dt <= clearance``. A wrist disc turns with the arm about its
+    base and can move faster than the end-effector, by up to the wrist's
+    distance from the end-effector over the base's distance from the table
+    (about twice as fast for the UR5e's wrist): then ``clearance`` should be
+    at least ``2 * speed * dt``. The two arms of a handoff are not checked
     against each other while they meet (a partner waiting at the handoff
     point is not a conflict for the arm coming to it), nor, from then until
     their next handoff, while both end-effectors are near the handoff point
@@ -217,6 +227,8 @@ class KinematicExecutor(Executor):
         arm_radius: float = DEFAULT_ARM_RADIUS,
         clearance: float = DEFAULT_CLEARANCE,
         resume_time: float = 0.0,
+        wrist_back: float = 0.0,
+        wrist_side: float = 0.0,
         video: Optional[str] = None,
         video_frames: int = 120,
         video_fps: int = 10,
@@ -237,6 +249,11 @@ class KinematicExecutor(Executor):
         if not (isinstance(resume_time, (int, float)) and math.isfinite(resume_time) and resume_time >= 0):
             raise KinematicError(f"kinematic executor: resume_time = {resume_time!r} must be a finite number >= 0")
         self.resume_time = float(resume_time)
+        for key, value in (("wrist_back", wrist_back), ("wrist_side", wrist_side)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise KinematicError(f"kinematic executor: {key} = {value!r} must be a finite number >= 0")
+        self.wrist_back, self.wrist_side = float(wrist_back), float(wrist_side)
+        self.wrist = (self.wrist_back, self.wrist_side) if wrist_back or wrist_side else None
         self.video = video
         self.video_frames = int(video_frames)
         self.video_fps = int(video_fps)
@@ -261,6 +278,13 @@ class KinematicExecutor(Executor):
         return sim.result(message, wall), sim.trace()
 
 
+def _rect_distance(p: Point, width: float, height: float) -> float:
+    """Distance from point ``p`` to the table ``[0, width] x [0, height]`` (0 inside)."""
+    dx = max(0.0, -p[0], p[0] - width)
+    dy = max(0.0, -p[1], p[1] - height)
+    return math.hypot(dx, dy)
+
+
 def _order(arm: _Arm) -> tuple[float, bool, int, int]:
     """The event loop's order of arms ready at the same time (see :meth:`_Simulation.run`)."""
     waits = arm.cur is not None and arm.cur.kind == "yield-wait"
@@ -276,6 +300,18 @@ class _Simulation:
         self.speed = fc.speed
         self.hand = fc.handoff_point
         self.tool_radius = max(ex.arm_radius, instance.radius)
+        # How far an arm's shape reaches beyond the hull of its base and end-effector positions.
+        wrist = 0.0 if ex.wrist is None else math.hypot(*ex.wrist)
+        self.reach_out = max(self.tool_radius, wrist + ex.arm_radius if wrist else 0.0)
+        # How fast a point of an arm's shape can move: the capsule's points no faster than the
+        # end-effector, a wrist point (which turns with the arm about its base) by up to
+        # wrist / (the end-effector's distance from the base) more, here taken at the table and the
+        # rest point (a move to rest that passes right by the base turns the wrist faster still).
+        near = min(
+            min(_rect_distance(m.base, instance.width, instance.height), math.dist(m.base, rest))
+            for m, rest in zip(arm_mounts(instance), fc.rest_points)
+        )
+        self.shape_speed = self.speed * (1.0 + wrist / max(near, 1e-9))
         self.events: dict[tuple, float] = {}
         self.obj_events: list[list] = [[] for _ in range(instance.n)]
         self.obj_pos = np.array(instance.start, dtype=float)
@@ -519,13 +555,24 @@ class _Simulation:
         other: "_Known",
         other_pos: np.ndarray,
         moving_until: np.ndarray,
+        exact_below: float,
     ) -> np.ndarray:
         """Gaps of candidate end-effector paths ``cand`` (``(c, m, 2)``) to ``other`` (``(m, 2)``), masked.
 
         ``moving_until`` (per candidate): when the candidate's move ends; the
-        handoff exemptions last no longer than the candidate's move.
+        handoff exemptions last no longer than the candidate's move. Gaps of
+        ``exact_below`` or more may be reported as any value at least that large.
         """
-        gaps = arm_clearance(arm.base, cand, other.base, other_pos[None], self.ex.arm_radius, self.tool_radius)
+        gaps = arm_clearance(
+            arm.base,
+            cand,
+            other.base,
+            other_pos[None],
+            self.ex.arm_radius,
+            self.tool_radius,
+            self.ex.wrist,
+            exact_below,
+        )
         oph = other.cur
         if oph is None:
             return gaps
@@ -574,10 +621,11 @@ class _Simulation:
             # there by the distance the gap can change in half a stride (both arms at full speed)
             # clears everywhere; only the others are sampled finely. Same answer, less work.
             coarse = np.append(times[::COARSE], times[-1])
+            margin = limit + self.shape_speed * COARSE * self.ex.dt
             gaps = self._gaps(
-                arm, ph, self._sample(t, paths, coarse), coarse, other, self._sample_other(other, coarse), until
+                arm, ph, self._sample(t, paths, coarse), coarse, other, self._sample_other(other, coarse), until, margin
             ).min(axis=1)
-            sure = gaps >= limit + self.speed * COARSE * self.ex.dt
+            sure = gaps >= margin
             ok[sure] = True
             todo = np.flatnonzero(~sure & (gaps >= limit))
         if len(todo):
@@ -589,6 +637,7 @@ class _Simulation:
                 other,
                 self._sample_other(other, times),
                 until[todo],
+                limit,
             ).min(axis=1)
             ok[todo] = gaps >= limit
         return ok
@@ -620,7 +669,7 @@ class _Simulation:
         # widened by the tool radius: far-apart hulls need no sampling.
         mine = np.concatenate([np.asarray([arm.base], dtype=float), path[0]])
         theirs = np.concatenate([np.asarray([other.base], dtype=float), known.pts])
-        if separation(mine, theirs) >= 2.0 * self.tool_radius + self.ex.clearance:
+        if separation(mine, theirs) >= 2.0 * self.reach_out + self.ex.clearance:
             return ph
         ok = self._check(arm, ph, t, path, dur, known)
         if ok[0]:
@@ -847,7 +896,8 @@ class _Simulation:
             else:
                 rdv.append(np.full(len(times), -1))
                 dep.append(np.full(len(times), -1))
-        gaps = arm_clearance(self.arms[0].base, pos[0], self.arms[1].base, pos[1], self.ex.arm_radius, self.tool_radius)
+        a0, a1 = self.arms
+        gaps = arm_clearance(a0.base, pos[0], a1.base, pos[1], self.ex.arm_radius, self.tool_radius, self.ex.wrist)
         near = 2.0 * self.tool_radius + self.ex.clearance
         h = np.asarray(self.hand)
         both_near = (np.hypot(*(pos[0] - h).T) < near) & (np.hypot(*(pos[1] - h).T) < near)
@@ -895,6 +945,7 @@ class _Simulation:
                 "arm_radius": self.ex.arm_radius,
                 "clearance": self.ex.clearance,
                 "resume_time": self.ex.resume_time,
+                "wrist": None if self.ex.wrist is None else list(self.ex.wrist),
                 "unresolved_conflicts": self.unresolved,
                 "min_gap": min_gap if math.isfinite(min_gap) else None,
                 "min_gap_time": min_gap_time,
@@ -918,4 +969,5 @@ class _Simulation:
             self.tool_radius,
             T,
             self.hand,
+            self.ex.wrist,
         )

@@ -8,7 +8,7 @@ read one, so they need nothing else of the executor.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -32,6 +32,8 @@ class KinematicTrace:
     tool_radius: float
     end_time: float
     handoff_point: Point
+    #: The wrist disc's ``(back, side)`` offsets (:func:`cdar.executors.geometry.wrist_points`), None without one.
+    wrist: Optional[tuple[float, float]] = None
 
     def arm_positions(self, k: int, times: np.ndarray) -> np.ndarray:
         """End-effector positions of arm ``k`` at ``times`` (``(m, 2)``)."""

@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon, Rectangle
 
-from cdar.executors.geometry import capsule_outline
+from cdar.executors.geometry import capsule_outline, wrist_points
 from cdar.executors.trace import KinematicTrace
 from cdar.formats import PathLike, atomic_path
 from cdar.viz.figures import ARM_COLORS, DISC_STYLES, HELD_COLOR, START_COLOR, YIELD_COLOR, draw_arrangement
@@ -68,7 +68,7 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
     discs = [Circle((x, y), inst.radius, **DISC_STYLES["start"]) for x, y in inst.start]
     for c in discs:
         ax.add_patch(c)
-    arms, tools = [], []
+    arms, tools, wrists = [], [], []
     for k in (0, 1):
         poly = Polygon(
             np.zeros((3, 2)),
@@ -82,6 +82,9 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
         tool = Circle((0, 0), trace.tool_radius, facecolor="none", edgecolor=ARM_COLORS[k], linewidth=1.2, zorder=7)
         ax.add_patch(poly)
         ax.add_patch(tool)
+        if trace.wrist is not None:
+            wrists.append(Circle((0, 0), trace.arm_radius, facecolor=ARM_COLORS[k], alpha=0.45, zorder=6))
+            ax.add_patch(wrists[-1])
         ax.plot([trace.bases[k][0]], [trace.bases[k][1]], marker="s", markersize=9, color=ARM_COLORS[k], zorder=8)
         arms.append(poly)
         tools.append(tool)
@@ -108,6 +111,9 @@ def write_animation(trace: KinematicTrace, path: PathLike, frames: int = 120, fp
                     arms[k].set_facecolor(YIELD_COLOR if yielding else ARM_COLORS[k])
                     arms[k].set_alpha(0.8 if yielding else 0.45)
                     tools[k].center = (float(ee[k][j][0]), float(ee[k][j][1]))
+                    if wrists:
+                        wx, wy = wrist_points(trace.bases[k], ee[k][j][0], ee[k][j][1], trace.wrist)
+                        wrists[k].center = (float(wx), float(wy))
                     labels[k].set_text("yielding" if yielding else "")
                 title.set_text(f"t = {t:6.1f} s of {trace.end_time:.1f} s" + ("   (yielding)" if n_yield else ""))
                 writer.grab_frame()
