@@ -39,12 +39,14 @@ print(f"{len(df)} runs of {sorted(df.planner.unique())}, n = {sorted(df.n.dropna
 # %% [markdown]
 # Execution time needs an executor (`executor=kinematic` or `pybullet`); the FC makespan of
 # `cdar.timing` is the planner-side estimate of it; `fc_lower_bound` is the bound FCHS proved on
-# the FC optimum of its model (none for MCHS, whose bound counts steps).
+# the FC optimum of its model (none for MCHS, whose bound counts steps). The panel after the
+# success panel counts the runs whose search finished before the budget stopped it (a stopped
+# FCHS search still returns its best plan, with its proven factor: a success).
 
 # %%
 fig, missing = F.line_figure(
     df,
-    ["exec_time", "fc_makespan", "fc_lower_bound", "mc_makespan", "plan_time"],
+    ["finished_rate", "exec_time", "fc_makespan", "fc_lower_bound", "mc_makespan", "plan_time"],
     title="Fig. 7: FCHS vs MCHS, rho = 0.5, D = 0.3",
     paper=PAPER,
 )

@@ -101,6 +101,25 @@ def test_every_figure_has_a_success_panel_with_the_counts_of_incomplete_points()
     assert [(ln.get_gid(), list(ln.get_xdata())) for ln in hollow] == [("partial-greedy", [20])]
 
 
+def test_a_finished_panel_counts_only_the_searches_the_budget_did_not_stop():
+    # FCHS returns its best plan when the budget stops its search: a success, not a finished search.
+    df = table(["mchs", "fchs"])
+    df["planner.time_limit"] = 60.0
+    stopped = (df.planner == "fchs") & (df.n == 20) & (df.seed < 3)
+    df.loc[stopped, "plan_time"] = 60.5
+    fig, missing = F.line_figure(df, ["finished_rate", "mc_makespan"])
+    assert not missing
+    success = next(ax for ax in fig.axes if ax.get_ylabel() == F.LABELS["success_rate"])
+    finished = next(ax for ax in fig.axes if ax.get_ylabel() == F.LABELS["finished_rate"])
+    assert not [t for t in success.texts if str(t.get_gid()).startswith("count-")]
+    assert [t.get_text() for t in finished.texts if str(t.get_gid()).startswith("count-")] == ["2/5"]
+    fchs = next(ln for ln in finished.lines if ln.get_gid() == "line-fchs")
+    assert list(fchs.get_ydata()) == [1.0, 0.4]
+    # Without a planning time, or a time limit, nothing tells a finished search.
+    for column in ("plan_time", "planner.time_limit"):
+        assert F.line_figure(df.drop(columns=[column]), ["finished_rate"])[1] == ["finished_rate"]
+
+
 def test_planning_time_is_on_a_log_axis():
     fig, _ = F.line_figure(table(["mchs", "fchs"]), ["plan_time", "mc_makespan"])
     scales = {ax.get_ylabel(): ax.get_yscale() for ax in fig.axes if ax.get_ylabel()}

@@ -44,7 +44,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FormatStrFormatter, LogLocator, MaxNLocator, NullFormatter
 
-from cdar.sweeps.stats import check_cells, mean_ci
+from cdar.sweeps.stats import check_cells, mean_ci, settle_time
 from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
 
 #: Metric column -> axis label. exec_* and conflict_proportion come from an executor (cdar.executors).
@@ -58,7 +58,16 @@ LABELS = {
     "handoffs": "handoffs",
     "n_actions": "actions",
     "success_rate": "solved / runs",
+    "finished_rate": "finished in budget / runs",
     "fc_lower_bound": "proven FC lower bound (s)",
+}
+#: Share-of-runs metrics: which runs count (their panels write the count beside a point that
+#: misses some). ``finished_rate``: solved with the planner done before the budget stopped its
+#: search (planning time below :func:`~cdar.sweeps.stats.settle_time`; a run stopped there still
+#: returns its best plan, a success that ``success_rate`` counts).
+RATES = {
+    "success_rate": lambda df: df["status"] == "success",
+    "finished_rate": lambda df: (df["status"] == "success") & (pd.to_numeric(df["plan_time"]) < settle_time(df)),
 }
 #: x column -> axis label.
 X_LABELS = {"n": "number of objects n", "rho": "overlap ratio rho", "D": "density D"}
@@ -178,7 +187,11 @@ def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list
     """(metrics the table has values of, metrics it lacks: no column, or all null)."""
     have, missing = [], []
     for m in metrics:
-        ok = m == "success_rate" or (m in df.columns and df[m].notna().any())
+        ok = (
+            m == "success_rate"
+            or (m == "finished_rate" and {"plan_time", "planner.time_limit"} <= set(df.columns))
+            or (m in df.columns and df[m].notna().any())
+        )
         (have if ok else missing).append(m)
     return have, missing
 
@@ -215,17 +228,24 @@ def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
     """Mean, std, the bootstrap interval of the mean (``lo``, ``hi``) and ``count`` of ``metric``
     over the successful runs of each group; ``runs`` counts all.
 
-    ``metric="success_rate"`` gives the share of runs with ``status == "success"`` as ``mean``
-    and the successful runs as ``count`` (no interval).
+    A metric of :data:`RATES` (``success_rate``: runs with ``status == "success"``;
+    ``finished_rate``: those whose search ended before the budget stopped it) gives the share of
+    runs it counts as ``mean`` and those runs as ``count`` (no interval).
+
+    >>> df = pd.DataFrame({"n": [10, 10], "status": ["success"] * 2, "plan_time": [3.0, 58.0],
+    ...                    "planner.time_limit": [60.0, 60.0]})
+    >>> summarize(df, "finished_rate", ["n"])[["n", "mean", "count", "runs"]].to_dict("records")
+    [{'n': 10, 'mean': 0.5, 'count': 1, 'runs': 2}]
     """
     by = list(by)
     ok = df["status"] == "success"
     keys = [df[b] for b in by]
     runs = df.groupby(by, dropna=False).size().rename("runs")
-    if metric == "success_rate":
-        out = pd.concat([ok.groupby(keys, dropna=False).mean().rename("mean"), runs], axis=1)
+    if metric in RATES:
+        counted = RATES[metric](df)
+        out = pd.concat([counted.groupby(keys, dropna=False).mean().rename("mean"), runs], axis=1)
         out["std"], out["lo"], out["hi"] = np.nan, np.nan, np.nan
-        out["count"] = ok.groupby(keys, dropna=False).sum().astype(int)
+        out["count"] = counted.groupby(keys, dropna=False).sum().astype(int)
         return out.reset_index()
     vals = pd.to_numeric(df[metric], errors="coerce").where(ok)
     g = vals.groupby(keys, dropna=False)
@@ -272,7 +292,7 @@ def _draw_point_set(ax, line: pd.DataFrame, x: str, style: dict, metric: str, gi
     common = dict(color=style["color"], marker=style["marker"], linestyle=style["linestyle"])
     ax.plot(line[x], line["mean"], markerfacecolor=style["color"], gid=f"line-{gid}", **common)
     short = line[line["count"] < line["runs"]]
-    if metric != "success_rate" and len(short):
+    if metric not in RATES and len(short):
         ax.plot(
             short[x],
             short["mean"],
@@ -283,16 +303,19 @@ def _draw_point_set(ax, line: pd.DataFrame, x: str, style: dict, metric: str, gi
             zorder=3,
             gid=f"partial-{gid}",
         )
-    if metric == "success_rate":
+    if metric in RATES:
         for _, p in short.iterrows():
+            low = p["mean"] < 0.2  # near the axis: the count above the point, clear of the tick labels
+            last = p[x] == line[x].max()  # at the right edge: the count to the left, inside the panel
             ax.annotate(
                 f"{int(p['count'])}/{int(p['runs'])}",
                 (p[x], p["mean"]),
-                xytext=(3, -3),
+                xytext=(2 if last else 0 if low else 3, 4 if low else -3),
                 textcoords="offset points",
                 fontsize=RC["legend.fontsize"],
                 color=style["color"],
-                va="top",
+                ha="right" if last else "center" if low else "left",
+                va="bottom" if low else "top",
                 gid=f"count-{gid}",
             )
         return
@@ -338,7 +361,7 @@ def line_figure(
                 _draw_point_set(ax, line, x, styles[h], m, str(h))
             if m in LOG_METRICS:
                 _log_axis(ax, s)
-            if m == "success_rate":
+            if m in RATES:
                 ax.set_ylim(-0.05, 1.08)
             if (i + 1) * cols + j >= len(cells):  # the lowest panel of its column
                 ax.set_xlabel(X_LABELS.get(x, x))
