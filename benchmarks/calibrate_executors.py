@@ -82,7 +82,7 @@ HELD_OUT = range(5, 10)
 PLANNERS = ("mchs", "split", "greedy", "single")
 TIME_LIMIT = 10.0
 #: The kinematic executor's conflict parameters tried in the fit (every combination, the wrist's two
-#: offsets together: both 0, no wrist disc, or :data:`WRIST`).
+#: offsets together: both 0, no wrist disc, or :data:`~cdar.executors.geometry.TOP_VIEW_WRIST`).
 GRID = {
     "arm_radius": (0.035, 0.045),
     "clearance": (0.02, 0.025, 0.03),
@@ -90,8 +90,6 @@ GRID = {
     "wrist_back": (0.0, TOP_VIEW_WRIST[0]),
     "wrist_side": (0.0, TOP_VIEW_WRIST[1]),
 }
-#: Where the UR5e holds wrist 1 seen from above (:data:`cdar.executors.geometry.TOP_VIEW_WRIST`).
-WRIST = TOP_VIEW_WRIST
 #: Rest margins tried for the moves from and to rest (m, see :func:`measure_fc`).
 REST_MARGINS = np.round(np.arange(0.0, 0.4001, 0.005), 3)
 WITHIN, SHARE, CP_WITHIN = 0.10, 0.90, 0.03
@@ -340,7 +338,7 @@ def fit_geometry(records, fc: FCParams, log=sys.stderr) -> tuple[dict, list]:
     tried = []
     for values in itertools.product(*GRID.values()):
         geometry = dict(zip(GRID, values))
-        if (geometry["wrist_back"], geometry["wrist_side"]) not in ((0.0, 0.0), WRIST):
+        if (geometry["wrist_back"], geometry["wrist_side"]) not in ((0.0, 0.0), TOP_VIEW_WRIST):
             continue
         a = agreement(records, execute(records, fc, geometry))
         tried.append((geometry, a))

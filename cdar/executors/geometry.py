@@ -27,24 +27,6 @@ def point_seg2(px, py, ax, ay, bx, by) -> np.ndarray:
     return ex * ex + ey * ey
 
 
-def seg_seg2(ax, ay, bx, by, cx, cy, dx, dy) -> np.ndarray:
-    """Squared distance between segments ``(ax, ay)-(bx, by)`` and ``(cx, cy)-(dx, dy)`` (0 where they cross).
-
-    >>> float(seg_seg2(0, 0, 1, 0, 0.5, 0.5, 0.5, 2.0)), float(seg_seg2(0, 0, 1, 0, 0.5, -1, 0.5, 1))
-    (0.25, 0.0)
-    """
-    ends = np.minimum(
-        np.minimum(point_seg2(ax, ay, cx, cy, dx, dy), point_seg2(bx, by, cx, cy, dx, dy)),
-        np.minimum(point_seg2(cx, cy, ax, ay, bx, by), point_seg2(dx, dy, ax, ay, bx, by)),
-    )
-    # The segments cross iff each one's end points lie strictly on both sides of the other.
-    c1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    c2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    c3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    c4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    return np.where((c1 * c2 < 0) & (c3 * c4 < 0), 0.0, ends)
-
-
 def wrist_points(base: Point, ee_x: np.ndarray, ee_y: np.ndarray, wrist: tuple[float, float]) -> tuple:
     """Top-view wrist points ``wrist = (back, side)`` from the end-effector: back towards the base, then to its right.
 

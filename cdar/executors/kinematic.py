@@ -246,18 +246,20 @@ class KinematicExecutor(Executor):
         self.dt = float(dt)
         self.arm_radius = float(arm_radius)
         self.clearance = float(clearance)
-        if not (isinstance(resume_time, (int, float)) and math.isfinite(resume_time) and resume_time >= 0):
-            raise KinematicError(f"kinematic executor: resume_time = {resume_time!r} must be a finite number >= 0")
-        self.resume_time = float(resume_time)
-        for key, value in (("wrist_back", wrist_back), ("wrist_side", wrist_side)):
+        for key, value in (("resume_time", resume_time), ("wrist_back", wrist_back), ("wrist_side", wrist_side)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise KinematicError(f"kinematic executor: {key} = {value!r} must be a finite number >= 0")
+        self.resume_time = float(resume_time)
         self.wrist_back, self.wrist_side = float(wrist_back), float(wrist_side)
-        self.wrist = (self.wrist_back, self.wrist_side) if wrist_back or wrist_side else None
         self.video = video
         self.video_frames = int(video_frames)
         self.video_fps = int(video_fps)
         self.max_events = max_events
+
+    @property
+    def wrist(self) -> Optional[tuple[float, float]]:
+        """The wrist disc's ``(back, side)`` (:func:`~cdar.executors.geometry.wrist_points`), None without one."""
+        return (self.wrist_back, self.wrist_side) if self.wrist_back or self.wrist_side else None
 
     def execute(self, instance: Instance, plan: Plan) -> ExecutionResult:
         """Execute ``plan`` (validated first; :class:`~cdar.executors.base.PlanRefused` if invalid)."""
@@ -666,7 +668,7 @@ class _Simulation:
         dur = np.array([self._length(path[0]) / self.speed])
         known = self._known(other, t)
         # Each arm's shapes over the check stay within the hull of its base and its path points,
-        # widened by the tool radius: far-apart hulls need no sampling.
+        # widened by how far a shape reaches out (reach_out): far-apart hulls need no sampling.
         mine = np.concatenate([np.asarray([arm.base], dtype=float), path[0]])
         theirs = np.concatenate([np.asarray([other.base], dtype=float), known.pts])
         if separation(mine, theirs) >= 2.0 * self.reach_out + self.ex.clearance:

@@ -69,6 +69,8 @@ RATES = {
     "success_rate": lambda df: df["status"] == "success",
     "finished_rate": lambda df: (df["status"] == "success") & (pd.to_numeric(df["plan_time"]) < settle_time(df)),
 }
+#: The columns each rate of :data:`RATES` reads besides ``status``.
+RATE_COLUMNS = {"success_rate": (), "finished_rate": ("plan_time", "planner.time_limit")}
 #: x column -> axis label.
 X_LABELS = {"n": "number of objects n", "rho": "overlap ratio rho", "D": "density D"}
 #: Metrics drawn on a log axis: they span orders of magnitude between planners.
@@ -187,11 +189,10 @@ def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list
     """(metrics the table has values of, metrics it lacks: no column, or all null)."""
     have, missing = [], []
     for m in metrics:
-        ok = (
-            m == "success_rate"
-            or (m == "finished_rate" and {"plan_time", "planner.time_limit"} <= set(df.columns))
-            or (m in df.columns and df[m].notna().any())
-        )
+        if m in RATES:
+            ok = set(RATE_COLUMNS[m]) <= set(df.columns)
+        else:
+            ok = m in df.columns and df[m].notna().any()
         (have if ok else missing).append(m)
     return have, missing
 
