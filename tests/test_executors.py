@@ -105,6 +105,28 @@ def test_two_arms_through_the_same_region_conflict_and_one_yields():
     assert res.conflict_proportion > 0.0
 
 
+def test_yielding_is_the_retreats_and_waits_and_the_way_back_is_busy():
+    # The PyBullet executor's definition: a yielding arm's backing off and waiting count, its way
+    # back to where it was going is busy (an arm that took no detour yields exactly its retreats
+    # and waits).
+    checked = way_back = 0
+    for seed in (1, 3):
+        inst = random_instance(n=8, density=0.3, overlap=1.0, seed=seed, goal="ordered")
+        plan = MchsPlanner(time_limit=5).solve(inst).plan
+        res, trace = KinematicExecutor().run(inst, plan)
+        assert res.success
+        for k in (0, 1):
+            segs = trace.segments[k]
+            way_back += sum(1 for s in segs if s[4] == "reapproach" and s[2] != s[3] and s[5] == "busy")
+            assert not any(s[4] == "reapproach" and s[5] != "busy" for s in segs)
+            if any(s[4] == "detour" for s in segs):
+                continue
+            waits = sum(s[1] - s[0] for s in segs if s[4] in ("retreat", "yield-wait"))
+            assert res.yielding[k] == pytest.approx(waits, abs=1e-9)
+            checked += waits > 0
+    assert checked >= 2 and way_back >= 2
+
+
 def test_the_arm_whose_motion_began_earlier_keeps_priority():
     # Arm 1 sets off at t = 0 for a far pick; arm 0 first makes a short move and sets off for its
     # second action (bottom right) at 1.17 s, across arm 1's path: arm 0, despite being arm 0, yields

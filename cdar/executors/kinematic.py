@@ -75,12 +75,15 @@ Priority (paper, Sec. VI)
     ``dt`` over the whole run, ``meta["contact_time"]``) is reported as failed.
 
 Figures
-    Per arm, *busy* is the time the plan's motions and operations take
-    (a yielded motion is charged its straight-line time from where it was
-    interrupted), *yielding* the rest of the time from a yield until the
-    motion reaches its target, *idle* the remainder of the execution time
-    (waits of the plan itself, and time at rest). Final pose errors are 0
-    unless an object is not placed (a stalled execution).
+    Per arm, *yielding* is the time it gives way: retreating, waiting for
+    the other arm's phase to end, and a detour beyond the straight-line time
+    of the motion it replaces; *busy* is the time of the plan's motions and
+    operations, the way back from a retreat to where the yielded motion was
+    going and the resume dwell included (the PyBullet executor counts its
+    yielding arm's way back as busy too, so the two executors' conflict
+    proportions measure the same thing); *idle* the remainder of the
+    execution time (waits of the plan itself, and time at rest). Final pose
+    errors are 0 unless an object is not placed (a stalled execution).
 
 Example
 -------
@@ -134,6 +137,8 @@ OPS = ("pick", "place", "handoff")
 GATES = ("wait", "hold")
 #: Phases the executor adds when an arm yields.
 YIELD_KINDS = ("retreat", "yield-wait", "detour", "reapproach")
+#: The yield phases whose time is yielding (a re-approach is busy: see the module docstring).
+YIELDING = ("retreat", "yield-wait", "detour")
 #: The dwell before a re-approach (``resume_time``): busy, like the motion it stands for.
 RESUME = "resume"
 
@@ -433,7 +438,8 @@ class _Simulation:
             self.obj_events[a.object].append((t, "place", tuple(map(float, a.to))))
             self.obj_pos[a.object] = a.to
         if ph.closes and arm.window is not None:
-            arm.credit += arm.window[1]
+            if ph.kind == "detour":  # a re-approach is busy as a whole; a detour owes the straight line
+                arm.credit += arm.window[1]
             arm.window = None
         arm.cur = None
 
@@ -500,7 +506,6 @@ class _Simulation:
             for e in ph.emits:  # a move of length 0 takes no time, as in the FC model
                 self._emit(e, t)
             if ph.closes and arm.window is not None:
-                arm.credit += arm.window[1]
                 arm.window = None
             return False
         if self.ex.conflicts and ph.kind in MOVES + ("reapproach",):
@@ -508,7 +513,7 @@ class _Simulation:
             if ph is None:  # the arm yields: its yield phases are at the front of its program
                 return self._start(arm, arm.program.popleft(), t)
             points = [arm.pos, *ph.via, ph.target]
-        cat = "yield" if ph.kind in YIELD_KINDS else "busy"
+        cat = "yield" if ph.kind in YIELDING else "busy"
         t0, p0 = t, arm.pos
         for p in points[1:]:
             t1 = t0 + self.fc.travel(p0, p)
