@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from cdar.executors.geometry import arm_clearance, wrist_points
+from cdar.executors.geometry import arm_clearance, point_seg2, wrist_points
 from cdar.executors.kinematic import KinematicError, KinematicExecutor
 from cdar.generators import random_instance
 from cdar.model import Instance, strip_reach
@@ -108,9 +108,28 @@ def test_a_wrist_disc_only_narrows_the_gap_and_is_exact_below_the_cut():
     cut = arm_clearance(base_a, ee_a, base_b, ee_b, 0.045, 0.05, wrist=(0.13, 0.10), exact_below=0.05)
     below = wrist < 0.05
     assert np.array_equal(cut[below], wrist[below]) and np.all(cut[~below] >= 0.05)
+    # Gaps below `decided_below` may be any value below it; between the two cuts they are exact.
+    both = arm_clearance(
+        base_a, ee_a, base_b, ee_b, 0.045, 0.05, wrist=(0.13, 0.10), exact_below=0.05, decided_below=0.02
+    )
+    mid = (wrist >= 0.02) & (wrist < 0.05)
+    assert mid.any() and np.array_equal(both[mid], wrist[mid])
+    assert np.all(both[wrist < 0.02] < 0.02) and np.all(both[wrist >= 0.05] >= 0.05)
     # The wrist is the disc wrist_points puts beside each end-effector: a lone point there touches it.
     wx, wy = wrist_points(base_a, ee_a[:, 0], ee_a[:, 1], (0.13, 0.10))
     assert np.allclose(np.hypot(ee_a[:, 0] - wx, ee_a[:, 1] - wy), math.hypot(0.13, 0.10))
+    # Every gap is the least of the capsules' and the wrist discs' own distances, computed directly
+    # (the bounds that leave wrists out never leave out one that matters).
+    vx, vy = wrist_points(base_b, ee_b[:, 0], ee_b[:, 1], (0.13, 0.10))
+    (ax, ay), (bx, by) = base_a, base_b
+    to_axis = np.minimum(
+        point_seg2(wx, wy, bx, by, ee_b[:, 0], ee_b[:, 1]), point_seg2(vx, vy, ax, ay, ee_a[:, 0], ee_a[:, 1])
+    )
+    to_tool = np.minimum(np.hypot(wx - ee_b[:, 0], wy - ee_b[:, 1]), np.hypot(vx - ee_a[:, 0], vy - ee_a[:, 1]))
+    direct = np.minimum.reduce(
+        [plain, np.sqrt(to_axis) - 0.09, np.hypot(wx - vx, wy - vy) - 0.09, to_tool - 0.05 - 0.045]
+    )
+    assert np.allclose(wrist, direct)
 
 
 def test_an_execution_with_wrist_discs_keeps_them_apart():

@@ -21,9 +21,10 @@ from cdar.model import Point
 def point_seg2(px, py, ax, ay, bx, by) -> np.ndarray:
     """Squared distance from points ``(px, py)`` to segments ``(ax, ay)-(bx, by)`` (coordinates broadcast)."""
     dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    u = np.clip(((px - ax) * dx + (py - ay) * dy) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-    ex, ey = px - ax - u * dx, py - ay - u * dy
+    qx, qy = px - ax, py - ay
+    # A segment of length 0 has a numerator of 0 too: u = 0, its one point.
+    u = np.minimum(np.maximum((qx * dx + qy * dy) / np.maximum(dx * dx + dy * dy, 1e-300), 0.0), 1.0)
+    ex, ey = qx - u * dx, qy - u * dy
     return ex * ex + ey * ey
 
 
@@ -55,6 +56,7 @@ def arm_clearance(
     tool_radius: float,
     wrist: Optional[tuple[float, float]] = None,
     exact_below: Optional[float] = None,
+    decided_below: Optional[float] = None,
 ) -> np.ndarray:
     """Gap between two arms' top-view shapes (negative: they overlap), broadcast over samples.
 
@@ -63,7 +65,9 @@ def arm_clearance(
     with ``wrist`` (:func:`wrist_points`) also a disc of radius ``arm_radius``
     at its wrist point. ``exact_below``: a gap of at least that much may be
     reported as any value at least that large (the wrists are then left out
-    where they cannot bring it below).
+    where they cannot bring it below); ``decided_below``: a gap below that
+    may be reported as any value below it (the wrists, which only lower a
+    gap, are left out where the capsules are that close already).
 
     >>> round(float(arm_clearance((0, 0), np.array([0.5, 0.0]), (1, 0), np.array([0.7, 0.0]), 0.05, 0.05)), 9)
     0.1
@@ -76,18 +80,26 @@ def arm_clearance(
     0.08
     """
     ee_a, ee_b = np.asarray(ee_a, dtype=float), np.asarray(ee_b, dtype=float)
-    gap, tip, tools = _capsule_clearance(base_a, ee_a, base_b, ee_b, arm_radius, tool_radius)
+    gap, tip, tools, axes = _capsule_clearance(base_a, ee_a, base_b, ee_b, arm_radius, tool_radius)
     if not wrist:
         return gap
     # A wrist point lies `reach` from its end-effector: bounds from the distances already known say
     # where a wrist cannot lower the gap, and only the rest is computed.
+    back, side = wrist
     reach, r = math.hypot(*wrist), arm_radius
     low = np.minimum(np.minimum(tip - reach - 2.0 * r, tools - 2.0 * reach - 2.0 * r), tools - reach - r - tool_radius)
+    # Where both end-effectors are at least `back` from their bases, each wrist point lies within
+    # `side` of its arm's axis, so no nearer to the other arm than the two axes less `side`.
+    (ax, ay), (bx, by) = map(float, base_a), map(float, base_b)
+    out = np.minimum(np.hypot(ee_a[..., 0] - ax, ee_a[..., 1] - ay), np.hypot(ee_b[..., 0] - bx, ee_b[..., 1] - by))
+    beside = axes - 2.0 * side - 2.0 * r, axes - side - r - tool_radius
+    low = np.where(out >= back, np.maximum(low, np.minimum(*beside)), low)
     need = low < (gap if exact_below is None else np.minimum(gap, exact_below))
+    if decided_below is not None:
+        need &= gap >= decided_below
     if not need.any():
         return gap
     ex, ey, fx, fy = (c[need] for c in np.broadcast_arrays(ee_a[..., 0], ee_a[..., 1], ee_b[..., 0], ee_b[..., 1]))
-    (ax, ay), (bx, by) = map(float, base_a), map(float, base_b)
     wax, way = wrist_points(base_a, ex, ey, wrist)
     wbx, wby = wrist_points(base_b, fx, fy, wrist)
     # Each wrist a disc of the arm's half-width: against the other arm's axis, wrist and tool.
@@ -101,9 +113,10 @@ def arm_clearance(
 
 def _capsule_clearance(
     base_a: Point, ee_a: np.ndarray, base_b: Point, ee_b: np.ndarray, arm_radius: float, tool_radius: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`arm_clearance` of the base-to-end-effector capsules and the tool discs alone, with the
-    least distance of either end-effector to the other arm's axis and the distance between the two."""
+    least distance of either end-effector to the other arm's axis, the distance between the two
+    end-effectors and the distance between the two axes (the base-to-end-effector segments)."""
     (ax, ay), (bx, by) = map(float, base_a), map(float, base_b)
     ex, ey, fx, fy = ee_a[..., 0], ee_a[..., 1], ee_b[..., 0], ee_b[..., 1]
     d_a0 = point_seg2(ax, ay, bx, by, fx, fy)  # base of a to arm b (squared)
@@ -117,12 +130,13 @@ def _capsule_clearance(
     c4 = (fx - bx) * (ey - by) - (fy - by) * (ex - bx)
     tip2 = np.minimum(d_a1, d_b1)
     link2 = np.where((c1 * c2 < 0) & (c3 * c4 < 0), 0.0, np.minimum(np.minimum(d_a0, d_b0), tip2))
-    links = np.sqrt(link2) - 2.0 * arm_radius
+    axes = np.sqrt(link2)
+    links = axes - 2.0 * arm_radius
     tip = np.sqrt(tip2)
     tips = tip - tool_radius - arm_radius
     between = np.hypot(ex - fx, ey - fy)
     tool = between - 2.0 * tool_radius
-    return np.minimum(np.minimum(links, tips), tool), tip, between
+    return np.minimum(np.minimum(links, tips), tool), tip, between, axes
 
 
 def path_positions(t0: float, points: np.ndarray, speed: float, times: np.ndarray) -> np.ndarray:

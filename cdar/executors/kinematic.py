@@ -108,7 +108,7 @@ from typing import Optional
 import numpy as np
 
 from cdar.executors.base import ExecutionResult, Executor, ExecutorError, check_plan, conflict_proportion, register
-from cdar.executors.geometry import arm_clearance, path_positions, separation
+from cdar.executors.geometry import arm_clearance, path_positions, point_seg2, separation
 from cdar.executors.trace import KinematicTrace, breakpoints
 from cdar.model import Instance, Point, arm_mounts
 from cdar.plan import Plan
@@ -307,9 +307,7 @@ class _Simulation:
         self.speed = fc.speed
         self.hand = fc.handoff_point
         self.tool_radius = max(ex.arm_radius, instance.radius)
-        # How far an arm's shape reaches beyond the hull of its base and end-effector positions.
         wrist = 0.0 if ex.wrist is None else math.hypot(*ex.wrist)
-        self.reach_out = max(self.tool_radius, wrist + ex.arm_radius if wrist else 0.0)
         # How fast a point of an arm's shape can move: the capsule's points no faster than the
         # end-effector, a wrist point (which turns with the arm about its base) by up to
         # wrist / (the end-effector's distance from the base) more, here taken at the table and the
@@ -563,12 +561,14 @@ class _Simulation:
         other_pos: np.ndarray,
         moving_until: np.ndarray,
         exact_below: float,
+        decided_below: float,
     ) -> np.ndarray:
         """Gaps of candidate end-effector paths ``cand`` (``(c, m, 2)``) to ``other`` (``(m, 2)``), masked.
 
         ``moving_until`` (per candidate): when the candidate's move ends; the
         handoff exemptions last no longer than the candidate's move. Gaps of
-        ``exact_below`` or more may be reported as any value at least that large.
+        ``exact_below`` or more may be reported as any value at least that large,
+        gaps below ``decided_below`` as any value below it.
         """
         gaps = arm_clearance(
             arm.base,
@@ -579,6 +579,7 @@ class _Simulation:
             self.tool_radius,
             self.ex.wrist,
             exact_below,
+            decided_below,
         )
         oph = other.cur
         if oph is None:
@@ -626,16 +627,33 @@ class _Simulation:
         if len(times) > 4 * COARSE and not self._masked(ph, other):
             # Every COARSE-th sample first: a candidate that fails there fails; one that clears
             # there by the distance the gap can change in half a stride (both arms at full speed)
-            # clears everywhere; only the others are sampled finely. Same answer, less work.
+            # clears everywhere; only the others are sampled finely, and only between coarse
+            # samples where they do not clear by that much. Same answer, less work.
             coarse = np.append(times[::COARSE], times[-1])
             margin = limit + self.shape_speed * COARSE * self.ex.dt
-            gaps = self._gaps(
-                arm, ph, self._sample(t, paths, coarse), coarse, other, self._sample_other(other, coarse), until, margin
-            ).min(axis=1)
+            coarse_gaps = self._gaps(
+                arm,
+                ph,
+                self._sample(t, paths, coarse),
+                coarse,
+                other,
+                self._sample_other(other, coarse),
+                until,
+                margin,
+                limit,
+            )
+            gaps = coarse_gaps.min(axis=1)
             sure = gaps >= margin
             ok[sure] = True
             todo = np.flatnonzero(~sure & (gaps >= limit))
-        if len(todo):
+            if len(todo):
+                # A fine sample lies between coarse samples j // COARSE and the next one.
+                close = (coarse_gaps[todo] < margin).any(axis=0)
+                block = np.arange(len(times)) // COARSE
+                times = times[close[block] | close[block + 1]]
+        if len(todo) and not len(times):
+            ok[todo] = True
+        elif len(todo):
             gaps = self._gaps(
                 arm,
                 ph,
@@ -644,6 +662,7 @@ class _Simulation:
                 other,
                 self._sample_other(other, times),
                 until[todo],
+                limit,
                 limit,
             ).min(axis=1)
             ok[todo] = gaps >= limit
@@ -673,10 +692,10 @@ class _Simulation:
         dur = np.array([self._length(path[0]) / self.speed])
         known = self._known(other, t)
         # Each arm's shapes over the check stay within the hull of its base and its path points,
-        # widened by how far a shape reaches out (reach_out): far-apart hulls need no sampling.
+        # widened by how far a shape reaches out: far-apart hulls need no sampling.
         mine = np.concatenate([np.asarray([arm.base], dtype=float), path[0]])
         theirs = np.concatenate([np.asarray([other.base], dtype=float), known.pts])
-        if separation(mine, theirs) >= 2.0 * self.reach_out + self.ex.clearance:
+        if separation(mine, theirs) >= self._reach_out(mine) + self._reach_out(theirs) + self.ex.clearance:
             return ph
         ok = self._check(arm, ph, t, path, dur, known)
         if ok[0]:
@@ -704,6 +723,27 @@ class _Simulation:
         self.n_yields += 1
         self._yield_before(arm, ph, t)
         return None
+
+    def _reach_out(self, hull: np.ndarray) -> float:
+        """How far an arm's shape reaches beyond the hull of its base ``hull[0]`` and end-effector polyline ``hull[1:]``.
+
+        The tool disc reaches ``tool_radius`` beyond the end-effector. A wrist
+        point lies ``side`` from the line from the base to the end-effector and
+        ``back`` behind the end-effector along it, so within ``side`` of that
+        segment (inside the hull) when the end-effector is at least ``back``
+        from the base; nearer, within ``hypot(back, side)`` of the end-effector.
+        """
+        if self.ex.wrist is None:
+            return self.tool_radius
+        back, side = self.ex.wrist
+        base, line = hull[0], hull[1:]
+        a, b = line[:-1], line[1:]
+        if len(line) == 1:
+            near = float(np.hypot(*(line[0] - base)))
+        else:
+            near = float(np.sqrt(point_seg2(base[0], base[1], a[:, 0], a[:, 1], b[:, 0], b[:, 1]).min()))
+        reach = side if near >= back else math.hypot(back, side)
+        return max(self.tool_radius, reach + self.ex.arm_radius)
 
     @staticmethod
     def _length(points: np.ndarray) -> float:
@@ -768,7 +808,14 @@ class _Simulation:
         q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
         paths = np.stack([np.broadcast_to(p0, q.shape), q], axis=1)
         durations = np.hypot(*(q - p0).T) / self.speed
-        ok = self._check(arm, _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep), t, paths, durations, known)
+        rph = _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep)
+        # The callers take the first candidate that clears: the points towards rest are checked
+        # first, and the points aside only when none of those clears.
+        ok = np.zeros(len(q), dtype=bool)
+        first = len(RETREAT_FRACTIONS)
+        ok[:first] = self._check(arm, rph, t, paths[:first], durations[:first], known)
+        if not ok.any():
+            ok[first:] = self._check(arm, rph, t, paths[first:], durations[first:], known)
         return q, ok, durations
 
     def _trapped_retreat(
