@@ -725,7 +725,7 @@ class _Simulation:
         return None
 
     def _reach_out(self, hull: np.ndarray) -> float:
-        """How far an arm's shape reaches beyond the hull of its base ``hull[0]`` and end-effector polyline ``hull[1:]``.
+        """How far an arm's shape reaches beyond the hull of its base ``hull[0]`` and end-effector path ``hull[1:]``.
 
         The tool disc reaches ``tool_radius`` beyond the end-effector. A wrist
         point lies ``side`` from the line from the base to the end-effector and

@@ -10,7 +10,7 @@ defaults:
 
 fc: ${fc}  # the run's FC model: the executor moves at its speed and durations
 arm_radius: 0.045
-clearance: 0.03
-resume_time: 0.15
-wrist_back: 0.0
-wrist_side: 0.0
+clearance: 0.025
+resume_time: 0.2
+wrist_back: 0.13
+wrist_side: 0.1
