@@ -59,6 +59,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from executors_compare import SECTION as COMPARE_SECTION
 from executors_compare import compose_cfg, op_spans, write_section
 from machine import machine_line
@@ -93,6 +94,9 @@ GRID = {
 #: Rest margins tried for the moves from and to rest (m, see :func:`measure_fc`).
 REST_MARGINS = np.round(np.arange(0.0, 0.4001, 0.005), 3)
 WITHIN, SHARE, CP_WITHIN = 0.10, 0.90, 0.03
+#: The FC parameters measured and written, and how close to the file's a measured one is kept as it was.
+FC_KEYS = ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin")
+FC_KEEP = 0.0002
 #: PyBullet against itself: the held-out plans again with the grip 10 ms longer, a change that
 #: should lengthen each execution by about 1 % (one grip per pick, place and exchange).
 PERTURBED = ("executor.grip_time=0.31",)
@@ -364,7 +368,7 @@ def fc_yaml(fc: dict, n_plans: int) -> str:
         "# t_release: descend + release + ascend; t_handoff: the receiver's last approach + exchange, plus the\n"
         "# two handoff carries' climb and descent; rest_margin: the rest points' margin that fits PyBullet's\n"
         "# joint-space moves from and to rest (an equivalent distance; see the script's measure_fc).\n"
-        + "".join(f"{k}: {fc[k]}\n" for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin"))
+        + "".join(f"{k}: {fc[k]}\n" for k in FC_KEYS)
     )
 
 
@@ -383,12 +387,30 @@ def executor_yaml(geometry: dict, n_plans: int) -> str:
     )
 
 
+def kept_fc(fc: dict) -> dict:
+    """The measured FC parameters that cdar/conf/fc/ur5e.yaml keeps: those within :data:`FC_KEEP` of its values.
+
+    Re-running the PyBullet executor can move a measured duration by a last
+    digit; the file keeps its value then, so that the runs that use it stay
+    as they were.
+    """
+    if not FC_FILE.exists():
+        return {}
+    known = yaml.safe_load(FC_FILE.read_text()) or {}
+    return {
+        k: known[k]
+        for k in FC_KEYS
+        if isinstance(known.get(k), (int, float)) and known[k] != fc[k] and abs(known[k] - fc[k]) <= FC_KEEP
+    }
+
+
 def write_configs(fc: dict, geometry: dict, n_plans: int) -> None:
-    atomic_write_bytes(FC_FILE, fc_yaml(fc, n_plans).encode())
+    written = {**fc, **kept_fc(fc)}
+    atomic_write_bytes(FC_FILE, fc_yaml(written, n_plans).encode())
     atomic_write_bytes(EXECUTOR_FILE, executor_yaml(geometry, n_plans).encode())
-    # What a run composes with fc=ur5e executor=kinematic_ur5e must be what was scored.
+    # What a run composes with fc=ur5e executor=kinematic_ur5e must be what was written.
     ex = build(compose_cfg("executor=kinematic_ur5e").executor, "executor")
-    assert ex.fc == fc_params(fc), (ex.fc, fc)
+    assert ex.fc == fc_params(written), (ex.fc, written)
     assert all(getattr(ex, k) == v for k, v in geometry.items()), geometry
 
 
@@ -453,16 +475,23 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
             f"| {rho:g} | {n} | {c['plans']} | {c['kin']:.3f} | {c['pb']:.3f} | {c['diff']:+.3f} "
             f"| {'yes' if abs(c['diff']) <= CP_WITHIN else 'no'} |"
         )
-    paper, plain = FCParams(), KinematicExecutor()
+    paper, plain, kept = FCParams(), KinematicExecutor(), kept_fc(fc)
     params = [
         "| parameter | fitted | default (fc=default, executor=kinematic) |",
         "|---|---:|---:|",
         *(
-            f"| fc.{k} | {fc[k]} | {'t_d' if getattr(paper, k) is None else getattr(paper, k)} |"
-            for k in ("speed", "t_grasp", "t_release", "t_handoff", "rest_margin")
+            f"| fc.{k} | {fc[k]}{f' (file: {kept[k]})' if k in kept else ''} "
+            f"| {'t_d' if getattr(paper, k) is None else getattr(paper, k)} |"
+            for k in FC_KEYS
         ),
         *(f"| executor.{k} | {geometry[k]} | {getattr(plain, k)} |" for k in GRID),
     ]
+    if kept:
+        params += [
+            "",
+            f"cdar/conf/fc/ur5e.yaml keeps {', '.join(f'{k} {v}' for k, v in kept.items())}: within {FC_KEEP} s "
+            "of what these runs measure, so that the runs that use the file stay as they were.",
+        ]
     ranked = sorted(tried, key=lambda ga: (not ga[1]["cp_ok"], -ga[1]["share"], ga[1]["worst_cp"]))
     grid = [
         "| " + " | ".join(GRID) + " | within ±10% (fit seeds) | worst cell conflict difference |",
