@@ -40,9 +40,9 @@ PAPER_INSTANCES = 20
 FIGURES = ("fig7", "fig8", "fig9", "fig11")
 #: Causes known from measurements outside the sweep tables, per claim id.
 KNOWN_CAUSES = {
-    "fig11-exec": "not the durations: the same plans save 29-38 % under the paper's t_g = t_r = t_h = t_d, "
+    "fig11-exec": "not the durations: the same plans save 26-37 % under the paper's t_g = t_r = t_h = t_d, "
     "the UR5e's durations and each change alone (fig11_durations, kinematic executor, 20 seeds per n), "
-    "46-50 % without the arms' conflicts; the kinematic executor's yields are not PyBullet's",
+    "45-49 % without the arms' conflicts; the kinematic executor's yields are not PyBullet's",
 }
 
 
