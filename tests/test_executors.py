@@ -127,6 +127,19 @@ def test_yielding_is_the_retreats_and_waits_and_the_way_back_is_busy():
     assert checked >= 2 and way_back >= 2
 
 
+def test_an_arm_with_no_clear_retreat_waits_where_it_is():
+    # rho = 0.5, D = 0.2, n = 15, seed 6, MCHS, UR5e timing: at t = 14.1 s an arm must give way beside
+    # the handoff point where every retreat, the rest point included, passes the other arm. It waits
+    # where it is for the other arm's phase to end (before, it drove to rest through the other arm and
+    # the two then gave way to each other in turn until the execution stalled).
+    inst = random_instance(n=15, density=0.2, overlap=0.5, seed=6, goal="ordered")
+    plan = MchsPlanner(time_limit=10).solve(inst).plan
+    fc = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
+    res = KinematicExecutor(fc=fc).execute(inst, plan)
+    assert res.meta["unresolved_conflicts"] >= 1  # the case of no clear retreat did arise
+    assert res.success and res.meta["contact_time"] == 0.0, res.message
+
+
 def test_the_arm_whose_motion_began_earlier_keeps_priority():
     # Arm 1 sets off at t = 0 for a far pick; arm 0 first makes a short move and sets off for its
     # second action (bottom right) at 1.17 s, across arm 1's path: arm 0, despite being arm 0, yields

@@ -59,7 +59,8 @@ Priority (paper, Sec. VI)
     straight legs clear the other arm's known motion) when one exists, else
     it retreats toward its rest point as far as needed (possibly not at all;
     if the straight way back itself passes the other arm, it steps aside to
-    the nearest grid point that clears), waits there until the other arm's
+    the nearest grid point that clears; if none clears, it stays where it
+    is), waits there until the other arm's
     current phase ends, and then resumes (``resume_time`` seconds later: a
     yielding PyBullet arm waits until its way is clear by a margin and comes
     back via carry height). If the arm that must give way
@@ -765,8 +766,10 @@ class _Simulation:
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
         q, ok, _ = self._retreat_points(arm, ph, t)
         if not ok.any():
-            self.unresolved += 1  # not even the rest point clears in time: go there anyway
-            point = tuple(map(float, arm.rest))
+            # Not even the rest point clears in time: wait where it is for the other arm's phase to
+            # end (a way back through the other arm would be a contact).
+            self.unresolved += 1
+            point = arm.pos
         else:
             point = tuple(map(float, q[int(np.argmax(ok))]))
         if point != arm.pos:
