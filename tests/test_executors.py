@@ -140,6 +140,17 @@ def test_an_arm_with_no_clear_retreat_waits_where_it_is():
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 
 
+def test_the_audit_applies_the_handoff_exemption_of_the_checks():
+    # rho = 0.5, D = 0.4, n = 10, seed 0, Split, UR5e timing: two arms pass the handoff point, one
+    # just inside the exemption's radius at every check sample and just outside it at an audit
+    # sample (the audit samples multiples of dt from 0, the checks from each motion's start).
+    inst = random_instance(n=10, density=0.4, overlap=0.5, seed=0, goal="ordered")
+    plan = SplitPlanner(time_limit=20).solve(inst).plan
+    fc = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
+    res = KinematicExecutor(fc=fc).execute(inst, plan)
+    assert res.success and res.meta["contact_time"] == 0.0, res.message
+
+
 def test_the_arm_whose_motion_began_earlier_keeps_priority():
     # Arm 1 sets off at t = 0 for a far pick; arm 0 first makes a short move and sets off for its
     # second action (bottom right) at 1.17 s, across arm 1's path: arm 0, despite being arm 0, yields

@@ -73,7 +73,10 @@ Priority (paper, Sec. VI)
     kept, because every wait of the plan is on an event (a lift, a set-down,
     an arrival at the handoff point), not on a clock time.
     An execution that still has the arms touching (checked afterwards every
-    ``dt`` over the whole run, ``meta["contact_time"]``) is reported as failed.
+    ``dt`` over the whole run, ``meta["contact_time"]``, with the handoff
+    exemptions of the checks: their radius about the handoff point widened by
+    one step's travel, as the audit samples other instants than the checks)
+    is reported as failed.
 
 Figures
     Per arm, *yielding* is the time it gives way: retreating, waiting for
@@ -955,7 +958,9 @@ class _Simulation:
                 dep.append(np.full(len(times), -1))
         a0, a1 = self.arms
         gaps = arm_clearance(a0.base, pos[0], a1.base, pos[1], self.ex.arm_radius, self.tool_radius, self.ex.wrist)
-        near = 2.0 * self.tool_radius + self.ex.clearance
+        # The checks' handoff exemption, which they test at their own sample times: an end-effector
+        # the audit samples within one step's travel outside its radius was inside it at a check's.
+        near = 2.0 * self.tool_radius + self.ex.clearance + self.speed * self.ex.dt
         h = np.asarray(self.hand)
         both_near = (np.hypot(*(pos[0] - h).T) < near) & (np.hypot(*(pos[1] - h).T) < near)
         meet = (rdv[0] >= 0) & (rdv[0] == rdv[1])
