@@ -311,6 +311,9 @@ class _Simulation:
         self.speed = fc.speed
         self.hand = fc.handoff_point
         self.tool_radius = max(ex.arm_radius, instance.radius)
+        # Between two handoffs they share, the arms are not checked while both end-effectors are
+        # this near the handoff point (one leaving it, placing or picking beside it, the other there).
+        self.hand_radius = 2.0 * self.tool_radius + ex.clearance
         wrist = 0.0 if ex.wrist is None else math.hypot(*ex.wrist)
         # How fast a point of an arm's shape can move: the capsule's points no faster than the
         # end-effector, a wrist point (which turns with the arm about its base) by up to
@@ -600,7 +603,7 @@ class _Simulation:
             return np.where(moving & (times <= until)[None, :], np.inf, gaps)
         # Leaving a handoff: ignore contact while both are still at the handoff point (the other arm
         # holding its pose there after its phase too: it leaves, or waits there for the next handoff).
-        near = 2.0 * self.tool_radius + self.ex.clearance
+        near = self.hand_radius
         h = np.asarray(self.hand)
         both = (np.hypot(*np.moveaxis(cand - h, -1, 0)) < near) & (np.hypot(*np.moveaxis(other_pos - h, -1, 0)) < near)[
             None
@@ -960,7 +963,7 @@ class _Simulation:
         gaps = arm_clearance(a0.base, pos[0], a1.base, pos[1], self.ex.arm_radius, self.tool_radius, self.ex.wrist)
         # The checks' handoff exemption, which they test at their own sample times: an end-effector
         # the audit samples within one step's travel outside its radius was inside it at a check's.
-        near = 2.0 * self.tool_radius + self.ex.clearance + self.speed * self.ex.dt
+        near = self.hand_radius + self.speed * self.ex.dt
         h = np.asarray(self.hand)
         both_near = (np.hypot(*(pos[0] - h).T) < near) & (np.hypot(*(pos[1] - h).T) < near)
         meet = (rdv[0] >= 0) & (rdv[0] == rdv[1])

@@ -61,16 +61,18 @@ LABELS = {
     "finished_rate": "finished in budget / runs",
     "fc_lower_bound": "proven FC lower bound (s)",
 }
-#: Share-of-runs metrics: which runs count (their panels write the count beside a point that
-#: misses some). ``finished_rate``: solved with the planner done before the budget stopped its
-#: search (planning time below :func:`~cdar.sweeps.stats.settle_time`; a run stopped there still
-#: returns its best plan, a success that ``success_rate`` counts).
+#: Share-of-runs metrics: per rate, the columns it reads besides ``status`` and which runs it
+#: counts (their panels write the count beside a point that misses some). ``finished_rate``:
+#: solved with the planner done before the budget stopped its search (planning time below
+#: :func:`~cdar.sweeps.stats.settle_time`; a run stopped there still returns its best plan, a
+#: success that ``success_rate`` counts).
 RATES = {
-    "success_rate": lambda df: df["status"] == "success",
-    "finished_rate": lambda df: (df["status"] == "success") & (pd.to_numeric(df["plan_time"]) < settle_time(df)),
+    "success_rate": ((), lambda df: df["status"] == "success"),
+    "finished_rate": (
+        ("plan_time", "planner.time_limit"),
+        lambda df: (df["status"] == "success") & (pd.to_numeric(df["plan_time"]) < settle_time(df)),
+    ),
 }
-#: The columns each rate of :data:`RATES` reads besides ``status``.
-RATE_COLUMNS = {"success_rate": (), "finished_rate": ("plan_time", "planner.time_limit")}
 #: x column -> axis label.
 X_LABELS = {"n": "number of objects n", "rho": "overlap ratio rho", "D": "density D"}
 #: Metrics drawn on a log axis: they span orders of magnitude between planners.
@@ -190,7 +192,7 @@ def available(df: pd.DataFrame, metrics: Iterable[str]) -> tuple[list[str], list
     have, missing = [], []
     for m in metrics:
         if m in RATES:
-            ok = set(RATE_COLUMNS[m]) <= set(df.columns)
+            ok = set(RATES[m][0]) <= set(df.columns)
         else:
             ok = m in df.columns and df[m].notna().any()
         (have if ok else missing).append(m)
@@ -243,7 +245,7 @@ def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
     keys = [df[b] for b in by]
     runs = df.groupby(by, dropna=False).size().rename("runs")
     if metric in RATES:
-        counted = RATES[metric](df)
+        counted = RATES[metric][1](df)
         out = pd.concat([counted.groupby(keys, dropna=False).mean().rename("mean"), runs], axis=1)
         out["std"], out["lo"], out["hi"] = np.nan, np.nan, np.nan
         out["count"] = counted.groupby(keys, dropna=False).sum().astype(int)
