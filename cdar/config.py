@@ -34,6 +34,7 @@ import collections.abc
 import dataclasses
 import functools
 import inspect
+import re
 import typing
 from dataclasses import dataclass, field
 from typing import Any, Optional
@@ -42,6 +43,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from cdar.executors.base import NO_EXECUTOR
+from cdar.resources import CONF_DIR
 from cdar.timing import FCParams
 
 #: The constructor types that a config node keeps as they are (any other becomes ``Any``).
@@ -221,3 +223,50 @@ def register_configs() -> None:
     cs.store(group="executor", name="base_none", node=NoExecutorConf)
     cs.store(name="base_sweep", node=SweepConf)
     cs.store(group="experiment", name="base_experiment", node=ExperimentConf)
+
+
+def config_options(group: str) -> list[str]:
+    """The options a user picks from in config group ``group`` (its YAML files, schemas left out).
+
+    >>> config_options("executor")
+    ['kinematic', 'kinematic_ur5e', 'none', 'pybullet']
+    """
+    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml") if not p.stem.startswith("base_"))
+
+
+def composition_problem(exc: BaseException) -> str:
+    r"""One line saying why Hydra could not compose a config from command-line overrides.
+
+    Hydra's messages run over several lines (an unknown option comes with the
+    search path, a bad value with its reason on the second line); the command
+    lines report one line (:func:`cdar.errors.report_error`), so this keeps
+    what names the problem: an unknown option with the options there are, a
+    key the config does not have, a value with the reason it does not fit.
+
+    >>> composition_problem(Exception("In 'config': Could not find 'planner/mchz'\n\nAvailable options..."))
+    "unknown planner 'mchz' (planner options: fchs, file, greedy, mchs, single, split)"
+    >>> composition_problem(Exception("Error merging override n=a\nValue 'a' could not be converted to Integer"))
+    "Error merging override n=a: Value 'a' could not be converted to Integer"
+    """
+    lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
+    if not lines:
+        return type(exc).__name__
+    first = lines[0]
+    missing = re.search(r"Could not find '([^']*)/([^']*)'", first)
+    if missing and (CONF_DIR / missing[1]).is_dir():
+        group, name = missing[1], missing[2]
+        what = f"unknown {group} {name!r}" if name else f"no {group} given"
+        return f"{what} ({group} options: {', '.join(config_options(group))})"
+    unset = re.match(r"You must specify '([^']+)'", first)
+    if unset and (CONF_DIR / unset[1]).is_dir():
+        return f"no {unset[1]} given ({unset[1]} options: {', '.join(config_options(unset[1]))})"
+    key = re.match(r"Could not override '([^']+)'", first)
+    if key:
+        return f"{key[1]}: no such key in the config (a new key is added with +{key[1]}=VALUE, where its schema allows)"
+    if first.startswith("Ambiguous value"):
+        return f"{first}: write KEY=[a,b] for a list, KEY='a,b' for a string, or add --multirun to sweep over it"
+    if first.startswith("Error merging override"):
+        # The reason is the next line, or the first of the exception that caused it.
+        cause = lines[1:] or str(exc.__cause__ or "").strip().splitlines()
+        return f"{first}: {cause[0].strip()}" if cause else first
+    return first

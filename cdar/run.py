@@ -39,6 +39,7 @@ Examples::
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import time
 from datetime import datetime, timezone
@@ -50,14 +51,14 @@ from cdar.errors import INTERRUPTED, CdarError, InstanceError, MissingExtraError
 try:
     import hydra
     from hydra.core.hydra_config import HydraConfig
-    from hydra.errors import InstantiationException
+    from hydra.errors import HydraException, InstantiationException
     from hydra.types import RunMode
     from omegaconf import DictConfig, OmegaConf
-    from omegaconf.errors import MissingMandatoryValue
+    from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 except ModuleNotFoundError as exc:  # the core installed alone: name the extra, not a bare "No module"
     raise MissingExtraError(exc.name, "cli") from None
 
-from cdar.config import register_configs
+from cdar.config import composition_problem, register_configs
 from cdar.executors.base import NO_EXECUTOR
 from cdar.model import instance_problems
 from cdar.planners.base import PlanResult
@@ -310,8 +311,23 @@ def _console_level(level: int) -> None:
 
 
 def main() -> None:
-    """Console entry point (``cdar-run``), same as ``python -m cdar.run``."""
-    _hydra_main()
+    """Console entry point (``cdar-run``), same as ``python -m cdar.run``.
+
+    A config Hydra cannot compose (an unknown option, a key the config lacks, a value of the
+    wrong type) is reported in one line (:func:`cdar.config.composition_problem`), exit 2, where
+    Hydra would print several lines and exit 1; ``HYDRA_FULL_ERROR=1`` still gives its traceback.
+    """
+    if os.environ.get("HYDRA_FULL_ERROR"):
+        _hydra_main()
+        return
+    # Hydra re-raises what went wrong instead of printing it, so that it comes back here.
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        _hydra_main()
+    except (HydraException, OmegaConfBaseException) as exc:
+        sys.exit(report_error(composition_problem(exc)))
+    finally:
+        del os.environ["HYDRA_FULL_ERROR"]
 
 
 if __name__ == "__main__":

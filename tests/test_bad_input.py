@@ -132,6 +132,29 @@ def test_seed_too_large_for_the_table(cli, tmp_path):
     assert_clean_failure(proc, out, "seed=1180591620717411303424 must be an integer in [0, 2**63 - 1]")
 
 
+@pytest.mark.parametrize(
+    "override, needle",
+    [
+        ("planner=mchz", "unknown planner 'mchz' (planner options: fchs, file, greedy, mchs, single, split)"),
+        ("executor=", "no executor given (executor options: kinematic, kinematic_ur5e, none, pybullet)"),
+        ("planner.time_limt=5", "planner.time_limt: no such key in the config"),
+        ("planner.time_limit=soon", "planner.time_limit=soon: Value 'soon' of type 'str' could not be converted"),
+        ("planner=mchs,greedy", "Ambiguous value for argument 'planner=mchs,greedy': write KEY=[a,b] for a list"),
+    ],
+)
+def test_a_config_hydra_cannot_compose_is_one_line(cli, tmp_path, override, needle):
+    proc, out = cli(tmp_path, override)
+    assert_clean_failure(proc, out, needle)
+
+
+def test_hydra_full_error_still_gives_hydras_traceback(tmp_path):
+    env = {**os.environ, "HYDRA_FULL_ERROR": "1"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "cdar.run", "planner=mchz"], capture_output=True, text=True, cwd=tmp_path, env=env
+    )
+    assert proc.returncode == 1 and "Traceback" in proc.stderr and "Could not find 'planner/mchz'" in proc.stderr
+
+
 def test_instance_file_without_a_path(cli, tmp_path):
     proc, out = cli(tmp_path, "instance=file")
     assert_clean_failure(proc, out, "instance.path is missing: add instance.path=VALUE")

@@ -235,9 +235,12 @@ def test_sigkill_mid_sweep_then_rerun_gives_exactly_one_row_per_job(module_cli, 
 
 
 # -- bad input: one line, exit 2, nothing written ------------------------------------------------
-def test_unknown_experiment_fails_with_one_line_and_exit_2(module_cli, tmp_path):
-    proc = module_cli("cdar.sweep", "experiment=nope", f"out={tmp_path / 'a'}")
-    assert proc.returncode == 2 and proc.stderr.startswith("error: unknown or missing experiment")
+@pytest.mark.parametrize(
+    "args, needle", [(["experiment=nope"], "unknown experiment 'nope'"), ([], "no experiment given")]
+)
+def test_unknown_experiment_fails_with_one_line_and_exit_2(module_cli, tmp_path, args, needle):
+    proc = module_cli("cdar.sweep", *args, f"out={tmp_path / 'a'}")
+    assert proc.returncode == 2 and proc.stderr.startswith(f"error: {needle} (experiment options: bench_fchs, ")
     assert "fig8_small" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert proc.stdout == "" and not (tmp_path / "a").exists()
 

@@ -61,7 +61,7 @@ except ModuleNotFoundError as exc:  # the core installed alone: name the extra, 
     raise MissingExtraError(exc.name, "cli") from None
 
 from cdar import results
-from cdar.config import SweepConf, register_configs
+from cdar.config import SweepConf, composition_problem, config_options, register_configs
 from cdar.resources import CONF_DIR
 from cdar.sweeps import grid as gridlib
 from cdar.sweeps import store as storelib
@@ -147,15 +147,6 @@ def split_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
     return mine, jobs
 
 
-def _hydra_line(exc: BaseException) -> str:
-    text = str(exc).strip()
-    return text.splitlines()[0] if text else type(exc).__name__
-
-
-def _experiments() -> list[str]:
-    return sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
-
-
 def _is_group(key: str) -> bool:
     return (CONF_DIR / key.replace(".", "/")).is_dir()
 
@@ -168,20 +159,14 @@ def prepare(args: Sequence[str]) -> SweepPlan:
             cfg = compose(config_name="sweep", overrides=sweep_args)
         # ValueError: OmegaConf reading a key below a list as a list index (experiment.grid.cases.n=1)
         except (HydraException, OmegaConfBaseException, ValueError) as exc:
-            line = _hydra_line(exc)
-            if "experiment" in line and (
-                "Could not find" in line or "must specify" in line.lower() or "Missing" in line
-            ):
-                raise SweepError(
-                    f"unknown or missing experiment ({line}); known: {', '.join(_experiments())}"
-                ) from None
-            if line.startswith("Could not override"):
-                line += " (the config has no such key; add one with +KEY=VALUE)"
+            line = composition_problem(exc)
+            if line.startswith(("unknown experiment", "no experiment given")):
+                raise SweepError(line) from None
             raise SweepError(f"bad sweep option: {line}") from None
         try:
             settings = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
         except OmegaConfBaseException as exc:
-            raise SweepError(f"incomplete sweep or experiment config: {_hydra_line(exc)}") from None
+            raise SweepError(f"incomplete sweep or experiment config: {composition_problem(exc)}") from None
         if settings["n_jobs"] == 0 or settings["grace"] < 0 or settings["flush_every"] < 0:
             raise SweepError("n_jobs must not be 0 (-1: all cores), grace and flush_every must be >= 0")
         exp = settings.pop("experiment")
@@ -227,7 +212,7 @@ def _compose_jobs(
                 c = compose(config_name="config", overrides=[*base, *groups], return_hydra_config=True)
             except (HydraException, OmegaConfBaseException) as exc:
                 raise SweepError(
-                    f"experiment {name}: cannot compose a job with {[*base, *groups]}: {_hydra_line(exc)}"
+                    f"experiment {name}: cannot compose a job with {[*base, *groups]}: {composition_problem(exc)}"
                 ) from None
             choices = dict(c.hydra.runtime.choices)
             with open_dict(c):
@@ -242,12 +227,12 @@ def _compose_jobs(
                 OmegaConf.update(c, k, point[k], merge=True)
             except OmegaConfBaseException as exc:
                 raise SweepError(
-                    f"experiment {name}: bad grid key {k!r} (value {point[k]!r}): {_hydra_line(exc)}"
+                    f"experiment {name}: bad grid key {k!r} (value {point[k]!r}): {composition_problem(exc)}"
                 ) from None
         try:
             plain = OmegaConf.to_container(c, resolve=True)
         except OmegaConfBaseException as exc:
-            raise SweepError(f"experiment {name}: job {point} does not resolve: {_hydra_line(exc)}") from None
+            raise SweepError(f"experiment {name}: job {point} does not resolve: {composition_problem(exc)}") from None
         key = gridlib.job_key(plain, code_hash)
         if key in seen:
             continue  # two grid points that make the same job: one job, one row
@@ -286,7 +271,7 @@ def _dask_client(address: Optional[str], timeout: float, n_jobs: int = -1):
     try:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SweepError(f"the dask scheduler at {address} does not answer ({_hydra_line(exc)})") from None
+        raise SweepError(f"the dask scheduler at {address} does not answer ({composition_problem(exc)})") from None
 
 
 def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:
@@ -438,7 +423,7 @@ def info_lines(plan: SweepPlan) -> list[str]:
     """``--info``: where the sweep's configs come from, what every job gets, its code version and its grid."""
     return [
         f"configs: {CONF_DIR} (sweep.yaml, experiment/{plan.name}.yaml on the search path, config.yaml per job)",
-        f"experiments: {', '.join(_experiments())}",
+        f"experiments: {', '.join(config_options('experiment'))}",
         f"every job: {' '.join(plan.overrides) or 'no overrides'}",
         f"code hash: {plan.jobs[0].columns['code_hash']} (part of each job's key)",
         *dry_run_lines(plan),
@@ -467,7 +452,14 @@ def help_text() -> str:
     """``--help``: the module's usage, the experiments there are, and the sweep's own keys with their defaults."""
     keys = [f"  {f.name}={f.default}" for f in dataclasses.fields(SweepConf) if f.name != "experiment"]
     return "\n".join(
-        [__doc__.strip(), "", "Experiments (experiment=NAME): " + ", ".join(_experiments()), "", "Sweep keys:", *keys]
+        [
+            __doc__.strip(),
+            "",
+            "Experiments (experiment=NAME): " + ", ".join(config_options("experiment")),
+            "",
+            "Sweep keys:",
+            *keys,
+        ]
     )
 
 
@@ -501,7 +493,7 @@ def shell_completion(command: str) -> int:
         # sweep's no planner), and the sweep's only with an experiment, which any one provides.
         sweep_words, job_words = split_args(done)
         if not any(w.startswith("experiment=") for w in sweep_words):
-            sweep_words.insert(0, f"experiment={_experiments()[0]}")
+            sweep_words.insert(0, f"experiment={config_options('experiment')[0]}")
         words: dict[str, None] = {}
         for config, own in (("sweep", sweep_words), ("config", job_words)):
             comp_line = " ".join([head, *own, current])
