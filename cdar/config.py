@@ -42,6 +42,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from cdar.errors import first_line
 from cdar.executors.base import NO_EXECUTOR
 from cdar.resources import CONF_DIR
 from cdar.timing import FCParams
@@ -249,9 +250,7 @@ def composition_problem(exc: BaseException) -> str:
     "Error merging override n=a: Value 'a' could not be converted to Integer"
     """
     lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
-    if not lines:
-        return type(exc).__name__
-    first = lines[0]
+    first = first_line(exc)
     missing = re.search(r"Could not find '([^']*)/([^']*)'", first)
     if missing and (CONF_DIR / missing[1]).is_dir():
         group, name = missing[1], missing[2]
@@ -267,6 +266,6 @@ def composition_problem(exc: BaseException) -> str:
         return f"{first}: write KEY=[a,b] for a list, KEY='a,b' for a string, or add --multirun to sweep over it"
     if first.startswith("Error merging override"):
         # The reason is the next line, or the first of the exception that caused it.
-        cause = lines[1:] or str(exc.__cause__ or "").strip().splitlines()
-        return f"{first}: {cause[0].strip()}" if cause else first
+        cause = lines[1:2] or ([first_line(exc.__cause__)] if exc.__cause__ is not None else [])
+        return f"{first}: {cause[0]}" if cause else first
     return first

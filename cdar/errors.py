@@ -50,9 +50,18 @@ INTERRUPTED = 130
 BAD_INPUT = 2
 
 
+def first_line(problem: BaseException | str) -> str:
+    r"""The first line of ``problem``'s text (an exception without a text: its type's name).
+
+    >>> first_line(OSError("no route to host\nretrying")), first_line(TimeoutError())
+    ('no route to host', 'TimeoutError')
+    """
+    text = str(problem).strip()
+    return text.splitlines()[0].strip() if text else type(problem).__name__
+
+
 def report_error(problem: BaseException | str) -> int:
     """Print ``error: <problem>`` (one line) on stderr, the one way the command-line tools report a problem;
     return :data:`BAD_INPUT`, the status to exit with."""
-    text = str(problem).strip() or type(problem).__name__
-    print(f"error: {text.splitlines()[0]}", file=sys.stderr)
+    print(f"error: {first_line(problem)}", file=sys.stderr)
     return BAD_INPUT

@@ -46,7 +46,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from cdar.errors import INTERRUPTED, CdarError, InstanceError, MissingExtraError, report_error
+from cdar.errors import INTERRUPTED, CdarError, InstanceError, MissingExtraError, first_line, report_error
 
 try:
     import hydra
@@ -83,7 +83,7 @@ def build(node: DictConfig, what: str, **overrides: Any) -> Any:
             if isinstance(cause, CdarError):
                 raise cause from None
             cause = cause.__cause__ or cause.__context__
-        raise CdarError(f"cannot build the {what}: {exc}".splitlines()[0]) from None
+        raise CdarError(first_line(f"cannot build the {what}: {exc}")) from None
 
 
 def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
@@ -123,7 +123,7 @@ def run_job(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         result = PlanResult(
             planner=getattr(planner, "name", type(planner).__name__),
             status=Status.ERROR,
-            message=f"{type(exc).__name__}: {exc}".splitlines()[0],
+            message=first_line(f"{type(exc).__name__}: {exc}"),
             plan=None,
             plan_time=float("nan"),
             nodes=0,
@@ -236,7 +236,7 @@ def _execute(cfg: DictConfig, instance: Any, plan: Any, out_dir: Path) -> dict[s
         raise
     except Exception as exc:  # an executor bug: a failed execution in the row, not a lost job
         log.exception("executor %s raised", name)
-        return {"exec_success": False, "exec_message": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+        return {"exec_success": False, "exec_message": first_line(f"{type(exc).__name__}: {exc}")}
 
 
 def summary_line(row: dict[str, Any]) -> str:

@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Optional, Sequence
 
-from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, report_error
+from cdar.errors import INTERRUPTED, CdarError, MissingExtraError, first_line, report_error
 
 try:
     import pyarrow as pa
@@ -271,7 +271,7 @@ def _dask_client(address: Optional[str], timeout: float, n_jobs: int = -1):
     try:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SweepError(f"the dask scheduler at {address} does not answer ({composition_problem(exc)})") from None
+        raise SweepError(f"the dask scheduler at {address} does not answer ({first_line(exc)})") from None
 
 
 def run(plan: SweepPlan, job_fn=sweep_job) -> dict[str, Any]:

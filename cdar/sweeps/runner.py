@@ -36,7 +36,7 @@ from datetime import datetime, timezone
 from typing import Any, Callable, Iterable, Iterator, Mapping, Optional
 
 from cdar import results
-from cdar.errors import CdarError
+from cdar.errors import CdarError, first_line
 
 #: Config keys copied into the descriptive columns of a row the job never produced (timeout, crash).
 _CONFIG_COLUMNS = {
@@ -117,8 +117,7 @@ def _finish(job: Job, row: Mapping[str, Any], wall: float) -> dict[str, Any]:
 
 
 def _message(exc: BaseException) -> str:
-    text = f"{type(exc).__name__}: {exc}".strip()
-    return text.splitlines()[0] if text else type(exc).__name__
+    return first_line(f"{type(exc).__name__}: {exc}")
 
 
 def execute(

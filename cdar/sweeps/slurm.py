@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Optional
 
-from cdar.errors import CdarError, MissingExtraError
+from cdar.errors import CdarError, MissingExtraError, first_line
 from cdar.sweeps.runner import Job, JobFn, _finish, execute, failure_row
 
 #: Seconds between two polls of the cluster's job states.
@@ -43,7 +43,7 @@ def run_jobs(
         executor = submitit.AutoExecutor(folder=str(folder), cluster=cluster)
         executor.update_parameters(name="cdar-sweep", **dict(parameters or {}))
     except (ValueError, RuntimeError, TypeError, NameError) as exc:  # submitit's NameError: an unknown parameter
-        raise CdarError(f"backend=submitit: {str(exc).strip().splitlines()[0]}") from None
+        raise CdarError(f"backend=submitit: {first_line(exc)}") from None
     started = time.perf_counter()
     with executor.batch():
         submitted = [(executor.submit(execute, job_fn, job), job) for job in jobs]

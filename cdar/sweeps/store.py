@@ -33,7 +33,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cdar import results
-from cdar.errors import CdarError
+from cdar.errors import CdarError, first_line
 from cdar.formats import atomic_write_bytes
 
 SWEEP_FIELDS = [
@@ -112,7 +112,7 @@ def read_results(path: str | Path) -> Optional[pa.Table]:
     try:
         table = pq.read_table(p)
     except (pa.ArrowException, OSError) as exc:
-        raise DamagedTable(f"{p} is not a parquet file ({str(exc).splitlines()[0]})") from None
+        raise DamagedTable(f"{p} is not a parquet file ({first_line(exc)})") from None
     missing = [n for n in ("job_key", "code_hash", "status", "config") if n not in table.column_names]
     if missing:
         raise ResultsError(f"{p} is not a cdar sweep table (no column {', '.join(missing)})")
@@ -196,7 +196,7 @@ class SweepStore:
         try:
             names = pq.read_table(self.plans).column_names
         except (pa.ArrowException, OSError) as exc:
-            return f"not a parquet file ({str(exc).splitlines()[0]})"
+            return f"not a parquet file ({first_line(exc)})"
         if "job_key" not in names or "plan" not in names:
             return "not a cdar plans table"
         return None
