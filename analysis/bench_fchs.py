@@ -21,9 +21,10 @@
 # `results.parquet`; its folder's `stale.parquet` is read too).
 #
 # A mode is exact FCHS, `planner.weight=W` or `planner.anytime=true`. Per mode and n: runs,
-# plans (status success: a validated plan within the budget), *finished* (the searches ended
-# before 90% of the budget, where a search holding a plan settles: for exact FCHS, its optimum in
-# its model is proved), the FC gap `fc_makespan / fc_lower_bound` (the plan's FC makespan over the
+# plans (status success: a validated plan within the budget), *finished* (the searches ended by
+# themselves, not stopped before 90% of the budget, where a search holding a plan settles, nor by
+# the memory bound: `cdar.sweeps.stats.search_stopped`; for exact FCHS, its optimum in its model is
+# proved), the FC gap `fc_makespan / fc_lower_bound` (the plan's FC makespan over the
 # bound its searches proved on the optimum of FCHS's model, buffer travel charged to nominal
 # poses: a real buffer pose nearer than the nominal one can make it below 1), how many plans are
 # proved within 1.1 of that bound, where the plans came from (`incumbent_source`), and on how many
@@ -39,7 +40,7 @@ from pathlib import Path
 import pandas as pd
 
 from cdar.sweeps import figures as F
-from cdar.sweeps.stats import settle_time
+from cdar.sweeps.stats import search_stopped
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 results = Path(RESULTS) / "results.parquet" if Path(RESULTS).is_dir() else Path(RESULTS)  # a sweep folder too
@@ -75,7 +76,7 @@ def cell(name: str, g: pd.DataFrame) -> dict:
             "n": g.n.iloc[0],
             "runs": len(g),
             "plans": len(s),
-            "finished": int((g.plan_time < settle_time(g)).sum()),
+            "finished": int((~search_stopped(g)).sum()),
             "mean gap": round(gap.mean(), 3) if len(gap.dropna()) else None,
             "max gap": round(gap.max(), 3) if len(gap.dropna()) else None,
             "gap <= 1.1": int((gap <= 1.1 + 1e-9).sum()) if len(gap.dropna()) else None,
@@ -98,7 +99,7 @@ print(F.markdown_table(table.astype(object).where(table.notna(), "")))
 # gap that more expansions would have to close), and the expansions they made.
 
 # %%
-exact = df[(df["mode"] == "fchs exact") & (df.plan_time >= settle_time(df))]
+exact = df[(df["mode"] == "fchs exact") & search_stopped(df)]
 if len(exact):
     left = exact.assign(gap=exact.fc_makespan / exact.fc_lower_bound)[["n", "seed", "status", "gap", "nodes"]]
     print(F.markdown_table(left.sort_values(["n", "seed"]).round(3)))

@@ -1,6 +1,7 @@
 """FCHS rows of two versions of the code paired on the same instances: before -> after per (mode, n).
 
     python benchmarks/fchs_paired.py AFTER BEFORE [BEFORE...]
+    python benchmarks/fchs_paired.py --seeds AFTER BEFORE [BEFORE...]   # a row per seed instead
 
 AFTER and each BEFORE are sweep tables (``results.parquet`` of a bench_fchs sweep, or any
 parquet of its rows; a sweep folder reads its ``results.parquet`` and ``stale.parquet``). Rows
@@ -10,6 +11,11 @@ same key. For each (mode, n) of AFTER, over the seeds both versions ran: how man
 plan, on how many both have one, the mean gap (FC makespan over the proven bound), FC makespan
 and bound over those, which version's plan is faster there, and how many plans came from the search
 (``incumbent_source`` = ``search``). The code and git revisions of each side are printed first.
+With ``--seeds``, one row per (mode, n, seed) instead: each side's budget, whether its search
+finished (its search ended by itself, not stopped by the budget or the memory bound:
+:func:`cdar.sweeps.stats.search_stopped`),
+the bound it proved, its gap, expansions (``nodes``, all its searches) and planning CPU seconds, e.g. the same
+instances at two time limits.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from pathlib import Path
 import pandas as pd
 
 from cdar.sweeps.figures import planner_mode
+from cdar.sweeps.stats import search_stopped
 
 
 def rows(paths: list[str]) -> pd.DataFrame:
@@ -38,10 +45,40 @@ def rows(paths: list[str]) -> pd.DataFrame:
     return df.sort_values(["_order", "created"]).drop_duplicates(["mode", "n", "seed"], keep="last")
 
 
+def print_table(table: pd.DataFrame) -> None:
+    cols = list(table.columns)
+    print("| " + " | ".join(cols) + " |")
+    print("|" + "---|" * len(cols))
+    for _, r in table.iterrows():
+        print("| " + " | ".join(str(r[c]) for c in cols) + " |")
+
+
+def per_seed(both: pd.DataFrame) -> pd.DataFrame:
+    """One row per (mode, n, seed) of the paired rows ``both`` (suffixes ``_b`` before, ``_a`` after)."""
+    out = []
+    for side in ("b", "a"):
+        sub = both[[c for c in both.columns if c.endswith(f"_{side}")]]
+        both[f"finished_{side}"] = ~search_stopped(sub.rename(columns=lambda c: c[:-2]))
+    for _, r in both.sort_values(["mode", "n", "seed"]).iterrows():
+        row = {"mode": r["mode"], "n": r["n"], "seed": r["seed"]}
+        for side, name in (("b", "before"), ("a", "after")):
+            row[f"{name}: budget (s)"] = f"{r[f'planner.time_limit_{side}']:g}"
+            row[f"{name}: finished"] = "yes" if r[f"finished_{side}"] else "no"
+            row[f"{name}: bound (s)"] = f"{r[f'fc_lower_bound_{side}']:.2f}"
+            row[f"{name}: gap"] = f"{r[f'fc_makespan_{side}'] / r[f'fc_lower_bound_{side}']:.4f}"
+            row[f"{name}: expansions"] = f"{int(r[f'nodes_{side}']):,}"
+            row[f"{name}: CPU (s)"] = f"{r[f'plan_cpu_{side}']:.1f}"
+        out.append(row)
+    return pd.DataFrame(out)
+
+
 def main() -> None:
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    seeds = "--seeds" in args
+    args = [a for a in args if a != "--seeds"]
+    if len(args) < 2:
         raise SystemExit(__doc__.splitlines()[2].strip())
-    after, before = rows([sys.argv[1]]), rows(sys.argv[2:])
+    after, before = rows([args[0]]), rows(args[1:])
     for name, df in (("after", after), ("before", before)):
         fchs = df[df.planner == "fchs"]
         print(
@@ -49,6 +86,9 @@ def main() -> None:
         )
     both = after.merge(before, on=["mode", "n", "seed"], suffixes=("_a", "_b"))
     both = both[both["mode"] != "mchs"]
+    if seeds:
+        print_table(per_seed(both.copy()))
+        return
     out = []
     for (m, n), g in both.groupby(["mode", "n"]):
         ok = g[(g.status_a == "success") & (g.status_b == "success")]
@@ -73,12 +113,7 @@ def main() -> None:
                 ),
             }
         )
-    table = pd.DataFrame(out)
-    cols = list(table.columns)
-    print("| " + " | ".join(cols) + " |")
-    print("|" + "---|" * len(cols))
-    for _, r in table.iterrows():
-        print("| " + " | ".join(str(r[c]) for c in cols) + " |")
+    print_table(pd.DataFrame(out))
 
 
 if __name__ == "__main__":

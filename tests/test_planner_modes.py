@@ -1,5 +1,6 @@
 """Every mode of the lazy planners (exact, weighted, anytime) gives validated plans with a consistent certificate."""
 
+import pandas as pd
 import pytest
 
 from cdar.generators import random_instance
@@ -89,3 +90,24 @@ def test_mc_lower_bound_never_exceeds_a_valid_plan_of_any_planner():
                 assert bound <= result.metrics["mc_makespan"], (name, inst.n)
                 checked += 1
     assert checked >= 50
+
+
+def test_a_search_stopped_by_the_memory_bound_says_so_in_its_success():
+    """FCHS's beams give it a plan before the exact search stops on the memory bound: a success that says so."""
+    from cdar.planners.base import BEST_KEPT
+    from cdar.sweeps.stats import search_stopped
+
+    inst = random_instance(n=6, density=0.3, overlap=0.5, seed=0)
+    kept = get_planner("fchs")(time_limit=30, max_states=40).solve(inst)
+    done = get_planner("fchs")(time_limit=30).solve(inst)
+    assert kept.status == "success" and validate_plan(inst, kept.plan).ok
+    assert kept.message.startswith(BEST_KEPT) and "memory bound of 40 stored states" in kept.message
+    assert done.status == "success" and done.message == ""
+    rows = pd.DataFrame(
+        {
+            "plan_time": [kept.plan_time, done.plan_time],
+            "message": [kept.message, done.message],
+            "planner.time_limit": 30.0,
+        }
+    )
+    assert search_stopped(rows).tolist() == [True, False]  # both well within the budget: the message tells

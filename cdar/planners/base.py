@@ -43,6 +43,11 @@ SUCCESS, TIMEOUT, FAILURE = Status.SUCCESS, Status.TIMEOUT, Status.FAILURE
 STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 
 
+#: How the message of a success begins when a budget or the memory bound stopped the planner's
+#: search and it returned the best plan it held (the rest of the message says what stopped it).
+BEST_KEPT = "best plan kept: "
+
+
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""
 

@@ -40,6 +40,7 @@ from cdar.errors import PlannerError
 from cdar.model import Instance
 from cdar.plan import Plan, join
 from cdar.planners.base import (
+    BEST_KEPT,
     FAILURE,
     SUCCESS,
     Budget,
@@ -551,6 +552,7 @@ class LazyPlanner(Planner):
                     exc.stats["generated"] = generated
                     raise
                 lower = _larger(lower, exc.stats.get("model_lower_bound"))  # what the stopped search had proved
+                best.message = BEST_KEPT + str(exc)  # the row says the search did not end by itself
                 break
             rounds += 1
             generated += out.stats.get("generated") or 0

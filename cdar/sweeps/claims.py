@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
-from cdar.sweeps.stats import compare, mean_ci, one_table, settle_time
+from cdar.sweeps.stats import compare, mean_ci, one_table, search_stopped
 
 #: The paper's protocol (Sec. VI): PyBullet execution, 300 s per instance, 20 instances per point.
 PAPER_EXECUTOR = "pybullet"
@@ -440,7 +440,7 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
         verdict = "yes" if k["fchs"] / total["fchs"] < k["mchs"] / total["mchs"] else "no (FCHS fails no more)"
         causes = [] if verdict == "yes" else _protocol_causes(df)
         fchs = g[g.planner == "fchs"]
-        stopped = int((fchs["plan_time"] >= settle_time(fchs)).sum())
+        stopped = int(search_stopped(fchs).sum())
         if verdict != "yes" and stopped:
             causes.append(
                 f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its {total['fchs']} searches"

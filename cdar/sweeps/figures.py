@@ -44,7 +44,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FormatStrFormatter, LogLocator, MaxNLocator, NullFormatter
 
-from cdar.sweeps.stats import check_cells, mean_ci, settle_time
+from cdar.sweeps.stats import check_cells, mean_ci, search_stopped
 from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
 
 #: Metric column -> axis label. exec_* and conflict_proportion come from an executor (cdar.executors).
@@ -63,14 +63,14 @@ LABELS = {
 }
 #: Share-of-runs metrics: per rate, the columns it reads besides ``status`` and which runs it
 #: counts (their panels write the count beside a point that misses some). ``finished_rate``:
-#: solved with the planner done before the budget stopped its search (planning time below
-#: :func:`~cdar.sweeps.stats.settle_time`; a run stopped there still returns its best plan, a
-#: success that ``success_rate`` counts).
+#: solved with the planner's search ended by itself, not stopped by the budget or the memory
+#: bound (:func:`~cdar.sweeps.stats.search_stopped`; a stopped run still returns its best plan,
+#: a success that ``success_rate`` counts).
 RATES = {
     "success_rate": ((), lambda df: df["status"] == "success"),
     "finished_rate": (
         ("plan_time", "planner.time_limit"),
-        lambda df: (df["status"] == "success") & (pd.to_numeric(df["plan_time"]) < settle_time(df)),
+        lambda df: (df["status"] == "success") & ~search_stopped(df),
     ),
 }
 #: x column -> axis label.

@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from cdar.errors import CdarError
+from cdar.planners.base import BEST_KEPT
 from cdar.planners.fchs import INCUMBENT_RESERVE
 
 #: Bootstrap resamples and the seed of their generator.
@@ -115,6 +116,24 @@ def settle_time(df: pd.DataFrame) -> pd.Series:
     if "planner.time_limit" not in df:
         return pd.Series(np.nan, index=df.index)
     return (1.0 - INCUMBENT_RESERVE) * pd.to_numeric(df["planner.time_limit"], errors="coerce")
+
+
+def search_stopped(df: pd.DataFrame) -> pd.Series:
+    """Whether each run's search was stopped (by the time limit, a node budget or the memory bound).
+
+    A stopped search returns the best plan it holds, a success all the same: stopped at the time
+    limit where the planning time reached :func:`settle_time`, or earlier where the planner's
+    message says it kept its best plan (:data:`~cdar.planners.base.BEST_KEPT`: a memory bound).
+
+    >>> df = pd.DataFrame({"planner.time_limit": [60.0, 60.0, 60.0], "plan_time": [3.0, 58.0, 20.0],
+    ...                    "message": ["", "", "best plan kept: memory bound of 10 stored states reached"]})
+    >>> search_stopped(df).tolist()
+    [False, True, True]
+    """
+    late = pd.to_numeric(df["plan_time"], errors="coerce") >= settle_time(df)
+    if "message" not in df:
+        return late
+    return late | df["message"].fillna("").astype(str).str.startswith(BEST_KEPT)
 
 
 def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = None) -> None:
