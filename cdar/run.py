@@ -255,6 +255,8 @@ def summary_line(row: dict[str, Any]) -> str:
         steps += "fallback " if row.get("fallback_used") else ""
         steps += f"FC={row['fc_makespan']:.1f}s " if row["fc_makespan"] is not None else ""
         parts.append(f"{steps}actions={row['n_actions']} buffers={row['buffer_moves']} handoffs={row['handoffs']}")
+        if row.get("message"):  # a search stopped early that kept its best plan says so
+            parts.append(f"({row['message']})")
     else:
         parts.append(f"({row['message']})")
     if row["plan_time"] == row["plan_time"]:  # not NaN
