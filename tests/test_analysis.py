@@ -166,7 +166,7 @@ def test_the_failure_claim_counts_fchs_searches_the_budget_stopped():
         row = failure.loc[f"D = 0.3, rho = 0.5, n = {n}"]
         assert row.solved == "20/20 vs 20/20" and row.agreement == "no (FCHS fails no more)"
         stopped = int((g.plan_time >= 270).sum())
-        assert (f"the budget stopped {stopped} of its 20 searches" in row.cause) == (stopped > 0)
+        assert (f"the budget or the memory bound stopped {stopped} of its 20 searches" in row.cause) == (stopped > 0)
     assert "stopped 13 of its 20" in failure.loc["D = 0.3, rho = 0.5, n = 15"].cause  # 7 finished
     assert failure.loc["D = 0.3, rho = 0.5, n = 10"].cause == ""  # every search finished
     # A run without a plan is a failure, and then no stopped-search note is added.

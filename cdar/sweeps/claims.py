@@ -429,7 +429,8 @@ def _compare_rows(claim: Claim, experiment: str, df: pd.DataFrame) -> list[dict]
 
 def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
     """Fig. 7: FCHS is more prone to planning failure: success counts per n (no interval: counts),
-    and where FCHS planned as often as MCHS, how many of its searches the budget stopped."""
+    and where FCHS planned as often as MCHS, how many of its searches the budget or the memory bound
+    stopped (:func:`~cdar.sweeps.stats.search_stopped`)."""
     rows = []
     half = df[df["planner"].isin(["fchs", "mchs"])]
     for (d, rho, n), g in half.groupby(["density", "overlap", "n"]):
@@ -443,7 +444,8 @@ def _failure_rows(experiment: str, df: pd.DataFrame) -> list[dict]:
         stopped = int(search_stopped(fchs).sum())
         if verdict != "yes" and stopped:
             causes.append(
-                f"FCHS keeps its best plan at the budget: the budget stopped {stopped} of its {total['fchs']} searches"
+                f"FCHS keeps its best plan when its search is stopped: the budget or the memory bound stopped "
+                f"{stopped} of its {total['fchs']} searches"
             )
         rows.append(
             dict(

@@ -232,7 +232,7 @@ def summarize(df: pd.DataFrame, metric: str, by: Sequence[str]) -> pd.DataFrame:
     over the successful runs of each group; ``runs`` counts all.
 
     A metric of :data:`RATES` (``success_rate``: runs with ``status == "success"``;
-    ``finished_rate``: those whose search ended before the budget stopped it) gives the share of
+    ``finished_rate``: those whose search ended by itself: :func:`~cdar.sweeps.stats.search_stopped`) gives the share of
     runs it counts as ``mean`` and those runs as ``count`` (no interval).
 
     >>> df = pd.DataFrame({"n": [10, 10], "status": ["success"] * 2, "plan_time": [3.0, 58.0],
