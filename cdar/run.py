@@ -17,7 +17,8 @@ and prints a one-line summary. A planner that fails or runs out of budget is a
 recorded result (exit code 0, ``status`` in the row); a planner that raises
 is recorded as ``status="error"`` with the traceback in the job's log (exit
 code 1 for a single job, so the crash is not missed); bad input (an infeasible
-instance file, an impossible density, a bad budget...) prints ``error: ...``
+instance file, an impossible density, a bad budget, an override that Hydra cannot
+compose...) prints ``error: ...``
 and exits with code 2 without writing any of the files above (in a ``-m``
 multirun it writes a ``status="error"`` row instead, so the other jobs go on).
 Ctrl-C while planning records a ``status="interrupted"`` row, prints the summary
