@@ -251,14 +251,12 @@ def composition_problem(exc: BaseException) -> str:
     """
     lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
     first = first_line(exc)
-    missing = re.search(r"Could not find '([^']*)/([^']*)'", first)
-    if missing and (CONF_DIR / missing[1]).is_dir():
-        group, name = missing[1], missing[2]
+    # An option of a group that is not there, or none given (the name is then empty).
+    option = re.search(r"Could not find '([^']*)/([^']*)'", first) or re.match(r"You must specify '([^']+)'()", first)
+    if option and (CONF_DIR / option[1]).is_dir():
+        group, name = option[1], option[2]
         what = f"unknown {group} {name!r}" if name else f"no {group} given"
         return f"{what} ({group} options: {', '.join(config_options(group))})"
-    unset = re.match(r"You must specify '([^']+)'", first)
-    if unset and (CONF_DIR / unset[1]).is_dir():
-        return f"no {unset[1]} given ({unset[1]} options: {', '.join(config_options(unset[1]))})"
     key = re.match(r"Could not override '([^']+)'", first)
     if key:
         return f"{key[1]}: no such key in the config (a new key is added with +{key[1]}=VALUE, where its schema allows)"

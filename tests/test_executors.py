@@ -41,6 +41,9 @@ def plans():
 
 
 PLANS = plans()
+#: The UR5e timing (cdar/conf/fc/ur5e.yaml) of the runs in which the regression cases below arose,
+#: pinned here so that a later re-fit of that file leaves those cases as they were.
+UR5E_TIMING = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
 
 
 # -- conflicts off: exactly the FC model ------------------------------------------------------
@@ -134,8 +137,7 @@ def test_an_arm_with_no_clear_retreat_waits_where_it_is():
     # the two then gave way to each other in turn until the execution stalled).
     inst = random_instance(n=15, density=0.2, overlap=0.5, seed=6, goal="ordered")
     plan = MchsPlanner(time_limit=10).solve(inst).plan
-    fc = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
-    res = KinematicExecutor(fc=fc).execute(inst, plan)
+    res = KinematicExecutor(fc=UR5E_TIMING).execute(inst, plan)
     assert res.meta["unresolved_conflicts"] >= 1  # the case of no clear retreat did arise
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 
@@ -146,8 +148,7 @@ def test_the_audit_applies_the_handoff_exemption_of_the_checks():
     # sample (the audit samples multiples of dt from 0, the checks from each motion's start).
     inst = random_instance(n=10, density=0.4, overlap=0.5, seed=0, goal="ordered")
     plan = SplitPlanner(time_limit=20).solve(inst).plan
-    fc = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
-    res = KinematicExecutor(fc=fc).execute(inst, plan)
+    res = KinematicExecutor(fc=UR5E_TIMING).execute(inst, plan)
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 
 
