@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from cdar.catalog import load_instance_file
+from cdar.errors import PlannerError
 from cdar.generators import random_instance
 from cdar.plan import plan_metrics
 from cdar.planners.actions import ARM_BIT, B0, BS, G, S
@@ -38,19 +39,24 @@ FC = FCParams()
 
 
 def exhaustive(model: FcModel, state, buffers: bool = True, memo=None) -> float:
-    """The least FC makespan over all commit sequences from ``state`` (only goal moves if not ``buffers``)."""
+    """The least FC makespan over all commit sequences from ``state`` (only goal moves if not ``buffers``).
+
+    A state of a buffer part (:meth:`FcModel.roots`) counts only the sequences of that part.
+    """
     memo = {} if memo is None else memo
     key = state._replace(wait=None)
     if key in memo:
         return memo[key]
     if model.is_goal(state):
-        best = model.makespan(state)
+        best = model.makespan(state) if state.need == 0 else math.inf  # a buffer part's moves all made
     else:
         best = math.inf
         for item in model.items(state):
             if not buffers and any(m.dst != G for m in item):
                 continue
             nxt, _ = model.commit(state, item)
+            if nxt.exact and nxt.need < 0:
+                continue  # more buffer moves than the part allows
             best = min(best, exhaustive(model, nxt, buffers, memo))
     memo[key] = best
     return best
@@ -158,6 +164,63 @@ def test_each_refinement_of_the_bound_raises_it_on_some_states_and_stays_admissi
     assert raised >= 5
 
 
+def part_states(model, root, count, seed):
+    """States of one buffer part, reached by random walks of FCHS expansions from its root."""
+    rng = random.Random(seed)
+    out = [root]
+    for _ in range(count):
+        state = root
+        for _ in range(rng.randrange(1, 2 * model.n + 1)):
+            succ = model.successors(state)
+            if not succ or model.is_goal(state):
+                break
+            state = rng.choice(succ)[0]
+        out.append(state)
+    return out
+
+
+@pytest.mark.parametrize("idx", range(len(TINY)))
+def test_the_buffer_parts_split_the_schedules_and_their_bounds_stay_admissible(idx):
+    # Every schedule lies in one part: the least of the parts' exhaustive optima is the optimum. The
+    # bound of a part's state never exceeds the exhaustive optimum of that part from the state.
+    inst = TINY[idx]
+    model = FcModel(inst, FC.resolve(inst))
+    memo: dict = {}
+    roots = model.roots(2)
+    optima = [exhaustive(model, r, memo=memo) for r in roots]
+    assert min(optima) == pytest.approx(exhaustive(model, model.root(), memo=memo), rel=1e-12)
+    for j, root in enumerate(roots):
+        for state in part_states(model, root, 12, seed=idx + 100 * j):
+            true = exhaustive(model, state, memo=memo)
+            bound = model.lower_bound(state)
+            assert bound <= true + 1e-9, (j, state, bound, true)
+            if math.isinf(true) and model.is_goal(state):
+                assert math.isinf(bound)  # a goal of the wrong number of buffer moves is no schedule
+
+
+def test_a_part_that_asks_for_buffer_moves_the_cycles_do_not_force_starts_from_a_higher_bound():
+    # Removing the part's charge (or the parts) fails this: the last part, with more buffer moves than
+    # the dependency cycles need, is bounded above the single root wherever some object can be buffered.
+    raised = 0
+    for inst in TINY + [random_instance(n=8, density=0.3, overlap=0.5, seed=s) for s in range(4)]:
+        model = FcModel(inst, FC.resolve(inst))
+        single = model.lower_bound(model.root())
+        bounds = [model.lower_bound(r) for r in model.roots(2)]
+        assert bounds[0] >= single - 1e-9
+        raised += bounds[-1] > single + 0.5
+    assert raised >= 8
+
+
+@pytest.mark.parametrize("idx", range(0, len(TINY), 2))
+def test_the_search_finds_the_optimum_with_and_without_buffer_parts(idx):
+    inst = TINY[idx]
+    best = exhaustive(FcModel(inst, FC.resolve(inst)), FcModel(inst, FC.resolve(inst)).root())
+    for parts in (0, 1, 3):
+        _, stats = fchs_search(FcModel(inst, FC.resolve(inst)), Budget(60.0, None), parts=parts)
+        assert stats["schedule_fc"] == pytest.approx(best, rel=1e-9)
+        assert stats["lower_bound"] == pytest.approx(best, rel=1e-9)
+
+
 def test_the_bound_at_the_root_is_below_the_plan_it_finds():
     inst = random_instance(n=6, density=0.3, overlap=0.5, seed=3)
     result = FchsPlanner(time_limit=60).solve(inst)
@@ -203,10 +266,12 @@ def test_the_plan_is_timed_with_the_planners_own_fc_parameters():
         ({"t_grasp": 0}, "t_grasp"),
         ({"t_handoff": -2}, "t_handoff"),
         ({"stay_weights": []}, "stay_weights"),
+        ({"buffer_parts": -1}, "buffer_parts"),
+        ({"buffer_parts": 1.5}, "buffer_parts"),
     ],
 )
 def test_bad_parameters_fail_at_construction(kwargs, words):
-    with pytest.raises((TimingError, ValueError), match=words):
+    with pytest.raises((TimingError, ValueError, PlannerError), match=words):
         FchsPlanner(time_limit=5, **kwargs).fc.resolve(load_instance_file("fig2_left"))
 
 

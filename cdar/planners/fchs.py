@@ -73,10 +73,11 @@ Buffers (charged at a nominal pose)
 
     A buffer must avoid every pose occupied while it is, so a long stay is
     hard to place: the search's priority adds ``stay_weight`` times the total
-    buffer occupancy (seconds; :meth:`FcModel.priority`), which only breaks
-    ties among plans with buffers (a plan without buffer moves is ranked by
-    its FC makespan alone, so when FCHS returns one it is FC-optimal among
-    buffer-free plans and every plan with buffers ranked ahead of it). The
+    buffer occupancy (seconds; :meth:`FcModel.priority`). FCHS's first
+    attempt ranks by the FC makespan alone (weight 0: the order in which the
+    exact search proves its bound with the fewest expansions, since it must
+    take every node of f below the optimum and a stay term makes it take
+    others before them); the later attempts weight the stays more. The
     searches take only schedules whose buffers the lazy pipeline places
     (:func:`fchs_schedule`'s ``room``: a goal is tested before it becomes
     the incumbent, and beam search also drops nodes whose stays so far find
@@ -115,6 +116,21 @@ Search, modes and certificates
     ``bound_factor`` and ``incumbent_source``. The bound speaks of the
     search's model: a plan whose buffers land nearer than their nominal
     poses can be faster than it.
+
+Buffer parts
+    A buffer move costs a pick and a place more than the object's direct
+    way, and the bound can charge only the buffer moves that every schedule
+    needs (one per dependency cycle), yet an optimum often makes more: a
+    buffer that lets both arms keep working can beat waiting for a lift.
+    So the searches split the schedules by their number of buffer moves
+    (:meth:`FcModel.roots`): exactly m, m + 1, ..., m + ``parts`` - 1, and
+    more, m the number the cycles force; one queue holds the parts side by
+    side, each from its own root, and each part's bound charges the buffer
+    moves it asks for beyond the cycles' (the cheapest such visits). A
+    schedule with more buffer moves is then bounded from above the single
+    root's bound by their cost, and a part that allows none makes no buffer
+    move. Every schedule lies in one part, so the least open f over all
+    parts is still a bound on the optimum.
 
 Per-node cost
     The bound is cached per object (:meth:`FcModel._object_term`): an
@@ -191,14 +207,14 @@ from cdar.timing import DEFAULT_SPEED, FCParams, ResolvedFC, fc_schedule
 #: float sums of the same durations in another order differ in the last bits.
 DOMINANCE_TOL = 1e-9
 
-#: Weight of the total buffer occupancy (seconds of stay per second of makespan) in FCHS's
-#: objective: see the module docstring, "Buffers".
-DEFAULT_STAY_WEIGHT = 0.01
-
-#: Stay weights of FCHS's successive attempts: when a schedule's buffers find no poses, the search
-#: runs again with buffer stays weighted more (shorter stays are easier to place), and only the
-#: last attempt hands over to the bi-directional fall-back. See the module docstring, "Buffers".
-STAY_WEIGHTS = (DEFAULT_STAY_WEIGHT, 0.1, 1.0)
+#: Stay weights of FCHS's successive attempts, the weight of the total buffer occupancy (seconds of
+#: stay per second of makespan) in the searches' priority: the first ranks by the FC makespan alone;
+#: when a schedule's buffers find no poses, the search runs again with buffer stays weighted more
+#: (shorter stays are easier to place), and only the last attempt hands over to the bi-directional
+#: fall-back. See the module docstring, "Buffers". Measured with the exact search below 49.97 s on
+#: one fig7 instance (n = 15, seed 16, rho = 0.5, D = 0.3): weight 0 proved the optimum (48.62 s)
+#: in 119,001 expansions (37 s of CPU), weight 0.01 had not after 166,116 (60 s).
+STAY_WEIGHTS = (0.0, 0.01, 0.1, 1.0)
 
 #: Keep the incumbent when this share of the time limit is spent: a search that holds a schedule
 #: returns it then (with its proven factor) and leaves the rest to placing its buffers.
@@ -207,6 +223,10 @@ INCUMBENT_RESERVE = 0.1
 #: Entries of :class:`FcModel`'s cache of per-object bound terms before it is emptied (a few hundred
 #: bytes each): enough for every distinct term of a search of minutes at n = 15.
 TERM_CACHE = 1_000_000
+
+#: Buffer parts of the exact and focal searches (:meth:`FcModel.roots`): exactly m, m + 1 and
+#: m + 2 buffer moves, and more, m the least number the dependency cycles force.
+BUFFER_PARTS = 3
 
 #: Event kinds of a committed move, in the order that breaks ties between equal instants.
 LIFT, EX0, EX1, PLACE = 0, 1, 2, 3
@@ -224,7 +244,9 @@ class FcState(NamedTuple):
     it may not commit those single moves next; ``stay``: the buffer occupancy
     so far, as the sum of the lift times of the picks from buffers minus the
     place-start times of the set-downs into them (an ongoing stay counts its
-    set-down only).
+    set-down only). ``need`` and ``exact``: the search's *buffer part* (see
+    :meth:`FcModel.roots`): the completion makes exactly (``exact``) or at
+    least ``need`` more buffer moves; ``(0, False)`` leaves them free.
     """
 
     statuses: tuple[Any, ...]
@@ -235,6 +257,8 @@ class FcState(NamedTuple):
     lift: tuple[Any, ...]
     wait: Optional[tuple[Any, ...]] = None
     stay: float = 0.0
+    need: int = 0
+    exact: bool = False
 
 
 class Commit(NamedTuple):
@@ -394,6 +418,31 @@ class FcModel:
         zeros = (0.0,) * self.n
         return FcState(statuses, where, (0.0, 0.0), self.REST, zeros, zeros)
 
+    def roots(self, parts: int = 0) -> list[FcState]:
+        """The root split into *buffer parts*: exactly m, m + 1, ... m + parts - 1 buffer moves, or more.
+
+        ``m`` is the number of disjoint sets that each send an object
+        through a buffer (:meth:`_cycles_needing_buffers`), so every schedule
+        makes at least m buffer moves and lies in exactly one part. A part's
+        bound charges the buffer moves it asks for (:meth:`lower_bound`):
+        with the parts searched side by side, the schedules that make more
+        buffer moves than the dependency cycles need start from a bound
+        higher by one buffer visit's cost each, where the single root's bound
+        assumes the fewest. ``parts = 0``: the root alone.
+
+        >>> from cdar.catalog import load_instance_file
+        >>> inst = load_instance_file("fig2_left")
+        >>> model = FcModel(inst, FCParams().resolve(inst))
+        >>> [(r.need, r.exact) for r in model.roots(2)][-1][1], len(model.roots(2)), model.roots(0) == [model.root()]
+        (False, 3, True)
+        """
+        root = self.root()
+        if parts <= 0:
+            return [root]
+        m = len(self._cycles_needing_buffers(root.statuses))
+        out = [root._replace(need=m + j, exact=True) for j in range(parts)]
+        return out + [root._replace(need=m + parts, exact=False)]
+
     def is_goal(self, state: FcState) -> bool:
         return all(st == G for st in state.statuses)
 
@@ -462,7 +511,10 @@ class FcModel:
             if m.dst >= B0:
                 stay -= place0
             events.append((lifted, ex0, ex1, place0, end))
-        nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay)
+        need = state.need - sum(1 for m in moves if m.dst >= B0)
+        if not state.exact and need < 0:
+            need = 0
+        nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay, need, state.exact)
         return nxt, Commit(tuple(moves), tuple(events))
 
     def _canonical(
@@ -475,6 +527,8 @@ class FcModel:
         lift: list[float],
         wait: Optional[tuple[Any, ...]],
         stay: float,
+        need: int = 0,
+        exact: bool = False,
     ) -> FcState:
         """Drop the times that can no longer delay an event, so equal futures get equal states.
 
@@ -490,7 +544,9 @@ class FcModel:
         for o, v in enumerate(lift):
             if v and (v <= tmin + self.tg or all(statuses[i] == G for i in self.blocking[o])):
                 lift[o] = 0.0
-        return FcState(tuple(statuses), tuple(where), tuple(t), tuple(pos), tuple(avail), tuple(lift), wait, stay)
+        return FcState(
+            tuple(statuses), tuple(where), tuple(t), tuple(pos), tuple(avail), tuple(lift), wait, stay, need, exact
+        )
 
     def items(self, state: FcState) -> list[Any]:
         """Every commit of the repertoire in ``state``, for either arm (the unrestricted model)."""
@@ -505,22 +561,28 @@ class FcModel:
         k = self.decider(state)
         other = 1 - k
         st = state.statuses
-        mine = self._allowed(arm_options(self.prob, st, k))
+        no_buffer = state.exact and state.need <= 0
+        mine = self._allowed(arm_options(self.prob, st, k), no_buffer)
         excluded = state.wait[1] if state.wait is not None else ()
         out = [self.commit(state, (m,)) for m in mine if m not in excluded]
         pairs = coordinated(self.prob, st)
-        if self.forbid:
-            pairs = [pair for pair in pairs if len(self._allowed(pair)) == len(pair)]
+        if self.forbid or no_buffer:
+            pairs = [pair for pair in pairs if len(self._allowed(pair, no_buffer)) == len(pair)]
         out += [self.commit(state, tuple(pair)) for pair in pairs]
-        out += [self.commit(state, (m,)) for m in self._allowed(handoffs(self.prob, st))]
-        theirs = self._allowed(arm_options(self.prob, st, other))
+        out += [self.commit(state, (m,)) for m in self._allowed(handoffs(self.prob, st), no_buffer)]
+        theirs = self._allowed(arm_options(self.prob, st, other), no_buffer)
         if theirs:
             wait = (k, frozenset(mine)) if mine else None
             out += [self.commit(state, (m,), wait) for m in theirs]
         return out
 
-    def _allowed(self, moves: Any) -> Any:
-        """``moves`` without the buffer moves that ``forbid`` names (``moves`` itself when it names none)."""
+    def _allowed(self, moves: Any, no_buffer: bool = False) -> Any:
+        """``moves`` without the buffer moves that ``forbid`` names, or without any buffer move (``no_buffer``).
+
+        ``moves`` itself when nothing is left out.
+        """
+        if no_buffer:
+            return [m for m in moves if m.dst < B0]
         if not self.forbid:
             return moves
         return [m for m in moves if m.dst < B0 or (m.object, m.dst) not in self.forbid]
@@ -855,6 +917,16 @@ class FcModel:
         objects does at least the j least of their largest shares (each of
         them has an arm doing at least that share). At a goal state f is the
         makespan itself. (Tested against exhaustive search in the tests.)
+
+        The state's buffer part (:meth:`roots`) adds to ``C``: the completion
+        makes ``need`` more buffer moves (exactly, or at least), at most one
+        per object, each by an object at its start whose path goes through a
+        buffer (cost at least ``V[o] = W[o] + (V[o] - W[o])``). Each of the
+        disjoint sets sends one of them, so beyond the sets' ``s`` of them
+        ``need - s`` others are distinct objects at their starts, whose slacks
+        add at least the ``need - s`` least slacks: ``C`` grows by those. An
+        exact part whose sets need more buffer moves than it has left has no
+        completion (f is inf), nor has a goal state that still needs some.
         """
         t, pos, D = state.t, state.pos, self.D
         rows = (D[pos[0]], D[pos[1]])
@@ -904,10 +976,20 @@ class FcModel:
                 ret[0] = r0
             if r1 < ret[1]:
                 ret[1] = r1
+        sets = 0
         for comp in self._cycles_needing_buffers(state.statuses):
             extra = min(slack[o] for o in comp)
             if extra < math.inf:
                 total += extra
+                sets += 1
+        more = state.need - sets  # buffer moves the part asks for beyond one per set
+        if more > 0 or (state.exact and more < 0):
+            if more < 0:  # the sets need more buffer moves than the part has left
+                return math.inf
+            least = sorted(v for v in slack.values() if v < math.inf)
+            if len(least) < more:
+                return math.inf
+            total += sum(least[:more])
         for k in (0, 1):
             if not forced[k]:  # arm k may do nothing more: it may return from where it is now
                 ret[k] = min(ret[k], D[pos[k]][self.REST[k]])
@@ -1082,6 +1164,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     cap: Optional[int] = None,
     accept: Optional[float] = None,
     placeable: Optional[Callable[[list[Any]], bool]] = None,
+    parts: int = BUFFER_PARTS,
 ) -> tuple[Any, ...]:
     """Best-first search for a schedule of least FC makespan (at most ``weight`` times it): ``(commits, stats)``.
 
@@ -1135,7 +1218,11 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     queue empties with every goal refused the least of them is returned
     (the pipeline repairs a schedule whose buffers find no poses).
 
-    A node is dropped when a node with the same arrangement, arm poses and
+    ``parts``: the buffer parts searched side by side (:meth:`FcModel.roots`,
+    see the module docstring; 0: the single root). ``stats["h_start"]`` is
+    the least f of their roots.
+
+    A node is dropped when a node of the same buffer part with the same arrangement, arm poses and
     wait restriction (or none) has every time no later (*dominance*: FC
     times are max-plus functions of the state's times, so the dominated
     node's completions are no faster); a node that waited is only dropped by
@@ -1148,16 +1235,17 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     w = float(weight)
     if w < 1:
         raise PlannerError(f"search weight {weight} must be >= 1")
-    root = model.root()
-    h_start = model.lower_bound(root)
+    roots = [(model.lower_bound(r), r) for r in model.roots(parts)]
+    roots = [(f, r) for f, r in roots if f < math.inf] or roots[:1]
+    h_start = min(f for f, _ in roots)
     tol = DOMINANCE_TOL * max(1.0, h_start)
     limit = math.inf if below is None else below - tol  # successors must have f < limit
-    states = [root]
-    parent: list[Any] = [None]  # node -> (parent node, commit), None at the root
-    dead = [False]
-    closed = [False]
-    fval = [h_start]
-    depth = [0]
+    states = [r for _, r in roots]
+    parent: list[Any] = [None] * len(roots)  # node -> (parent node, commit), None at a root
+    dead = [False] * len(roots)
+    closed = [False] * len(roots)
+    fval = [f for f, _ in roots]
+    depth = [0] * len(roots)
     tie = count()
 
     def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple[Any, ...]:
@@ -1172,12 +1260,15 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     # much), more greedily the more the weight allows; with the objects left alone as the key
     # the dives found schedules 40% above the bound at n = 20, and with p alone none in 20 s.
     greed = (w - 1.0) * 2.0 * h_start / max(1, model.n)
-    heap = [(*key_of(root, h_start, 0, 0), 0)]  # exact: by p; focal (weight > 1): by objects left, then p
-    fheap = [(h_start, 0)]
-    queued: list[Any] = [heap[0][:-1]] if w != 1.0 else []  # focal: each node's queue key, to queue it again
+    heap = [(*key_of(r, f, 0, 0), i) for i, (f, r) in enumerate(roots)]  # exact: by p; focal: objects left, p
+    heapq.heapify(heap)
+    fheap = [(f, i) for i, (f, _) in enumerate(roots)]
+    heapq.heapify(fheap)
+    queued: list[Any] = [e[:-1] for e in sorted(heap, key=lambda e: e[-1])] if w != 1.0 else []  # focal: keys
     waiting: list[Any] = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
     front = _Front(tol)
-    front.add((root.statuses, root.where, root.pos), _times_key(root), None, 0, dead)
+    for i, (_, r) in enumerate(roots):
+        front.add((r.statuses, r.where, r.pos, r.need, r.exact), _times_key(r), None, i, dead)
     expanded = generated = pruned = cut_off = taken = unplaced = 0
     incumbent: Optional[int] = None
     best = math.inf  # the incumbent's makespan
@@ -1266,7 +1357,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
                 # successors, so one expansion can outlast a short time limit.
                 budget.check_time()
                 generated += 1
-                key = (nxt.statuses, nxt.where, nxt.pos)
+                key = (nxt.statuses, nxt.where, nxt.pos, nxt.need, nxt.exact)
                 vec = _times_key(nxt)
                 if front.dominated(key, vec, nxt.wait):
                     pruned += 1
@@ -1359,7 +1450,7 @@ def fchs_schedule(
     budget: Budget,
     fc: FCParams = FCParams(),
     max_states: int = 2_000_000,
-    stay_weight: float = DEFAULT_STAY_WEIGHT,
+    stay_weight: float = STAY_WEIGHTS[0],
     weight: float = 1.0,
     below: Optional[float] = None,
     cap: Optional[int] = None,
@@ -1367,6 +1458,7 @@ def fchs_schedule(
     forbid: frozenset[tuple[int, int]] = frozenset(),
     accept: Optional[float] = None,
     room: Optional[BufferRoom] = None,
+    parts: int = BUFFER_PARTS,
 ) -> tuple[Any, ...]:
     """A primitive schedule of ``instance`` on rank times, FC-optimal or within ``weight``: ``(timed_moves, stats)``.
 
@@ -1380,7 +1472,7 @@ def fchs_schedule(
     width (:func:`~cdar.planners.beam.beam_search`: no proof of quality,
     ``lower_bound`` is the root's f; ``weight`` and ``cap`` unused).
     ``forbid``: :class:`FcModel`'s (a repair's forbidden buffer stays);
-    ``accept``: :func:`fchs_search`'s. ``room``: the buffer room of
+    ``accept`` and ``parts``: :func:`fchs_search`'s. ``room``: the buffer room of
     ``instance`` (:class:`~cdar.planners.room.BufferRoom`); with it, a goal
     is taken only when the lazy pipeline places its buffers
     (:func:`~cdar.planners.lazy.place`), so that a schedule is seldom repaired (a repair
@@ -1412,7 +1504,15 @@ def fchs_schedule(
         commits, stats = beam_search(model, budget, beam, below=below, placeable=placeable, viable=viable)
     else:
         commits, stats = fchs_search(
-            model, budget, max_states, weight=weight, below=below, cap=cap, accept=accept, placeable=placeable
+            model,
+            budget,
+            max_states,
+            weight=weight,
+            below=below,
+            cap=cap,
+            accept=accept,
+            placeable=placeable,
+            parts=parts,
         )
     moves = rank_timed_moves(commits)
     stats.update(schedule_moves=len(moves), schedule_buffer_moves=sum(1 for m in moves if m.dst != G))
@@ -1434,7 +1534,7 @@ class FchsScheduler:
     bounded-suboptimal variant (:meth:`fast`) is the search of weight at
     least ``weight``. With ``beam`` it runs the beam search of that width
     instead (a plan finder: its ``lower_bound`` is the root's f); ``accept``
-    is :func:`fchs_search`'s.
+    and ``parts`` are :func:`fchs_search`'s.
     """
 
     fc: FCParams
@@ -1445,6 +1545,7 @@ class FchsScheduler:
     arms: tuple[Any, ...] = (0, 1)
     beam: Optional[int] = None
     accept: Optional[float] = None
+    parts: int = BUFFER_PARTS
 
     def __call__(
         self,
@@ -1468,6 +1569,7 @@ class FchsScheduler:
             forbid=forbid,
             accept=self.accept,
             room=room,
+            parts=self.parts,
         )
         return Schedule(moves, max((m.end for m in moves), default=0), stats["lower_bound"], stats)
 
@@ -1525,6 +1627,8 @@ class FchsPlanner(LazyPlanner):
     is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
     Every mode first runs the beam searches of ``beam_widths`` (:meth:`_seed`),
     whose plan takes the place of the incumbent rounds (:meth:`_skip`);
+    ``buffer_parts``: the searches' buffer parts (:func:`fchs_search`; 0
+    searches from the single root);
     ``beam_widths=()`` leaves them out, None (the default) takes
     :data:`BEAM_WIDTHS`, or :data:`BOUNDED_BEAM_WIDTHS` with a larger share
     of the budget (:data:`BOUNDED_BEAM_SHARE`) in the mode ``weight = W``.
@@ -1548,6 +1652,7 @@ class FchsPlanner(LazyPlanner):
         stay_weights: tuple[Any, ...] = STAY_WEIGHTS,
         mchs_seed: bool = True,
         beam_widths: Optional[tuple[Any, ...]] = None,
+        buffer_parts: int = BUFFER_PARTS,
         speed: float = DEFAULT_SPEED,
         t_grasp: Optional[float] = None,
         t_release: Optional[float] = None,
@@ -1567,6 +1672,9 @@ class FchsPlanner(LazyPlanner):
         self.beam_share = BOUNDED_BEAM_SHARE if self.bounded else BEAM_SHARE
         if any(w < 1 for w in self.beam_widths):
             raise PlannerError(f"beam_widths must be widths >= 1, got {beam_widths!r}")
+        if isinstance(buffer_parts, bool) or not isinstance(buffer_parts, int) or buffer_parts < 0:
+            raise PlannerError(f"buffer_parts must be a whole number >= 0, got {buffer_parts!r}")
+        self.buffer_parts = buffer_parts
         if fc is None:
             fc = FCParams(
                 speed=speed,
@@ -1651,7 +1759,14 @@ class FchsPlanner(LazyPlanner):
     def scheduler(self, weight: float) -> FchsScheduler:
         """The search of ``weight``; in the mode ``weight = W`` it accepts an incumbent proved within W."""
         accept = self.weight if self.bounded else None
-        return FchsScheduler(self.fc, self.max_states, stay_weight=self.stay_weights[0], weight=weight, accept=accept)
+        return FchsScheduler(
+            self.fc,
+            self.max_states,
+            stay_weight=self.stay_weights[0],
+            weight=weight,
+            accept=accept,
+            parts=self.buffer_parts,
+        )
 
     def _round(
         self,
