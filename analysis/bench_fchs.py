@@ -44,7 +44,8 @@ from cdar.sweeps.stats import search_stopped
 
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 results = Path(RESULTS) / "results.parquet" if Path(RESULTS).is_dir() else Path(RESULTS)  # a sweep folder too
-tables = [F.load(p) for p in (results, results.with_name("stale.parquet")) if p.exists()]
+stale = results.with_name("stale.parquet")
+tables = [F.load(results)] + ([F.load(stale)] if stale.exists() else [])
 df = pd.concat(tables, ignore_index=True).drop_duplicates("job_key", keep="first")
 
 

@@ -307,3 +307,25 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and "more than once" in lines[0] and "tag" in lines[0]
     assert not (tmp_path / "claims" / "claims.md").exists()
+
+
+@pytest.mark.parametrize(
+    "notebook, table, words",
+    [
+        ("fig8", "missing.parquet", "no results table at"),
+        ("bench_fchs", "missing.parquet", "no results table at"),
+        ("fig7", "garbled.parquet", "is not a parquet file"),
+    ],
+)
+def test_a_notebook_given_no_results_table_stops_with_one_error_line(tmp_path, notebook, table, words):
+    (tmp_path / "garbled.parquet").write_text("not a table")
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "analysis" / f"{notebook}.py"), str(tmp_path / table), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr + proc.stdout
+    assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0]
+    assert not (tmp_path / "out").exists()

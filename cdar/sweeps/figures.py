@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any, Iterable, Optional, Sequence
+from typing import Any, Iterable, NoReturn, Optional, Sequence
 
 import matplotlib
 import numpy as np
@@ -44,6 +44,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FormatStrFormatter, LogLocator, MaxNLocator, NullFormatter
 
+from cdar.errors import CdarError
 from cdar.sweeps.stats import check_cells, mean_ci, search_stopped
 from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, SINGLE_COLUMN, hue_styles
 
@@ -147,27 +148,36 @@ def executed_only(df: pd.DataFrame) -> pd.DataFrame:
     return df
 
 
+def stop(message: str) -> NoReturn:
+    """End a notebook run on bad input: ``error: message`` on stderr, exit code 2 (``SystemExit``), no traceback."""
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def load(path: str | Path) -> pd.DataFrame:
     """A sweep table as a DataFrame, the metrics of failed executions null (:func:`executed_only`);
-    raises a one-line error for a path that is not one."""
+    :func:`stop` for a path that is not one (missing, not a sweep table, damaged)."""
     from cdar.sweeps.store import read_results
 
-    table = read_results(path)
+    try:
+        table = read_results(path)
+    except CdarError as exc:
+        stop(str(exc))
     if table is None:
-        raise FileNotFoundError(f"no results table at {path}")
+        stop(f"no results table at {path}")
     return executed_only(table.to_pandas())
 
 
 def one_experiment(df: pd.DataFrame, source: str | Path) -> str:
     """The name of the one experiment whose rows ``df`` (read from ``source``) holds; a notebook that
-    reads one experiment stops with a one-line ``error:`` (``SystemExit``) on a table of several.
+    reads one experiment stops (:func:`stop`) on a table of several.
 
     >>> one_experiment(pd.DataFrame({"experiment": ["fig9", "fig9"]}), "t.parquet")
     'fig9'
     """
     experiments = sorted(df.experiment.dropna().unique())
     if len(experiments) != 1:
-        raise SystemExit(f"error: {source} holds rows of {len(experiments)} experiments {experiments}; give one")
+        stop(f"{source} holds rows of {len(experiments)} experiments {experiments}; give one")
     return experiments[0]
 
 
@@ -212,7 +222,7 @@ def option(name: str, default: bool) -> bool:
         key, _, value = arg.partition("=")
         if key == name and _is_option(arg):
             if value.lower() not in ("true", "false"):
-                raise SystemExit(f"error: {arg}: {name} must be true or false")
+                stop(f"{arg}: {name} must be true or false")
             return value.lower() == "true"
     return bool(default)
 
