@@ -433,8 +433,10 @@ class FcModel:
         >>> from cdar.catalog import load_instance_file
         >>> inst = load_instance_file("fig2_left")
         >>> model = FcModel(inst, FCParams().resolve(inst))
-        >>> [(r.need, r.exact) for r in model.roots(2)][-1][1], len(model.roots(2)), model.roots(0) == [model.root()]
-        (False, 3, True)
+        >>> [(r.need, r.exact) for r in model.roots(2)], model.roots(0) == [model.root()]
+        ([(0, True), (1, True), (2, False)], True)
+        >>> [round(model.lower_bound(r), 2) for r in model.roots(2)], round(model.lower_bound(model.root()), 2)
+        ([11.6, 11.6, 13.65], 11.6)
         """
         root = self.root()
         if parts <= 0:
@@ -1052,7 +1054,7 @@ def _dominates(a: tuple[Any, ...], b: tuple[Any, ...], tol: float) -> bool:
 
 
 class _Front:
-    """The stored nodes of each (arrangement, arm poses) key, for dominance (see :func:`fchs_search`).
+    """The stored nodes of each (arrangement, arm poses, buffer part) key, for dominance (see :func:`fchs_search`).
 
     The keys are hashed (a dict of lists of ``(t0, t1, stay, pending,
     wait, node)``); a look-up compares the new node with the entries of its
@@ -1222,8 +1224,8 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     see the module docstring; 0: the single root). ``stats["h_start"]`` is
     the least f of their roots.
 
-    A node is dropped when a node of the same buffer part with the same arrangement, arm poses and
-    wait restriction (or none) has every time no later (*dominance*: FC
+    A node is dropped when a node of the same buffer part with the same
+    arrangement, arm poses and wait restriction (or none) has every time no later (*dominance*: FC
     times are max-plus functions of the state's times, so the dominated
     node's completions are no faster); a node that waited is only dropped by
     an unrestricted one or its exact equal (:class:`_Front`). One budget tick
@@ -1627,11 +1629,11 @@ class FchsPlanner(LazyPlanner):
     is seeded (``mchs_seed``) with the MCHS plan timed by ``fc_schedule``.
     Every mode first runs the beam searches of ``beam_widths`` (:meth:`_seed`),
     whose plan takes the place of the incumbent rounds (:meth:`_skip`);
-    ``buffer_parts``: the searches' buffer parts (:func:`fchs_search`; 0
-    searches from the single root);
     ``beam_widths=()`` leaves them out, None (the default) takes
     :data:`BEAM_WIDTHS`, or :data:`BOUNDED_BEAM_WIDTHS` with a larger share
     of the budget (:data:`BOUNDED_BEAM_SHARE`) in the mode ``weight = W``.
+    ``buffer_parts``: the searches' buffer parts (:func:`fchs_search`; 0
+    searches from the single root).
 
     Certificate (:meth:`_certify`): ``fc_lower_bound`` (seconds) is the
     largest bound a round proved on the optimum of FCHS's model (its
