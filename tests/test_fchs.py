@@ -101,20 +101,25 @@ def test_the_tiny_set_contains_instances_whose_optimum_needs_no_buffer():
     assert free >= len(TINY) // 2
 
 
-def random_states(inst, count, seed):
-    """States reached by random walks of FCHS expansions from the root (waits included)."""
-    model = FcModel(inst, FC.resolve(inst))
+def walks(model, start, count, seed, least=0):
+    """States reached by random walks of FCHS expansions from ``start`` (waits included), ``least`` to 2n steps."""
     rng = random.Random(seed)
     out = []
     for _ in range(count):
-        state = model.root()
-        for _ in range(rng.randrange(0, 2 * inst.n + 1)):
+        state = start
+        for _ in range(rng.randrange(least, 2 * model.n + 1)):
             succ = model.successors(state)
             if not succ or model.is_goal(state):
                 break
             state = rng.choice(succ)[0]
         out.append(state)
-    return model, out
+    return out
+
+
+def random_states(inst, count, seed):
+    """States reached by random walks of FCHS expansions from the root."""
+    model = FcModel(inst, FC.resolve(inst))
+    return model, walks(model, model.root(), count, seed)
 
 
 @pytest.mark.parametrize("idx", range(len(TINY)))
@@ -164,21 +169,6 @@ def test_each_refinement_of_the_bound_raises_it_on_some_states_and_stays_admissi
     assert raised >= 5
 
 
-def part_states(model, root, count, seed):
-    """States of one buffer part, reached by random walks of FCHS expansions from its root."""
-    rng = random.Random(seed)
-    out = [root]
-    for _ in range(count):
-        state = root
-        for _ in range(rng.randrange(1, 2 * model.n + 1)):
-            succ = model.successors(state)
-            if not succ or model.is_goal(state):
-                break
-            state = rng.choice(succ)[0]
-        out.append(state)
-    return out
-
-
 @pytest.mark.parametrize("idx", range(len(TINY)))
 def test_the_buffer_parts_split_the_schedules_and_their_bounds_stay_admissible(idx):
     # Every schedule lies in one part: the least of the parts' exhaustive optima is the optimum. The
@@ -190,7 +180,7 @@ def test_the_buffer_parts_split_the_schedules_and_their_bounds_stay_admissible(i
     optima = [exhaustive(model, r, memo=memo) for r in roots]
     assert min(optima) == pytest.approx(exhaustive(model, model.root(), memo=memo), rel=1e-12)
     for j, root in enumerate(roots):
-        for state in part_states(model, root, 12, seed=idx + 100 * j):
+        for state in [root, *walks(model, root, 12, seed=idx + 100 * j, least=1)]:
             true = exhaustive(model, state, memo=memo)
             bound = model.lower_bound(state)
             assert bound <= true + 1e-9, (j, state, bound, true)
