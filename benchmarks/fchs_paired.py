@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cdar.sweeps.figures import planner_mode
+from cdar.sweeps.figures import markdown_table, planner_mode
 from cdar.sweeps.stats import search_stopped
 
 
@@ -45,20 +45,12 @@ def rows(paths: list[str]) -> pd.DataFrame:
     return df.sort_values(["_order", "created"]).drop_duplicates(["mode", "n", "seed"], keep="last")
 
 
-def print_table(table: pd.DataFrame) -> None:
-    cols = list(table.columns)
-    print("| " + " | ".join(cols) + " |")
-    print("|" + "---|" * len(cols))
-    for _, r in table.iterrows():
-        print("| " + " | ".join(str(r[c]) for c in cols) + " |")
-
-
 def per_seed(both: pd.DataFrame) -> pd.DataFrame:
     """One row per (mode, n, seed) of the paired rows ``both`` (suffixes ``_b`` before, ``_a`` after)."""
     out = []
     for side in ("b", "a"):
         sub = both[[c for c in both.columns if c.endswith(f"_{side}")]]
-        both[f"finished_{side}"] = ~search_stopped(sub.rename(columns=lambda c: c[:-2]))
+        both = both.assign(**{f"finished_{side}": ~search_stopped(sub.rename(columns=lambda c: c[:-2]))})
     for _, r in both.sort_values(["mode", "n", "seed"]).iterrows():
         row = {"mode": r["mode"], "n": r["n"], "seed": r["seed"]}
         for side, name in (("b", "before"), ("a", "after")):
@@ -87,7 +79,7 @@ def main() -> None:
     both = after.merge(before, on=["mode", "n", "seed"], suffixes=("_a", "_b"))
     both = both[both["mode"] != "mchs"]
     if seeds:
-        print_table(per_seed(both.copy()))
+        print(markdown_table(per_seed(both)))
         return
     out = []
     for (m, n), g in both.groupby(["mode", "n"]):
@@ -113,7 +105,7 @@ def main() -> None:
                 ),
             }
         )
-    print_table(pd.DataFrame(out))
+    print(markdown_table(pd.DataFrame(out)))
 
 
 if __name__ == "__main__":

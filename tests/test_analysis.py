@@ -99,13 +99,18 @@ def test_the_fchs_modes_notebook_leaves_the_mchs_comparison_blank_without_mchs_r
     assert len(rows) == 2 and all(r.endswith("|  |") for r in rows)
 
 
-def run_claims(tables, out):
+def run_script(notebook, *args):
+    """``python analysis/NOTEBOOK.py ARGS...`` in a process of its own, its output captured."""
     return subprocess.run(
-        [sys.executable, str(REPO / "analysis" / "claims.py"), ",".join(map(str, tables)), str(out)],
+        [sys.executable, str(REPO / "analysis" / f"{notebook}.py"), *map(str, args)],
         capture_output=True,
         text=True,
         timeout=120,
     )
+
+
+def run_claims(tables, out):
+    return run_script("claims", ",".join(map(str, tables)), out)
 
 
 @pytest.mark.slow
@@ -296,11 +301,7 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
     assert "durations.md" in text
     mixed = pd.concat([rows, rows.assign(experiment="fig11")])
     mixed.to_parquet(tmp_path / "mixed.parquet")
-    done = subprocess.run(
-        [sys.executable, str(REPO / "analysis" / "durations.py"), str(tmp_path / "mixed.parquet"), str(tmp_path)],
-        capture_output=True,
-        text=True,
-    )
+    done = run_script("durations", tmp_path / "mixed.parquet", tmp_path)
     assert done.returncode != 0 and done.stderr.strip().startswith("error:") and "Traceback" not in done.stderr
     # the claims read one run per planner and instance: four timings of each are refused, naming them
     proc = run_claims([out / "results.parquet"], tmp_path / "claims")
@@ -319,12 +320,7 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
 )
 def test_a_notebook_given_no_results_table_stops_with_one_error_line(tmp_path, notebook, table, words):
     (tmp_path / "garbled.parquet").write_text("not a table")
-    proc = subprocess.run(
-        [sys.executable, str(REPO / "analysis" / f"{notebook}.py"), str(tmp_path / table), str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    proc = run_script(notebook, tmp_path / table, tmp_path / "out")
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and "Traceback" not in proc.stderr + proc.stdout
     assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0]

@@ -476,7 +476,7 @@ class FcModel:
         statuses, where = list(state.statuses), list(state.where)
         avail, lift = list(state.avail), list(state.lift)
         new_t, new_pos = list(t), list(pos)
-        stay = state.stay
+        stay, need = state.stay, state.need
         picks = []
         for m in moves:
             g, o = m.arms[0], m.object
@@ -512,8 +512,8 @@ class FcModel:
             statuses[o], where[o], avail[o] = m.dst, q, end
             if m.dst >= B0:
                 stay -= place0
+                need -= 1
             events.append((lifted, ex0, ex1, place0, end))
-        need = state.need - sum(1 for m in moves if m.dst >= B0)
         if not state.exact and need < 0:
             need = 0
         nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay, need, state.exact)
