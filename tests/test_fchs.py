@@ -201,6 +201,21 @@ def test_a_part_that_asks_for_buffer_moves_the_cycles_do_not_force_starts_from_a
     assert raised >= 8
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_the_models_caches_change_no_bound_and_no_successor(seed):
+    # The bound's terms and the moves of an arrangement are cached by what they depend on; a cache
+    # keyed too coarsely (one arm pose, the part, or the arrangement left out) would hand one state
+    # another's values. Each state is compared with a fresh model, which has nothing cached.
+    inst = random_instance(n=8, density=0.3, overlap=0.5, seed=seed)
+    model = FcModel(inst, FC.resolve(inst))
+    states = [s for root in model.roots(2) for s in walks(model, root, 40, seed=seed, least=1)]
+    for state in states + states[::-1]:  # the second pass meets every state with warm caches
+        fresh = FcModel(inst, FC.resolve(inst))
+        assert model.lower_bound(state) == fresh.lower_bound(state)
+        assert model.successors(state) == fresh.successors(state)
+    assert len(model._aggregates) < 2 * len(states)  # the second pass hit the cache
+
+
 @pytest.mark.parametrize("idx", range(0, len(TINY), 2))
 def test_the_search_finds_the_optimum_with_and_without_buffer_parts(idx):
     inst = TINY[idx]

@@ -138,7 +138,12 @@ Per-node cost
     that can change its entry bounds, and the two arm poses, which key the
     cache; a state's bound recomputes only the terms whose key is new (an
     object the commit moved, or an arm pose pair not met before with that
-    object), and sums the others. Dominance compares a node only with the stored nodes of its
+    object), and sums the others. All of the bound but the arms' free
+    times depends on the arrangement, the arm poses and the buffer part
+    (the dominance front's key, which many states share), so those sums
+    are cached by that key too; the moves of an arrangement, with what
+    committing each one reads, are cached by it (:meth:`FcModel.options`).
+    Dominance compares a node only with the stored nodes of its
     arrangement and arm poses (:class:`_Front`, a dict of flat lists).
 
 Example
@@ -395,7 +400,10 @@ class FcModel:
         self._relevant: dict[Any, Any] = {}
         self._resolved: dict[tuple[int, int, int, int], tuple[Any, ...]] = {}
         self._terms: dict[Any, Any] = {}
-        self._cycles: dict[Any, Any] = {}
+        self._cycles: dict[Any, Any] = {}  # by the objects at their starts
+        self._cycles_of: dict[Any, tuple[Any, ...]] = {}  # by the whole arrangement: no key to build per state
+        self._options: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+        self._aggregates: dict[tuple[Any, ...], tuple[Any, ...]] = {}
         self._packing = CyclePackingBound(self.prob, crossing_free=False)
         self._init_entries(check)
 
@@ -472,52 +480,65 @@ class FcModel:
         to the target and starts the place (``t_release``) once every object
         blocking a goal target has been lifted (the lifts of this item first).
         """
-        t, pos, D = state.t, state.pos, self.D
+        return self._commit(state, tuple(moves), tuple(self._spec(m) for m in moves), wait)
+
+    def _spec(self, m: Move) -> tuple[Any, ...]:
+        """What :meth:`_commit` reads of move ``m``: ``(object, giver, placer, handoff, target, src, dst, blockers)``.
+
+        ``blockers``: the objects whose lifts a place onto the goal waits for
+        (none for a buffer set-down).
+        """
+        o = m.object
+        blockers = self.blockers[o] if m.dst == G else ()
+        return (o, m.arms[0], m.arms[-1], len(m.arms) == 2, self.target(m), m.src, m.dst, blockers)
+
+    def _commit(
+        self, state: FcState, moves: tuple[Any, ...], specs: tuple[Any, ...], wait: Optional[tuple[Any, ...]]
+    ) -> tuple[Any, ...]:
+        """:meth:`commit` with each move's :meth:`_spec` given (:meth:`options` keeps them with the moves)."""
+        t, pos, D, tg, HAND = state.t, state.pos, self.D, self.tg, self.HAND
         statuses, where = list(state.statuses), list(state.where)
         avail, lift = list(state.avail), list(state.lift)
         new_t, new_pos = list(t), list(pos)
         stay, need = state.stay, state.need
         picks = []
-        for m in moves:
-            g, o = m.arms[0], m.object
+        for o, giver, _, _, _, src, _, _ in specs:  # every pick of the item before its places
             p = where[o]
-            arrive = t[g] + D[pos[g]][p]
-            picks.append((p, max(arrive, avail[o]) + self.tg))
-        for m, (_, lifted) in zip(moves, picks):
-            if m.src == S:
-                lift[m.object] = lifted
-            elif m.src >= B0:
+            arrive = t[giver] + D[pos[giver]][p]
+            down = avail[o]
+            lifted = (arrive if arrive >= down else down) + tg
+            picks.append((p, lifted))
+            if src == S:
+                lift[o] = lifted
+            elif src >= B0:
                 stay += lifted
         events = []
-        for m, (p, lifted) in zip(moves, picks):
-            o, q = m.object, self.target(m)
-            if len(m.arms) == 2:
-                giver, recv = m.arms
-                ex0 = max(lifted + D[p][self.HAND], t[recv] + D[pos[recv]][self.HAND])
+        for (o, giver, placer, handoff, q, _, dst, blockers), (p, lifted) in zip(specs, picks):
+            if handoff:
+                ex0 = lifted + D[p][HAND]
+                met = t[placer] + D[pos[placer]][HAND]
+                if met > ex0:
+                    ex0 = met
                 ex1 = ex0 + self.th
-                at_target = ex1 + D[self.HAND][q]
-                new_t[giver], new_pos[giver] = ex1, self.HAND
-                placer = recv
+                place0 = ex1 + D[HAND][q]
+                new_t[giver], new_pos[giver] = ex1, HAND
             else:
                 ex0 = ex1 = math.nan
-                at_target = lifted + D[p][q]
-                placer = m.arms[0]
-            place0 = at_target
-            if m.dst == G:
-                for b in self.blockers[o]:
-                    if lift[b] > place0:
-                        place0 = lift[b]
+                place0 = lifted + D[p][q]
+            for b in blockers:
+                if lift[b] > place0:
+                    place0 = lift[b]
             end = place0 + self.tr
             new_t[placer], new_pos[placer] = end, q
-            statuses[o], where[o], avail[o] = m.dst, q, end
-            if m.dst >= B0:
+            statuses[o], where[o], avail[o] = dst, q, end
+            if dst >= B0:
                 stay -= place0
                 need -= 1
             events.append((lifted, ex0, ex1, place0, end))
         if not state.exact and need < 0:
             need = 0
         nxt = self._canonical(statuses, where, new_t, new_pos, avail, lift, wait, stay, need, state.exact)
-        return nxt, Commit(tuple(moves), tuple(events))
+        return nxt, Commit(moves, tuple(events))
 
     def _canonical(
         self,
@@ -539,13 +560,21 @@ class FcModel:
         onto goals still pending, which come at least ``t_grasp`` after an
         arm's free time.
         """
-        tmin = min(t)
+        tmin = t[0] if t[0] <= t[1] else t[1]
         for o, v in enumerate(avail):
             if v and (v <= tmin or statuses[o] < B0):
                 avail[o] = 0.0
+        bar, blocking = tmin + self.tg, self.blocking
         for o, v in enumerate(lift):
-            if v and (v <= tmin + self.tg or all(statuses[i] == G for i in self.blocking[o])):
-                lift[o] = 0.0
+            if v:
+                if v <= bar:
+                    lift[o] = 0.0
+                    continue
+                for i in blocking[o]:
+                    if statuses[i] != G:
+                        break
+                else:
+                    lift[o] = 0.0
         return FcState(
             tuple(statuses), tuple(where), tuple(t), tuple(pos), tuple(avail), tuple(lift), wait, stay, need, exact
         )
@@ -560,23 +589,48 @@ class FcModel:
 
     def successors(self, state: FcState) -> list[Any]:
         """The FCHS expansions of ``state``: ``(next_state, Commit)`` pairs (see "who decides")."""
-        k = self.decider(state)
-        other = 1 - k
-        st = state.statuses
-        no_buffer = state.exact and state.need <= 0
-        mine = self._allowed(arm_options(self.prob, st, k), no_buffer)
+        mine, macros, theirs, wait = self.options(state.statuses, self.decider(state), state.exact and state.need <= 0)
         excluded = state.wait[1] if state.wait is not None else ()
-        out = [self.commit(state, (m,)) for m in mine if m not in excluded]
-        pairs = coordinated(self.prob, st)
+        commit = self._commit
+        out = [commit(state, moves, specs, None) for m, moves, specs in mine if m not in excluded]
+        out += [commit(state, moves, specs, None) for moves, specs in macros]
+        out += [commit(state, moves, specs, wait) for moves, specs in theirs]
+        return out
+
+    def options(self, statuses: tuple[Any, ...], k: int, no_buffer: bool) -> tuple[Any, ...]:
+        """The items that :meth:`successors` commits in arrangement ``statuses`` with decider ``k``.
+
+        ``(mine, macros, theirs, wait)``: arm k's single moves ``(move,
+        moves, specs)``, the coordinated pairs and then the handoffs ``(moves,
+        specs)``, the other arm's single moves ``(moves, specs)`` (each
+        committed after a wait) and the wait restriction they carry (None when
+        arm k has no single move); ``specs`` are the moves' :meth:`_spec`.
+        Without the buffer moves that ``forbid`` names, or without any
+        (``no_buffer``: a buffer part with none left). They depend on the
+        arrangement alone, which many states of a search share, so they are
+        cached by it (emptied past :data:`TERM_CACHE` entries).
+        """
+        key = (statuses, k, no_buffer)
+        hit = self._options.get(key)
+        if hit is not None:
+            return hit
+        if len(self._options) > TERM_CACHE:
+            self._options.clear()
+        prob, spec = self.prob, self._spec
+        mine = self._allowed(arm_options(prob, statuses, k), no_buffer)
+        pairs = [tuple(pair) for pair in coordinated(prob, statuses)]
         if self.forbid or no_buffer:
             pairs = [pair for pair in pairs if len(self._allowed(pair, no_buffer)) == len(pair)]
-        out += [self.commit(state, tuple(pair)) for pair in pairs]
-        out += [self.commit(state, (m,)) for m in self._allowed(handoffs(self.prob, st), no_buffer)]
-        theirs = self._allowed(arm_options(self.prob, st, other), no_buffer)
-        if theirs:
-            wait = (k, frozenset(mine)) if mine else None
-            out += [self.commit(state, (m,), wait) for m in theirs]
-        return out
+        hands = [(m,) for m in self._allowed(handoffs(prob, statuses), no_buffer)]
+        theirs = self._allowed(arm_options(prob, statuses, 1 - k), no_buffer)
+        wait = (k, frozenset(mine)) if mine and theirs else None
+        hit = self._options[key] = (
+            tuple((m, (m,), (spec(m),)) for m in mine),
+            tuple((moves, tuple(spec(m) for m in moves)) for moves in pairs + hands),
+            tuple(((m,), (spec(m),)) for m in theirs),
+            wait,
+        )
+        return hit
 
     def _allowed(self, moves: Any, no_buffer: bool = False) -> Any:
         """``moves`` without the buffer moves that ``forbid`` names, or without any buffer move (``no_buffer``).
@@ -865,15 +919,21 @@ class FcModel:
         distinct objects, and :meth:`lower_bound` may add the least slack of
         every set. Crossing objects count: their relay is a path through a
         buffer, whose cost the slack ``V[o] - W[o]`` measures. Cached per
-        set of objects at their starts.
+        set of objects at their starts, and per arrangement.
         """
+        hit = self._cycles_of.get(statuses)
+        if hit is not None:
+            return hit
+        if len(self._cycles_of) > TERM_CACHE:
+            self._cycles_of.clear()
         key = tuple(i for i, st in enumerate(statuses) if st == S)
         hit = self._cycles.get(key)
         if hit is None:
             hit = self._cycles[key] = tuple(self._packing.packing(statuses))
+        self._cycles_of[statuses] = hit
         return hit
 
-    def lower_bound(self, state: FcState) -> float:  # noqa: C901 - inlined: FCHS calls it for every state
+    def lower_bound(self, state: FcState) -> float:
         """f: a lower bound on the FC makespan of every completion of ``state`` (elapsed time plus h).
 
         For every object not at its goal, its *paths* (:meth:`_object_paths`)
@@ -929,8 +989,38 @@ class FcModel:
         add at least the ``need - s`` least slacks: ``C`` grows by those. An
         exact part whose sets need more buffer moves than it has left has no
         completion (f is inf), nor has a goal state that still needs some.
+
+        Every term but the arms' free times ``t_k`` depends on the state's
+        arrangement, arm poses and buffer part alone (the key of the search's
+        dominance front, which many states share), so those terms are cached
+        by it (:meth:`_terms_of`) and a state adds its free times to them.
         """
-        t, pos, D = state.t, state.pos, self.D
+        key = (state.statuses, state.where, state.pos, state.need, state.exact)
+        agg = self._aggregates.get(key)
+        if agg is None:
+            if len(self._aggregates) > TERM_CACHE:
+                self._aggregates.clear()
+            agg = self._aggregates[key] = self._terms_of(state)
+        ex0, first0, ret0, ex1, first1, ret1, total, prefix = agg
+        t = state.t
+        a0 = t[0] + ex0 + first0 + ret0
+        a1 = t[1] + ex1 + first1 + ret1
+        f = max(a0, a1, (a0 + a1 + total) / 2.0)
+        if prefix:
+            m = len(prefix) - 1
+            split = min(max(a0 + prefix[j], a1 + prefix[m - j]) for j in range(m + 1))
+            if split > f:
+                f = split
+        return float(f)
+
+    def _terms_of(self, state: FcState) -> tuple[Any, ...]:  # noqa: C901 - inlined: called for every new key
+        """:meth:`lower_bound` without the free times: ``(ex0, first0, ret0, ex1, first1, ret1, total, prefix)``.
+
+        ``prefix``: the sums of the j least larger shares of the objects no arm
+        is forced to touch, j = 0 .. m (empty when there are none). A state
+        without completion gets infinite terms.
+        """
+        pos, D = state.pos, self.D
         rows = (D[pos[0]], D[pos[1]])
         ex = [0.0, 0.0]
         forced = [False, False]
@@ -986,11 +1076,12 @@ class FcModel:
                 sets += 1
         more = state.need - sets  # buffer moves the part asks for beyond one per set
         if more > 0 or (state.exact and more < 0):
+            none = (math.inf,) * 7 + ((),)
             if more < 0:  # the sets need more buffer moves than the part has left
-                return math.inf
+                return none
             least = sorted(v for v in slack.values() if v < math.inf)
             if len(least) < more:
-                return math.inf
+                return none
             total += sum(least[:more])
         for k in (0, 1):
             if not forced[k]:  # arm k may do nothing more: it may return from where it is now
@@ -998,19 +1089,10 @@ class FcModel:
                 first[k] = 0.0
             elif first[k] == math.inf:
                 first[k] = 0.0
-        a0 = t[0] + ex[0] + first[0] + ret[0]
-        a1 = t[1] + ex[1] + first[1] + ret[1]
-        f = max(a0, a1, (a0 + a1 + total) / 2.0)
-        if free_parts:
-            free_parts.sort()
-            prefix = [0.0]
-            for v in free_parts:
-                prefix.append(prefix[-1] + v)
-            m = len(free_parts)
-            split = min(max(a0 + prefix[j], a1 + prefix[m - j]) for j in range(m + 1))
-            if split > f:
-                f = split
-        return float(f)
+        prefix = [0.0] if free_parts else []
+        for v in sorted(free_parts):
+            prefix.append(prefix[-1] + v)
+        return (ex[0], first[0], ret[0], ex[1], first[1], ret[1], total, tuple(prefix))
 
     def priority(self, state: FcState) -> float:
         """The search's p: :meth:`lower_bound` plus :meth:`stay_term`."""
