@@ -1007,8 +1007,17 @@ class FcModel:
         a1 = t[1] + ex1 + first1 + ret1
         f = max(a0, a1, (a0 + a1 + total) / 2.0)
         if prefix:
+            # min over j of max(a0 + prefix[j], a1 + prefix[m - j]): the first term rises with j and
+            # the second falls, so the least is at or just before the first j where they cross.
             m = len(prefix) - 1
-            split = min(max(a0 + prefix[j], a1 + prefix[m - j]) for j in range(m + 1))
+            split = math.inf
+            for j in range(m + 1):
+                x, y = a0 + prefix[j], a1 + prefix[m - j]
+                v = x if x >= y else y
+                if v < split:
+                    split = v
+                if x >= y:
+                    break
             if split > f:
                 f = split
         return float(f)
@@ -1460,7 +1469,8 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
                 fval.append(f)
                 d = depth[node] + 1
                 depth.append(d)
-                nbuf = sum(1 for s in nxt.statuses if s >= B0)
+                st = nxt.statuses
+                nbuf = len(st) - st.count(S) - st.count(G)  # objects in buffers
                 qkey = key_of(nxt, f, d, nbuf)
                 if w != 1.0:
                     queued.append(qkey)
