@@ -229,6 +229,12 @@ INCUMBENT_RESERVE = 0.1
 #: bytes each): enough for every distinct term of a search of minutes at n = 15.
 TERM_CACHE = 1_000_000
 
+#: Arrangements whose moves :meth:`FcModel.options` keeps before it empties its cache: an entry
+#: holds every move with what committing it reads, about 5 KB at n = 15 and 20 KB at n = 40
+#: (measured with tracemalloc on fig7 instances), so at most some 100-400 MB; the exact search at
+#: n = 15 meets about 8,000 arrangements in 200,000 expansions (seed 1).
+OPTIONS_CACHE = 20_000
+
 #: Buffer parts of the exact and focal searches (:meth:`FcModel.roots`): exactly m, m + 1 and
 #: m + 2 buffer moves, and more, m the least number the dependency cycles force.
 BUFFER_PARTS = 3
@@ -608,13 +614,13 @@ class FcModel:
         Without the buffer moves that ``forbid`` names, or without any
         (``no_buffer``: a buffer part with none left). They depend on the
         arrangement alone, which many states of a search share, so they are
-        cached by it (emptied past :data:`TERM_CACHE` entries).
+        cached by it (emptied past :data:`OPTIONS_CACHE` entries).
         """
         key = (statuses, k, no_buffer)
         hit = self._options.get(key)
         if hit is not None:
             return hit
-        if len(self._options) > TERM_CACHE:
+        if len(self._options) > OPTIONS_CACHE:
             self._options.clear()
         prob, spec = self.prob, self._spec
         mine = self._allowed(arm_options(prob, statuses, k), no_buffer)
