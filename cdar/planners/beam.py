@@ -23,11 +23,10 @@ import math
 from typing import Any, Callable, Optional
 
 from cdar.planners.base import Budget, BudgetExceeded
-from cdar.planners.bestfirst import MAX_UNPLACED, collector_paused, path_to
+from cdar.planners.bestfirst import MAX_UNPLACED, path_to
 from cdar.planners.search import SearchCapReached
 
 
-@collector_paused()
 def beam_search(
     model: Any,
     budget: Budget,

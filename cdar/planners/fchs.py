@@ -191,7 +191,7 @@ from cdar.planners.base import (
     register,
 )
 from cdar.planners.beam import beam_search
-from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, collector_paused, memory_bound_reached, path_to
+from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, memory_bound_reached, path_to
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
 from cdar.planners.lazy import (
@@ -1254,7 +1254,6 @@ def _open_lower_bound(fheap: list[tuple[float, int]], fval: list[float], closed:
     return math.inf
 
 
-@collector_paused()
 def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invariants read in one place
     model: FcModel,
     budget: Budget,
