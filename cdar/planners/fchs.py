@@ -939,7 +939,7 @@ class FcModel:
         self._cycles_of[statuses] = hit
         return hit
 
-    def lower_bound(self, state: FcState) -> float:
+    def lower_bound(self, state: FcState, key: Optional[tuple[Any, ...]] = None) -> float:
         """f: a lower bound on the FC makespan of every completion of ``state`` (elapsed time plus h).
 
         For every object not at its goal, its *paths* (:meth:`_object_paths`)
@@ -1000,8 +1000,10 @@ class FcModel:
         arrangement, arm poses and buffer part alone (the key of the search's
         dominance front, which many states share), so those terms are cached
         by it (:meth:`_terms_of`) and a state adds its free times to them.
+        ``key``: the state's :func:`_front_key`, when the caller has it.
         """
-        key = (state.statuses, state.where, state.pos, state.need, state.exact)
+        if key is None:
+            key = _front_key(state)
         agg = self._aggregates.get(key)
         if agg is None:
             if len(self._aggregates) > TERM_CACHE:
@@ -1129,6 +1131,11 @@ class FcModel:
 
 
 # -- the search ----------------------------------------------------------------------
+def _front_key(state: FcState) -> tuple[Any, ...]:
+    """What dominance groups states by: arrangement, arm poses and buffer part (their times are compared)."""
+    return (state.statuses, state.where, state.pos, state.need, state.exact)
+
+
 def _times_key(state: FcState) -> tuple[Any, ...]:
     """What dominance compares: both free times, the buffer occupancy so far and the non-zero pending times."""
     n = len(state.avail)
@@ -1367,7 +1374,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     waiting: list[Any] = []  # focal: (f, node) of the open nodes above weight * (least f) when last looked at
     front = _Front(tol)
     for i, (_, r) in enumerate(roots):
-        front.add((r.statuses, r.where, r.pos, r.need, r.exact), _times_key(r), None, i, dead)
+        front.add(_front_key(r), _times_key(r), None, i, dead)
     expanded = generated = pruned = cut_off = taken = unplaced = 0
     incumbent: Optional[int] = None
     best = math.inf  # the incumbent's makespan
@@ -1456,13 +1463,13 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
                 # successors, so one expansion can outlast a short time limit.
                 budget.check_time()
                 generated += 1
-                key = (nxt.statuses, nxt.where, nxt.pos, nxt.need, nxt.exact)
+                key = _front_key(nxt)
                 vec = _times_key(nxt)
                 if front.dominated(key, vec, nxt.wait):
                     pruned += 1
                     continue
                 # Pathmax: every completion of the child is one of its parent's, so f_parent bounds it too.
-                f = max(model.lower_bound(nxt), f_parent)
+                f = max(model.lower_bound(nxt, key), f_parent)
                 if f >= cut:
                     cut_off += 1
                     continue
