@@ -13,9 +13,11 @@ import pytest
 
 from cdar.generators import random_instance
 from cdar.planners import TIMEOUT, Budget, BudgetExceeded
+from cdar.planners.bestfirst import FREE_SECONDS_PER_NODE
 from cdar.planners.bidirectional import perturbation
-from cdar.planners.fchs import FchsPlanner, FcModel
+from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
 from cdar.planners.greedy import GreedyPlanner
+from cdar.planners.mchs import MchsPlanner
 from cdar.timing import FCParams
 
 
@@ -165,3 +167,46 @@ def test_perturbation_checks_the_time():
         perturbation(inst, inst.start, inst.goal, np.random.default_rng(0), budget=expired_budget())
     assert info.value.status == TIMEOUT
     assert perturbation(inst, inst.start, inst.goal, np.random.default_rng(0)) is not None
+
+
+# -- the teardown reserve -------------------------------------------------------------------
+def test_a_reserve_brings_the_limit_forward():
+    clock = WorkClock()
+    budget = Budget(1.0, clock=clock, reserved=0.25)
+    clock.advance(0.75)
+    budget.check_time()  # 0.75 s: exactly the limit less the reserve
+    assert budget.remaining == 0.0
+    clock.advance(0.125)
+    with pytest.raises(BudgetExceeded, match="time limit of 1 s exceeded"):
+        budget.check_time()
+
+
+def stored_nodes(stats: dict) -> int:
+    """The nodes an FCHS search stored: its roots and the successors neither dominated nor cut off."""
+    return 4 + stats["generated"] - stats["pruned"] - stats["cut_off"]  # BUFFER_PARTS + 1 roots
+
+
+@pytest.mark.parametrize("search, n, seed", [("fchs", 8, 0), ("mchs", 10, 3)])
+def test_a_search_holds_back_the_time_to_free_what_it_stored(search, n, seed):
+    # The clock stands 1 ms before the limit: only the reserve for freeing the stored nodes
+    # (FREE_SECONDS_PER_NODE each) can stop the search, once it holds more than 1 ms of them.
+    inst = random_instance(n=n, density=0.4, overlap=0.5, seed=seed)
+    left = 1e-3
+    if search == "fchs":
+        model = FcModel(inst, FCParams().resolve(inst))
+        _, stats = fchs_search(model, Budget(10.0, clock=lambda: 0.0))  # far from the limit: the optimum
+        assert stored_nodes(stats) > left / FREE_SECONDS_PER_NODE
+        budget = Budget(10.0, started=0.0, clock=lambda: 10.0 - left)
+        with pytest.raises(BudgetExceeded, match="time limit") as info:
+            fchs_search(model, budget)
+        held = stored_nodes(info.value.stats)
+    else:
+        planner = MchsPlanner(fallback=False)
+        assert planner.solve(inst, budget=Budget(10.0, clock=lambda: 0.0)).status == "success"
+        budget = Budget(10.0, started=0.0, clock=lambda: 10.0 - left)
+        result = planner.solve(inst, budget=budget)
+        assert result.status == TIMEOUT
+        held = None
+    assert budget.reserved == 0.0  # set back when the search ended
+    if held is not None:  # stopped at the first expansion after the reserve passed 1 ms
+        assert left / FREE_SECONDS_PER_NODE < held < 2 * left / FREE_SECONDS_PER_NODE

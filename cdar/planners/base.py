@@ -92,6 +92,13 @@ class Budget:
     seconds (default :func:`time.perf_counter`); ``started`` is its reading
     when the budget was made.
 
+    ``reserved``: seconds before the limit that a running search holds back
+    for the work its stop leaves (freeing the nodes it stored takes seconds
+    after a search of millions), so that the planner returns within its time
+    limit; the checks raise once less than that is left, and :attr:`remaining`
+    leaves it out. The search sets it as it grows and sets it back to 0 when
+    it ends (:func:`cdar.planners.bestfirst.reserve_teardown`).
+
     >>> readings = iter([0.0, 0.5, 1.5])          # a clock read three times
     >>> budget = Budget(time_limit=1.0, clock=lambda: next(readings))
     >>> budget.tick()                               # 0.5 s elapsed: within the limit
@@ -111,6 +118,7 @@ class Budget:
     #: What the running search reports for the heartbeat (``expanded``, ``f``, ``lower_bound``, ``incumbent``).
     progress: dict[str, Any] = field(default_factory=dict)
     heartbeat: float = HEARTBEAT_EVERY
+    reserved: float = 0.0
     _next_beat: float = field(default=0.0, init=False, repr=False)
     # Held while a line is logged: the checks of the search and the ticker thread of ticking() both log due lines.
     _beat_lock: threading.Lock = field(default_factory=threading.Lock, init=False, repr=False, compare=False)
@@ -135,12 +143,14 @@ class Budget:
 
     @property
     def remaining(self) -> float:
-        """Seconds left before the time limit (0 once it has passed).
+        """Seconds left before the time limit, ``reserved`` left out (0 once they have passed).
 
         >>> Budget(10.0, started=2.0, clock=lambda: 3.5).remaining
         8.5
+        >>> Budget(10.0, started=2.0, clock=lambda: 3.5, reserved=0.5).remaining
+        8.0
         """
-        return max(0.0, self.time_limit - self.elapsed)
+        return max(0.0, self.time_limit - self.reserved - self.elapsed)
 
     def tick(self, count: int = 1) -> None:
         """Count ``count`` nodes, then check both limits.
@@ -165,9 +175,13 @@ class Budget:
         Traceback (most recent call last):
         ...
         cdar.planners.base.BudgetExceeded: time limit of 1 s exceeded
+        >>> Budget(1.0, started=0.0, clock=lambda: 0.9, reserved=0.2).check_time()
+        Traceback (most recent call last):
+        ...
+        cdar.planners.base.BudgetExceeded: time limit of 1 s exceeded
         """
         now = self.clock()
-        if now - self.started > self.time_limit:
+        if now - self.started > self.time_limit - self.reserved:
             raise BudgetExceeded(TIMEOUT, f"time limit of {self.time_limit:g} s exceeded")
         if now >= self._next_beat:
             self.beat(now, due_only=True)

@@ -16,7 +16,7 @@ import gc
 from contextlib import contextmanager
 from typing import Iterator, Optional, Protocol, TypeVar
 
-from cdar.planners.base import FAILURE, BudgetExceeded
+from cdar.planners.base import FAILURE, Budget, BudgetExceeded
 
 N = TypeVar("N")
 E_co = TypeVar("E_co", covariant=True)
@@ -35,6 +35,30 @@ MAX_UNPLACED = 32
 
 #: Why a search stops that has expanded its whole model without reaching the goal.
 EXHAUSTED = "search space exhausted without reaching the goal (no plan in the action model)"
+
+
+#: Seconds that freeing one stored node of a search takes (its state, parent link, queue and
+#: dominance entries), held back from the time limit while the search runs (:func:`reserve_teardown`).
+#: Measured when exact FCHS searches stop at their time limit (n = 15, rho = 0.5, D = 0.3, 2-core AMD
+#: EPYC, CPython 3.11): 1.8 s for 802,474 nodes, 2.7 s for about a million (2.2-2.7 us each); an exact
+#: MCHS search frees its nodes faster (0.21 s for 189,304 at n = 30, D = 0.4) and holds back more than
+#: it needs, a few tenths of a second.
+FREE_SECONDS_PER_NODE = 3e-6
+
+
+def reserve_teardown(budget: Budget, nodes: int) -> None:
+    """Hold back from ``budget``'s time limit what freeing ``nodes`` stored nodes takes (0 nodes: nothing).
+
+    A search calls it as it stores nodes, and with 0 when it ends, so that
+    the planner that ran it returns within its time limit.
+
+    >>> budget = Budget(10.0)
+    >>> reserve_teardown(budget, 1_000_000); budget.reserved
+    3.0
+    >>> reserve_teardown(budget, 0); budget.reserved
+    0.0
+    """
+    budget.reserved = FREE_SECONDS_PER_NODE * nodes
 
 
 def path_to(parent: ParentLinks[N, E_co], node: N) -> list[E_co]:

@@ -191,7 +191,7 @@ from cdar.planners.base import (
     register,
 )
 from cdar.planners.beam import beam_search
-from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, memory_bound_reached, path_to
+from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, memory_bound_reached, path_to, reserve_teardown
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
 from cdar.planners.lazy import (
@@ -1492,6 +1492,11 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             current = None
             if len(states) > max_states:
                 raise memory_bound_reached(max_states, expanded)
+            reserve_teardown(budget, len(states))
+            if w == 1.0:
+                # Drop the expanded nodes' entries from the top of fheap as the search goes: left
+                # there, the first bound asked for at the stop pops them all (0.7 s at 800,000 nodes).
+                _open_lower_bound(fheap, fval, closed, dead)
     except BudgetExceeded as exc:
         exc.stats.update(counts(), lower_bound=proved())
         raise
@@ -1505,6 +1510,8 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             "weight": w,
             "settled": True,
         }
+    finally:
+        reserve_teardown(budget, 0)
     if incumbent is not None:  # every node left was worse than the incumbent: it is optimal (or a refused goal was)
         return path_to(parent, incumbent), {
             **counts(),

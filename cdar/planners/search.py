@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, Callable, Optional
 from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem, S, State, Step
 from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
-from cdar.planners.bestfirst import EXHAUSTED, collector_paused, memory_bound_reached, path_to
+from cdar.planners.bestfirst import EXHAUSTED, collector_paused, memory_bound_reached, path_to, reserve_teardown
 from cdar.planners.heuristic import Counts, CyclePackingBound, HeuristicOfCounts, contribution_table, h_of_counts
 from cdar.planners.operators import Child, OperatorTable, filtered_successors
 
@@ -421,6 +421,7 @@ def astar(
                 heapq.heappush(open_heap, (later, neg_g, nbuf, next(tie), key, REINSERTED, h_known))
             if len(best_g) > max_states:
                 raise memory_bound_reached(max_states, expanded)
+            reserve_teardown(budget, len(best_g))
     except BudgetExceeded as exc:
         if w == 1:  # what the search proved before it stopped: paths below ``level`` (or ``below``) are none
             proved = min(level, limit, math.inf if first_goal is None else first_goal)
@@ -431,6 +432,7 @@ def astar(
         # cyclic collector is paused, not after it resumes and would traverse all of them first.
         for held in (open_heap, best_g, counts_of, parent, front, memo, extra_of):
             held.clear()
+        reserve_teardown(budget, 0)
     if first_path is not None:
         return first_path, found(first_path)
     raise NoPlanExists(EXHAUSTED)
