@@ -40,10 +40,11 @@ EXHAUSTED = "search space exhausted without reaching the goal (no plan in the ac
 #: Seconds that freeing one stored node of a search takes (its state, parent link, queue and
 #: dominance entries), held back from the time limit while the search runs (:func:`reserve_teardown`).
 #: Measured when exact FCHS searches stop at their time limit (n = 15, rho = 0.5, D = 0.3, 2-core AMD
-#: EPYC, CPython 3.11): 2.2-3.4 us a node (1.8 s for 802,474 nodes, 2.5 s for 748,443), more while
-#: another process runs beside it; an exact MCHS search frees its nodes faster (0.21 s for 189,304 at
-#: n = 30, D = 0.4) and holds back more than it needs, a few tenths of a second.
-FREE_SECONDS_PER_NODE = 4e-6
+#: EPYC, CPython 3.11): 2.2-3.4 us a node at 750,000-800,000 nodes (60 s), more while another
+#: process runs beside it, and 4.8 us at about 1.9 million (300 s: 9.1 s), where little of what is
+#: freed is still in the processor's caches. An exact MCHS search frees its nodes faster (0.21 s for
+#: 189,304 at n = 30, D = 0.4) and holds back more than it needs, a few tenths of a second.
+FREE_SECONDS_PER_NODE = 5e-6
 
 
 def reserve_teardown(budget: Budget, nodes: int) -> None:
@@ -54,7 +55,7 @@ def reserve_teardown(budget: Budget, nodes: int) -> None:
 
     >>> budget = Budget(10.0)
     >>> reserve_teardown(budget, 1_000_000); budget.reserved
-    4.0
+    5.0
     >>> reserve_teardown(budget, 0); budget.reserved
     0.0
     """

@@ -1335,8 +1335,10 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     an unrestricted one or its exact equal (:class:`_Front`). One budget tick
     per expansion; more than ``max_states`` stored nodes raise
     :class:`BudgetExceeded` (FAILURE); the time is also checked before each
-    successor is evaluated. A :class:`BudgetExceeded` carries the counts and
-    ``lower_bound``, what the search had proved when it stopped.
+    successor is evaluated, with the time that freeing the stored nodes will
+    take held back from the limit (:func:`~cdar.planners.bestfirst.reserve_teardown`).
+    A :class:`BudgetExceeded` carries the counts and ``lower_bound``, what the
+    search had proved when it stopped.
     """
     w = float(weight)
     if w < 1:

@@ -111,7 +111,9 @@ def astar(
     length for ``weight = 1``, else the larger of the root bound and the
     length divided by ``w`` (rounded up: lengths are integers).
 
-    Raises :class:`BudgetExceeded` when the budget runs out or more than
+    Raises :class:`BudgetExceeded` when the budget runs out (the time that
+    freeing the stored states will take held back from its limit:
+    :func:`~cdar.planners.bestfirst.reserve_teardown`) or more than
     ``max_states`` states are stored (with ``weight = 1`` its
     ``stats["lower_bound"]`` is what the search had proved: the f of the last
     queue entry taken, every entry after it being at least as large, or
