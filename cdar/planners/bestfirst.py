@@ -88,7 +88,13 @@ def collector_paused() -> Iterator[None]:
     A search allocates millions of tuples, ints and dict entries that form
     no reference cycles, so the collector has nothing to free, but its
     collections traverse them all: about 5 % of an exact MCHS search at
-    n = 20, D = 0.4. Reference counting still frees what a search drops.
+    n = 20, D = 0.4, and a third of an exact FCHS search of 100,000
+    expansions at n = 15. Reference counting still frees what a search
+    drops. A search run in the block must free what it stored before the
+    block ends (clear its containers in a ``finally``): the objects made
+    while the collector was paused are all in its youngest generation, and
+    its first collection after the block would traverse every one still
+    alive (seconds after a search of a minute).
 
     >>> import gc
     >>> with collector_paused():

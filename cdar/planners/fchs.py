@@ -145,6 +145,9 @@ Per-node cost
     committing each one reads, are cached by it (:meth:`FcModel.options`).
     Dominance compares a node only with the stored nodes of its
     arrangement and arm poses (:class:`_Front`, a dict of flat lists).
+    The search runs with the cyclic garbage collector paused (its nodes
+    form no cycles; :func:`~cdar.planners.bestfirst.collector_paused`) and
+    frees them before it returns.
 
 Example
 -------
@@ -191,7 +194,14 @@ from cdar.planners.base import (
     register,
 )
 from cdar.planners.beam import beam_search
-from cdar.planners.bestfirst import EXHAUSTED, MAX_UNPLACED, memory_bound_reached, path_to, reserve_teardown
+from cdar.planners.bestfirst import (
+    EXHAUSTED,
+    MAX_UNPLACED,
+    collector_paused,
+    memory_bound_reached,
+    path_to,
+    reserve_teardown,
+)
 from cdar.planners.buffers import TimedMove
 from cdar.planners.heuristic import CyclePackingBound
 from cdar.planners.lazy import (
@@ -1261,6 +1271,7 @@ def _open_lower_bound(fheap: list[tuple[float, int]], fval: list[float], closed:
     return math.inf
 
 
+@collector_paused()
 def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invariants read in one place
     model: FcModel,
     budget: Budget,
@@ -1402,139 +1413,146 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
             bound = min(bound, fval[current])
         return max(h_start, bound) if bound < math.inf else h_start
 
-    progress = budget.progress
-    accepting = accept is not None and below is not None and not model.forbid
     try:
-        while heap or waiting:
-            if w != 1.0:
-                taken_node = _take_focal(heap, waiting, queued, (fheap, fval, closed, dead), w, tol)
-                if taken_node is None:
-                    break
-                node = taken_node
-            else:
-                node = heapq.heappop(heap)[-1]
-                if dead[node] or closed[node]:
-                    continue
-            taken += 1
-            if cap is not None and taken > cap:
-                raise SearchCapReached(f"search cap of {cap} queue entries reached")
-            if accepting and below is not None and accept is not None and below <= accept * proved() + tol:
-                lb = proved()
-                raise IncumbentProved(
-                    f"the incumbent of {below:g} s is within {accept:g} of the bound {lb:g} s",
-                    {**counts(), "lower_bound": lb, "model_lower_bound": lb},
-                )
-            progress["f"] = fval[node]  # the heartbeat shows the f of the node taken (focal: not its key)
-            state = states[node]
-            closed[node] = True
-            current = node
-            if model.is_goal(state):
-                c = model.makespan(state)
-                if (
-                    c < best
-                    and placeable is not None
-                    and unplaced < MAX_UNPLACED
-                    and not placeable(path_to(parent, node))
-                ):
-                    unplaced += 1
-                    if c < refused:
-                        refused, refused_node = c, node
-                    continue
-                if c < best:
-                    best, incumbent = c, node
-                bound = proved()
-                if best <= w * bound + tol:
-                    assert incumbent is not None
-                    final = states[incumbent]
-                    return path_to(parent, incumbent), {
-                        **counts(),
-                        "lower_bound": min(bound, best),
-                        "schedule_fc": best,
-                        "schedule_stay": final.stay,
-                        "weight": w,
-                    }
-                continue
-            if incumbent is not None and budget.remaining < INCUMBENT_RESERVE * budget.time_limit:
-                raise _Settle()
-            budget.tick()
-            expanded += 1
-            f_parent = fval[node]
-            cut = min(limit, best - tol)
-            for nxt, commit in model.successors(state):
-                # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
-                # successors, so one expansion can outlast a short time limit.
-                budget.check_time()
-                generated += 1
-                key = _front_key(nxt)
-                vec = _times_key(nxt)
-                if front.dominated(key, vec, nxt.wait):
-                    pruned += 1
-                    continue
-                # Pathmax: every completion of the child is one of its parent's, so f_parent bounds it too.
-                f = max(model.lower_bound(nxt, key), f_parent)
-                if f >= cut:
-                    cut_off += 1
-                    continue
-                idx = len(states)
-                front.add(key, vec, nxt.wait, idx, dead)
-                states.append(nxt)
-                parent.append((node, commit))
-                dead.append(False)
-                closed.append(False)
-                fval.append(f)
-                d = depth[node] + 1
-                depth.append(d)
-                st = nxt.statuses
-                nbuf = len(st) - st.count(S) - st.count(G)  # objects in buffers
-                qkey = key_of(nxt, f, d, nbuf)
+        progress = budget.progress
+        accepting = accept is not None and below is not None and not model.forbid
+        try:
+            while heap or waiting:
                 if w != 1.0:
-                    queued.append(qkey)
-                heapq.heappush(heap, (*qkey, idx))
-                heapq.heappush(fheap, (f, idx))
-            current = None
-            if len(states) > max_states:
-                raise memory_bound_reached(max_states, expanded)
-            reserve_teardown(budget, len(states))
-            if w == 1.0:
-                # Drop the expanded nodes' entries from the top of fheap as the search goes: left
-                # there, the first bound asked for at the stop pops them all (0.7 s at 800,000 nodes).
-                _open_lower_bound(fheap, fval, closed, dead)
-    except BudgetExceeded as exc:
-        exc.stats.update(counts(), lower_bound=proved())
-        raise
-    except _Settle:  # time is nearly up: the incumbent, with what the search proved
-        assert incumbent is not None
-        return path_to(parent, incumbent), {
-            **counts(),
-            "lower_bound": min(proved(), best),
-            "schedule_fc": best,
-            "schedule_stay": states[incumbent].stay,
-            "weight": w,
-            "settled": True,
-        }
+                    taken_node = _take_focal(heap, waiting, queued, (fheap, fval, closed, dead), w, tol)
+                    if taken_node is None:
+                        break
+                    node = taken_node
+                else:
+                    node = heapq.heappop(heap)[-1]
+                    if dead[node] or closed[node]:
+                        continue
+                taken += 1
+                if cap is not None and taken > cap:
+                    raise SearchCapReached(f"search cap of {cap} queue entries reached")
+                if accepting and below is not None and accept is not None and below <= accept * proved() + tol:
+                    lb = proved()
+                    raise IncumbentProved(
+                        f"the incumbent of {below:g} s is within {accept:g} of the bound {lb:g} s",
+                        {**counts(), "lower_bound": lb, "model_lower_bound": lb},
+                    )
+                progress["f"] = fval[node]  # the heartbeat shows the f of the node taken (focal: not its key)
+                state = states[node]
+                closed[node] = True
+                current = node
+                if model.is_goal(state):
+                    c = model.makespan(state)
+                    if (
+                        c < best
+                        and placeable is not None
+                        and unplaced < MAX_UNPLACED
+                        and not placeable(path_to(parent, node))
+                    ):
+                        unplaced += 1
+                        if c < refused:
+                            refused, refused_node = c, node
+                        continue
+                    if c < best:
+                        best, incumbent = c, node
+                    bound = proved()
+                    if best <= w * bound + tol:
+                        assert incumbent is not None
+                        final = states[incumbent]
+                        return path_to(parent, incumbent), {
+                            **counts(),
+                            "lower_bound": min(bound, best),
+                            "schedule_fc": best,
+                            "schedule_stay": final.stay,
+                            "weight": w,
+                        }
+                    continue
+                if incumbent is not None and budget.remaining < INCUMBENT_RESERVE * budget.time_limit:
+                    raise _Settle()
+                budget.tick()
+                expanded += 1
+                f_parent = fval[node]
+                cut = min(limit, best - tol)
+                for nxt, commit in model.successors(state):
+                    # The bound of one successor costs ~3 ms at n = 300 and a state has hundreds of
+                    # successors, so one expansion can outlast a short time limit.
+                    budget.check_time()
+                    generated += 1
+                    key = _front_key(nxt)
+                    vec = _times_key(nxt)
+                    if front.dominated(key, vec, nxt.wait):
+                        pruned += 1
+                        continue
+                    # Pathmax: every completion of the child is one of its parent's, so f_parent bounds it too.
+                    f = max(model.lower_bound(nxt, key), f_parent)
+                    if f >= cut:
+                        cut_off += 1
+                        continue
+                    idx = len(states)
+                    front.add(key, vec, nxt.wait, idx, dead)
+                    states.append(nxt)
+                    parent.append((node, commit))
+                    dead.append(False)
+                    closed.append(False)
+                    fval.append(f)
+                    d = depth[node] + 1
+                    depth.append(d)
+                    st = nxt.statuses
+                    nbuf = len(st) - st.count(S) - st.count(G)  # objects in buffers
+                    qkey = key_of(nxt, f, d, nbuf)
+                    if w != 1.0:
+                        queued.append(qkey)
+                    heapq.heappush(heap, (*qkey, idx))
+                    heapq.heappush(fheap, (f, idx))
+                current = None
+                if len(states) > max_states:
+                    raise memory_bound_reached(max_states, expanded)
+                reserve_teardown(budget, len(states))
+                if w == 1.0:
+                    # Drop the expanded nodes' entries from the top of fheap as the search goes: left
+                    # there, the first bound asked for at the stop pops them all (0.7 s at 800,000 nodes).
+                    _open_lower_bound(fheap, fval, closed, dead)
+        except BudgetExceeded as exc:
+            exc.stats.update(counts(), lower_bound=proved())
+            raise
+        except _Settle:  # time is nearly up: the incumbent, with what the search proved
+            assert incumbent is not None
+            return path_to(parent, incumbent), {
+                **counts(),
+                "lower_bound": min(proved(), best),
+                "schedule_fc": best,
+                "schedule_stay": states[incumbent].stay,
+                "weight": w,
+                "settled": True,
+            }
+        if incumbent is not None:  # every node left was worse than the incumbent: it is optimal (or a refused goal was)
+            return path_to(parent, incumbent), {
+                **counts(),
+                "lower_bound": min(best, refused),
+                "schedule_fc": best,
+                "schedule_stay": states[incumbent].stay,
+                "weight": w,
+            }
+        if refused_node is not None:  # every goal was refused: the least of them, for the pipeline to repair
+            return path_to(parent, refused_node), {
+                **counts(),
+                "lower_bound": refused,
+                "schedule_fc": refused,
+                "schedule_stay": states[refused_node].stay,
+                "weight": w,
+            }
+        if below is not None:
+            raise NoPlanExists(f"no schedule of the FC model below {below:g} s", counts())
+        if model.forbid:  # a repair's restriction left no schedule: the pipeline falls back from the first one
+            raise NoPlanExists("no schedule of the FC model without the forbidden buffer stays", counts())
+        raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
+
     finally:
+        # A raised exception's traceback holds this frame: free the stored nodes here, while the
+        # cyclic collector is paused, not after it resumes and would traverse all of them first.
+        for held in (states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting):
+            held.clear()
+        front.lists.clear()
         reserve_teardown(budget, 0)
-    if incumbent is not None:  # every node left was worse than the incumbent: it is optimal (or a refused goal was)
-        return path_to(parent, incumbent), {
-            **counts(),
-            "lower_bound": min(best, refused),
-            "schedule_fc": best,
-            "schedule_stay": states[incumbent].stay,
-            "weight": w,
-        }
-    if refused_node is not None:  # every goal was refused: the least of them, for the pipeline to repair
-        return path_to(parent, refused_node), {
-            **counts(),
-            "lower_bound": refused,
-            "schedule_fc": refused,
-            "schedule_stay": states[refused_node].stay,
-            "weight": w,
-        }
-    if below is not None:
-        raise NoPlanExists(f"no schedule of the FC model below {below:g} s", counts())
-    if model.forbid:  # a repair's restriction left no schedule: the pipeline falls back from the first one
-        raise NoPlanExists("no schedule of the FC model without the forbidden buffer stays", counts())
-    raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
 
 def rank_timed_moves(commits: list[Commit]) -> list[TimedMove]:
