@@ -111,3 +111,28 @@ def test_a_search_stopped_by_the_memory_bound_says_so_in_its_success():
         }
     )
     assert search_stopped(rows).tolist() == [True, False]  # both well within the budget: the message tells
+
+
+def test_a_search_that_returns_its_schedule_as_the_time_limit_nears_says_so(monkeypatch):
+    # A settled search (fchs_search's stats["settled"]) did not end by itself: its row must not
+    # count as finished whatever its planning time, which the time limit less the search's
+    # teardown reserve can bring below settle_time.
+    from cdar.planners.base import BEST_KEPT, SETTLED
+    from cdar.planners.fchs import FchsPlanner
+    from cdar.sweeps.stats import search_stopped
+
+    inst = random_instance(n=6, density=0.3, overlap=0.5, seed=1)
+    planner = FchsPlanner(time_limit=30, beam_widths=())
+    inner = planner._round
+
+    def settling(*args, **kwargs):
+        out = inner(*args, **kwargs)
+        out.stats["settled"] = True
+        return out
+
+    monkeypatch.setattr(planner, "_round", settling)
+    result = planner.solve(inst)
+    assert result.status == "success" and result.message == BEST_KEPT + SETTLED
+    assert result.stats["search_rounds"] == 1  # the first round settled: no other ran
+    rows = pd.DataFrame({"planner.time_limit": [30.0], "plan_time": [result.plan_time], "message": [result.message]})
+    assert result.plan_time < 27.0 and search_stopped(rows).tolist() == [True]

@@ -47,6 +47,10 @@ STATUSES = (SUCCESS, TIMEOUT, FAILURE)
 #: search and it returned the best plan it held (the rest of the message says what stopped it).
 BEST_KEPT = "best plan kept: "
 
+#: What follows :data:`BEST_KEPT` when a search returned the best schedule it held, unproved, because
+#: the time limit neared (FCHS keeps a share of the budget for placing its buffers).
+SETTLED = "the time limit neared, the search returned its best schedule"
+
 
 class BudgetExceeded(Exception):
     """Raised inside a search when its time or node budget runs out."""

@@ -42,6 +42,7 @@ from cdar.plan import Plan, join
 from cdar.planners.base import (
     BEST_KEPT,
     FAILURE,
+    SETTLED,
     SUCCESS,
     Budget,
     BudgetExceeded,
@@ -561,6 +562,9 @@ class LazyPlanner(Planner):
                 best = out
                 best.stats["incumbent_source"] = "search"
                 first_time = first_time if first_time is not None else budget.elapsed
+            if out.stats.get("settled") and best is not None:  # kept its incumbent as the time limit neared
+                best.message = BEST_KEPT + SETTLED
+                break
             if best is not None and lower is not None and self._cost(best) <= lower:
                 break
         if best is None:

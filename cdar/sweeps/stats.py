@@ -121,9 +121,11 @@ def settle_time(df: pd.DataFrame) -> pd.Series:
 def search_stopped(df: pd.DataFrame) -> pd.Series:
     """Whether each run's search was stopped (by the time limit, a node budget or the memory bound).
 
-    A stopped search returns the best plan it holds, a success all the same: stopped at the time
-    limit where the planning time reached :func:`settle_time`, or earlier where the planner's
-    message says it kept its best plan (:data:`~cdar.planners.base.BEST_KEPT`: a memory bound).
+    A stopped search returns the best plan it holds, a success all the same: the planner's message
+    says so (:data:`~cdar.planners.base.BEST_KEPT`: the time limit, a node budget, the memory
+    bound, or a search that returned its best schedule as the time limit neared,
+    :data:`~cdar.planners.base.SETTLED`), and a run whose planning time reached
+    :func:`settle_time` counts as stopped too (rows of runs that did not say when they settled).
 
     >>> df = pd.DataFrame({"planner.time_limit": [60.0, 60.0, 60.0], "plan_time": [3.0, 58.0, 20.0],
     ...                    "message": ["", "", "best plan kept: memory bound of 10 stored states reached"]})
