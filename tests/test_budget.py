@@ -15,7 +15,7 @@ from cdar.generators import random_instance
 from cdar.planners import TIMEOUT, Budget, BudgetExceeded
 from cdar.planners.bestfirst import FREE_SECONDS_PER_NODE
 from cdar.planners.bidirectional import perturbation
-from cdar.planners.fchs import FchsPlanner, FcModel, fchs_search
+from cdar.planners.fchs import BUFFER_PARTS, FchsPlanner, FcModel, fchs_search
 from cdar.planners.greedy import GreedyPlanner
 from cdar.planners.mchs import MchsPlanner
 from cdar.timing import FCParams
@@ -183,7 +183,7 @@ def test_a_reserve_brings_the_limit_forward():
 
 def stored_nodes(stats: dict) -> int:
     """The nodes an FCHS search stored: its roots and the successors neither dominated nor cut off."""
-    return 4 + stats["generated"] - stats["pruned"] - stats["cut_off"]  # BUFFER_PARTS + 1 roots
+    return BUFFER_PARTS + 1 + stats["generated"] - stats["pruned"] - stats["cut_off"]
 
 
 @pytest.mark.parametrize("search, n, seed", [("fchs", 8, 0), ("mchs", 10, 3)])
