@@ -1197,6 +1197,10 @@ class _Front:
                 return True
         return False
 
+    def clear(self) -> None:
+        """Drop every stored entry (the search frees its nodes before it returns)."""
+        self.lists.clear()
+
     def add(
         self, key: tuple[Any, ...], vec: tuple[Any, ...], wait: Optional[tuple[Any, ...]], node: int, dead: list[bool]
     ) -> None:
@@ -1551,7 +1555,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         # cyclic collector is paused, not after it resumes and would traverse all of them first.
         for held in (states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting):
             held.clear()
-        front.lists.clear()
+        front.clear()
         reserve_teardown(budget, 0)
 
 
