@@ -101,7 +101,8 @@ class Budget:
     after a search of millions), so that the planner returns within its time
     limit; the checks raise once less than that is left, and :attr:`remaining`
     leaves it out. The search sets it as it grows and sets it back to 0 when
-    it ends (:func:`cdar.planners.bestfirst.reserve_teardown`).
+    it ends (:func:`cdar.planners.bestfirst.reserve_teardown`,
+    :func:`~cdar.planners.bestfirst.free_search`).
 
     >>> readings = iter([0.0, 0.5, 1.5])          # a clock read three times
     >>> budget = Budget(time_limit=1.0, clock=lambda: next(readings))

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import gc
 from contextlib import contextmanager
-from typing import Iterator, Optional, Protocol, TypeVar
+from typing import Any, Iterator, Optional, Protocol, TypeVar
 
 from cdar.planners.base import FAILURE, Budget, BudgetExceeded
 
@@ -50,8 +50,8 @@ FREE_SECONDS_PER_NODE = 5e-6
 def reserve_teardown(budget: Budget, nodes: int) -> None:
     """Hold back from ``budget``'s time limit what freeing ``nodes`` stored nodes takes (0 nodes: nothing).
 
-    A search calls it as it stores nodes, and with 0 when it ends, so that
-    the planner that ran it returns within its time limit.
+    A search calls it as it stores nodes (and :func:`free_search` when it
+    ends), so that the planner that ran it returns within its time limit.
 
     >>> budget = Budget(10.0)
     >>> reserve_teardown(budget, 1_000_000); budget.reserved
@@ -60,6 +60,24 @@ def reserve_teardown(budget: Budget, nodes: int) -> None:
     0.0
     """
     budget.reserved = FREE_SECONDS_PER_NODE * nodes
+
+
+def free_search(budget: Budget, *held: Any) -> None:
+    """End a search: empty the containers ``held`` of its stored nodes and release its reserve.
+
+    Called in the search's ``finally``: a raised exception's traceback holds
+    the search's frame, so its nodes are freed here, while the cyclic
+    collector is still paused (:func:`collector_paused`), not after it
+    resumes and would traverse all of them first.
+
+    >>> budget, nodes = Budget(10.0), [1, 2, 3]
+    >>> reserve_teardown(budget, len(nodes)); free_search(budget, nodes)
+    >>> nodes, budget.reserved
+    ([], 0.0)
+    """
+    for container in held:
+        container.clear()
+    budget.reserved = 0.0
 
 
 def path_to(parent: ParentLinks[N, E_co], node: N) -> list[E_co]:
@@ -91,7 +109,7 @@ def collector_paused() -> Iterator[None]:
     n = 20, D = 0.4, and a third of an exact FCHS search of 100,000
     expansions at n = 15. Reference counting still frees what a search
     drops. A search run in the block must free what it stored before the
-    block ends (clear its containers in a ``finally``): the objects made
+    block ends (:func:`free_search` in a ``finally``): the objects made
     while the collector was paused are all in its youngest generation, and
     its first collection after the block would traverse every one still
     alive (seconds after a search of a minute).

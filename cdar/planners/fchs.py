@@ -198,6 +198,7 @@ from cdar.planners.bestfirst import (
     EXHAUSTED,
     MAX_UNPLACED,
     collector_paused,
+    free_search,
     memory_bound_reached,
     path_to,
     reserve_teardown,
@@ -1551,12 +1552,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
     finally:
-        # A raised exception's traceback holds this frame: free the stored nodes here, while the
-        # cyclic collector is paused, not after it resumes and would traverse all of them first.
-        for held in (states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting):
-            held.clear()
-        front.clear()
-        reserve_teardown(budget, 0)
+        free_search(budget, states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting, front)
 
 
 def rank_timed_moves(commits: list[Commit]) -> list[TimedMove]:

@@ -21,7 +21,14 @@ from typing import TYPE_CHECKING, Any, Callable, Optional
 from cdar.errors import PlannerError
 from cdar.planners.actions import B0, Problem, S, State, Step
 from cdar.planners.base import FAILURE, Budget, BudgetExceeded, NoPlanExists
-from cdar.planners.bestfirst import EXHAUSTED, collector_paused, memory_bound_reached, path_to, reserve_teardown
+from cdar.planners.bestfirst import (
+    EXHAUSTED,
+    collector_paused,
+    free_search,
+    memory_bound_reached,
+    path_to,
+    reserve_teardown,
+)
 from cdar.planners.heuristic import Counts, CyclePackingBound, HeuristicOfCounts, contribution_table, h_of_counts
 from cdar.planners.operators import Child, OperatorTable, filtered_successors
 
@@ -430,11 +437,7 @@ def astar(
             exc.stats.setdefault("lower_bound", max(h0, int(proved)))
         raise
     finally:
-        # A raised exception's traceback holds this frame: free the stored states here, while the
-        # cyclic collector is paused, not after it resumes and would traverse all of them first.
-        for held in (open_heap, best_g, counts_of, parent, front, memo, extra_of):
-            held.clear()
-        reserve_teardown(budget, 0)
+        free_search(budget, open_heap, best_g, counts_of, parent, front, memo, extra_of)
     if first_path is not None:
         return first_path, found(first_path)
     raise NoPlanExists(EXHAUSTED)
