@@ -426,6 +426,41 @@ def test_a_beam_schedule_is_never_below_the_optimum_and_proves_only_the_root_bou
         beam_search(model, Budget(60.0, None), 64, below=best)
 
 
+@pytest.mark.parametrize("search", ["beam", "best_first"])
+@pytest.mark.parametrize("enabled", [True, False])
+def test_the_fc_searches_run_with_the_collector_paused_and_leave_it_as_they_found_it(search, enabled):
+    import gc
+
+    from cdar.planners.base import BudgetExceeded
+    from cdar.planners.beam import beam_search
+
+    inst = TINY[0]
+    seen = []
+
+    def run(budget):
+        model = FcModel(inst, FC.resolve(inst))
+        successors = model.successors
+
+        def watched(state):
+            seen.append(gc.isenabled())
+            return successors(state)
+
+        model.successors = watched
+        return beam_search(model, budget, 4) if search == "beam" else fchs_search(model, budget)
+
+    was = gc.isenabled()
+    try:
+        gc.enable() if enabled else gc.disable()
+        run(Budget(30.0))
+        assert gc.isenabled() is enabled
+        with pytest.raises(BudgetExceeded):
+            run(Budget(30.0, max_nodes=1))  # stops inside the search
+        assert gc.isenabled() is enabled
+    finally:
+        gc.enable() if was else gc.disable()
+    assert seen and not any(seen)
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_the_beam_seed_gives_the_first_plan_and_the_rounds_only_improve_it(seed):
     inst = random_instance(n=8, density=0.3, overlap=0.5, seed=seed)

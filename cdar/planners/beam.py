@@ -15,6 +15,11 @@ The model is duck-typed (:class:`cdar.planners.fchs.FcModel` is one):
 ``stay_term(state)`` (added to f to rank nodes: 0, or a tie-breaking term), ``is_goal(state)``,
 ``makespan(state)`` and ``signature(state)`` (nodes of one layer with the same
 signature are duplicates: only the one of least rank is kept).
+
+Like the best-first searches it runs with Python's cyclic collector paused
+and frees its nodes before it ends (:func:`~cdar.planners.bestfirst.collector_paused`):
+the collections would otherwise traverse every stored node and the model's
+caches, a quarter of a beam's time at n = 30.
 """
 
 from __future__ import annotations
@@ -23,10 +28,11 @@ import math
 from typing import Any, Callable, Optional
 
 from cdar.planners.base import Budget, BudgetExceeded
-from cdar.planners.bestfirst import MAX_UNPLACED, path_to
+from cdar.planners.bestfirst import MAX_UNPLACED, collector_paused, free_search, path_to
 from cdar.planners.search import SearchCapReached
 
 
+@collector_paused()
 def beam_search(
     model: Any,
     budget: Budget,
@@ -83,6 +89,7 @@ def beam_search(
     parent: list[Any] = [None]
     layer = [0]
     best, best_node = math.inf, -1
+    chosen: dict[Any, tuple[Any, ...]] = {}  # of the next layer: signature -> (rank, state, f, parent node, edge)
     expanded = generated = pruned = cut_off = unplaced = not_viable = 0
 
     def counts() -> dict[str, Any]:
@@ -98,64 +105,67 @@ def beam_search(
             "beam_width": int(width),
         }
 
-    try:
-        while layer:
-            chosen: dict[Any, tuple[Any, ...]] = {}  # signature -> (rank, state, f, parent node, edge)
-            for node in layer:
-                budget.tick()
-                expanded += 1
-                f_parent = fval[node]
-                for nxt, edge in model.successors(states[node]):
-                    budget.check_time()
-                    generated += 1
-                    f = max(float(model.lower_bound(nxt)), f_parent)
-                    if f >= min(best, limit):
-                        cut_off += 1
-                        continue
-                    if model.is_goal(nxt):
-                        states.append(nxt)
-                        fval.append(f)
-                        parent.append((node, edge))
-                        if (
-                            placeable is not None
-                            and unplaced < max_unplaced
-                            and not placeable(path_to(parent, len(states) - 1))
-                        ):
-                            unplaced += 1
+    try:  # the nodes are freed however the search ends, while the collector is still paused
+        try:
+            while layer:
+                chosen = {}
+                for node in layer:
+                    budget.tick()
+                    expanded += 1
+                    f_parent = fval[node]
+                    for nxt, edge in model.successors(states[node]):
+                        budget.check_time()
+                        generated += 1
+                        f = max(float(model.lower_bound(nxt)), f_parent)
+                        if f >= min(best, limit):
+                            cut_off += 1
                             continue
-                        best = float(model.makespan(nxt))
-                        best_node = len(states) - 1
-                        continue
-                    sig = model.signature(nxt)
-                    rank = f + float(model.stay_term(nxt))
-                    held = chosen.get(sig)
-                    if held is not None:
-                        pruned += 1
-                        if held[0] <= rank:
+                        if model.is_goal(nxt):
+                            states.append(nxt)
+                            fval.append(f)
+                            parent.append((node, edge))
+                            if (
+                                placeable is not None
+                                and unplaced < max_unplaced
+                                and not placeable(path_to(parent, len(states) - 1))
+                            ):
+                                unplaced += 1
+                                continue
+                            best = float(model.makespan(nxt))
+                            best_node = len(states) - 1
                             continue
-                    chosen[sig] = (rank, nxt, f, node, edge)
-            layer = []
-            for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
-                if len(layer) == int(width):
-                    break
-                if f >= min(best, limit):  # a goal found later in this layer cut it off
-                    continue
-                if viable is not None and not viable(nxt, _edges_to(parent, node, edge)):
-                    not_viable += 1
-                    continue
-                states.append(nxt)
-                fval.append(f)
-                parent.append((node, edge))
-                layer.append(len(states) - 1)
-    except BudgetExceeded as exc:
-        exc.stats.update(counts(), lower_bound=h_start)
-        raise
-    if best_node < 0:
-        below_text = "" if below is None else f" below {below:g}"
-        gave_up = SearchCapReached(f"beam search of width {width} reached no schedule{below_text}")
-        gave_up.stats.update(counts(), lower_bound=h_start)
-        raise gave_up
-    return path_to(parent, best_node), {**counts(), "lower_bound": min(h_start, best), "schedule_fc": best}
+                        sig = model.signature(nxt)
+                        rank = f + float(model.stay_term(nxt))
+                        held = chosen.get(sig)
+                        if held is not None:
+                            pruned += 1
+                            if held[0] <= rank:
+                                continue
+                        chosen[sig] = (rank, nxt, f, node, edge)
+                layer = []
+                for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
+                    if len(layer) == int(width):
+                        break
+                    if f >= min(best, limit):  # a goal found later in this layer cut it off
+                        continue
+                    if viable is not None and not viable(nxt, _edges_to(parent, node, edge)):
+                        not_viable += 1
+                        continue
+                    states.append(nxt)
+                    fval.append(f)
+                    parent.append((node, edge))
+                    layer.append(len(states) - 1)
+        except BudgetExceeded as exc:
+            exc.stats.update(counts(), lower_bound=h_start)
+            raise
+        if best_node < 0:
+            below_text = "" if below is None else f" below {below:g}"
+            gave_up = SearchCapReached(f"beam search of width {width} reached no schedule{below_text}")
+            gave_up.stats.update(counts(), lower_bound=h_start)
+            raise gave_up
+        return path_to(parent, best_node), {**counts(), "lower_bound": min(h_start, best), "schedule_fc": best}
+    finally:
+        free_search(budget, states, fval, parent, layer, chosen)
 
 
 def _edges_to(parent: list[Any], node: int, edge: Any) -> Callable[[], list[Any]]:
