@@ -84,6 +84,26 @@ def test_the_two_arms_of_every_handoff_exchange_together():
     assert res.execution_time < 1.1 * fc_makespan(inst, plan, fc)
 
 
+def test_a_receiver_goes_to_the_handoff_point_while_its_partner_carries_the_object_there():
+    # rho = 0: arm 0 carries object 0 to the handoff point (0.45, 0.3) from 0.7 to 1.4 s; arm 1 sets
+    # off for it at 1.36 s, after its own place, and arrives after arm 0. The pair is not checked on
+    # the way to their exchange (nor in PyBullet): arm 1 does not wait for arm 0's carry to end.
+    inst = Instance(
+        0.9, 0.6, 0.04, strip_reach(0.9, 0.0), [[0.10, 0.30], [0.85, 0.40]], [[0.80, 0.30], [0.85, 0.20]]
+    ).checked()
+    plan = Plan(
+        "steps",
+        (Action(0, (0, 1), (0.10, 0.30), (0.80, 0.30), 1, 2), Action(1, (1,), (0.85, 0.40), (0.85, 0.20), 0, 1)),
+    )
+    fc = FCParams(speed=0.5, t_grasp=0.3, t_release=0.3, t_handoff=0.3)
+    res, trace = KinematicExecutor(fc=fc).run(inst, plan)
+    carry = next(s for s in trace.segments[0] if s[4] == "carry")
+    travel = [s for s in trace.segments[1] if s[4] == "travel"][-1]
+    assert travel[0] < carry[1] < travel[1]  # arm 1 is on its way while arm 0 still carries
+    assert res.success and res.meta["contact_time"] == 0.0
+    assert res.yielding == (0.0, 0.0) and res.execution_time == pytest.approx(fc_makespan(inst, plan, fc))
+
+
 def test_the_wrist_disc_sits_where_the_ur5e_holds_wrist_1():
     # TOP_VIEW_WRIST is read off the UR5e's kinematics: within 2.5 cm of wrist 1 at every reach of the
     # table work, at grasp and at carry height.

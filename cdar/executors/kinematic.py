@@ -42,7 +42,8 @@ Conflicts
     (about twice as fast for the UR5e's wrist): then ``clearance`` should be
     at least ``2 * speed * dt``. The two arms of a handoff are not checked
     against each other while they meet (a partner waiting at the handoff
-    point is not a conflict for the arm coming to it), nor, from then until
+    point, or on its way there to wait, is not a conflict for the arm coming
+    to it: the PyBullet executor does not check the pair either), nor, from then until
     their next handoff, while both end-effectors are near the handoff point
     (one leaving it, or placing or picking beside it, the other still there
     or waiting for the next exchange). An arm waiting at the handoff point
@@ -597,9 +598,9 @@ class _Simulation:
         moving = times[None, :] <= moving_until[:, None]
         if ph.rdv is not None and ph.rdv == oph.rdv:
             # The two arms of a handoff meet by design. A partner waiting at the handoff point holds
-            # its pose there until this arm arrives: exempt for all of this arm's move, not only the
-            # (empty) known part of the wait.
-            until = math.inf if oph.kind in GATES else other.horizon
+            # its pose there until this arm arrives, and a partner on its way there then waits there:
+            # exempt for all of this arm's move, not only the known part of the partner's phase.
+            until = math.inf if oph.kind in GATES or oph.target == self.hand else other.horizon
             return np.where(moving & (times <= until)[None, :], np.inf, gaps)
         # Leaving a handoff: ignore contact while both are still at the handoff point (the other arm
         # holding its pose there after its phase too: it leaves, or waits there for the next handoff).
