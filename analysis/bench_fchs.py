@@ -108,7 +108,7 @@ if len(exact):
 # %%
 fig, missing = F.line_figure(
     df,
-    ["fc_makespan", "fc_lower_bound", "plan_time"],
+    ["finished_rate", "fc_makespan", "fc_lower_bound", "plan_time"],  # solved and finished: two panels
     hue="mode",
     title=f"FCHS modes vs MCHS, rho = 0.5, D = 0.3, {limit:g} s per run",
 )

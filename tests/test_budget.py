@@ -13,7 +13,7 @@ import pytest
 
 from cdar.generators import random_instance
 from cdar.planners import TIMEOUT, Budget, BudgetExceeded
-from cdar.planners.bestfirst import FREE_SECONDS_PER_NODE
+from cdar.planners.bestfirst import FREE_SECONDS_PER_ENTRY, FREE_SECONDS_PER_NODE, reserve_teardown
 from cdar.planners.bidirectional import perturbation
 from cdar.planners.fchs import BUFFER_PARTS, FchsPlanner, FcModel, fchs_search
 from cdar.planners.greedy import GreedyPlanner
@@ -187,15 +187,25 @@ def stored_nodes(stats: dict) -> int:
 
 
 @pytest.mark.parametrize("search, n, seed", [("fchs", 8, 0), ("mchs", 10, 3)])
-def test_a_search_holds_back_the_time_to_free_what_it_stored(search, n, seed):
+def test_a_search_holds_back_the_time_to_free_what_it_stored(search, n, seed, monkeypatch):
     # The clock stands 1 ms before the limit: only the reserve for freeing the stored nodes
-    # (FREE_SECONDS_PER_NODE each) can stop the search, once it holds more than 1 ms of them.
+    # (FREE_SECONDS_PER_NODE each) and FCHS's cache entries (FREE_SECONDS_PER_ENTRY each) can stop
+    # the search, once they come to more than 1 ms.
+    import cdar.planners.fchs as fchs_module
+
     inst = random_instance(n=n, density=0.4, overlap=0.5, seed=seed)
     left = 1e-3
     if search == "fchs":
         model = FcModel(inst, FCParams().resolve(inst))
         _, stats = fchs_search(model, Budget(10.0, clock=lambda: 0.0))  # far from the limit: the optimum
         assert stored_nodes(stats) > left / FREE_SECONDS_PER_NODE
+        reserves = []
+
+        def recorded(budget, nodes, entries=0):
+            reserve_teardown(budget, nodes, entries)
+            reserves.append((nodes, entries, budget.reserved))
+
+        monkeypatch.setattr(fchs_module, "reserve_teardown", recorded)
         budget = Budget(10.0, started=0.0, clock=lambda: 10.0 - left)
         with pytest.raises(BudgetExceeded, match="time limit") as info:
             fchs_search(model, budget)
@@ -209,4 +219,6 @@ def test_a_search_holds_back_the_time_to_free_what_it_stored(search, n, seed):
         held = None
     assert budget.reserved == 0.0  # set back when the search ended
     if held is not None:  # stopped at the first expansion after the reserve passed 1 ms
-        assert left / FREE_SECONDS_PER_NODE < held < 2 * left / FREE_SECONDS_PER_NODE
+        (*_, before), (nodes, entries, last) = reserves[-2:]
+        assert before <= left < last and nodes == held and entries > 0
+        assert last == pytest.approx(FREE_SECONDS_PER_NODE * nodes + FREE_SECONDS_PER_ENTRY * entries)

@@ -429,16 +429,19 @@ def test_a_beam_schedule_is_never_below_the_optimum_and_proves_only_the_root_bou
 @pytest.mark.parametrize("search", ["beam", "best_first"])
 @pytest.mark.parametrize("enabled", [True, False])
 def test_the_fc_searches_run_with_the_collector_paused_and_leave_it_as_they_found_it(search, enabled):
+    # ... and empty what they stored, the model's caches included, before the collector resumes
+    # (its first collection would traverse every object made while it was paused).
     import gc
 
     from cdar.planners.base import BudgetExceeded
     from cdar.planners.beam import beam_search
 
     inst = TINY[0]
-    seen = []
+    seen, models = [], []
 
     def run(budget):
         model = FcModel(inst, FC.resolve(inst))
+        models.append(model)
         successors = model.successors
 
         def watched(state):
@@ -459,6 +462,7 @@ def test_the_fc_searches_run_with_the_collector_paused_and_leave_it_as_they_foun
     finally:
         gc.enable() if was else gc.disable()
     assert seen and not any(seen)
+    assert all(not cache for model in models for cache in model.caches())
 
 
 @pytest.mark.parametrize("seed", range(3))

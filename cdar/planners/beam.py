@@ -14,10 +14,12 @@ The model is duck-typed (:class:`cdar.planners.fchs.FcModel` is one):
 ``lower_bound(state)`` (an admissible f, the makespan itself at a goal),
 ``stay_term(state)`` (added to f to rank nodes: 0, or a tie-breaking term), ``is_goal(state)``,
 ``makespan(state)`` and ``signature(state)`` (nodes of one layer with the same
-signature are duplicates: only the one of least rank is kept).
+signature are duplicates: only the one of least rank is kept), and ``caches()``
+(the memo tables the search fills, emptied when it ends).
 
 Like the best-first searches it runs with Python's cyclic collector paused
-and frees its nodes before it ends (:func:`~cdar.planners.bestfirst.collector_paused`):
+and frees its nodes and empties the model's caches before it ends
+(:func:`~cdar.planners.bestfirst.collector_paused`):
 the collections would otherwise traverse every stored node and the model's
 caches, a quarter of a beam's time at n = 30.
 """
@@ -165,7 +167,7 @@ def beam_search(
             raise gave_up
         return path_to(parent, best_node), {**counts(), "lower_bound": min(h_start, best), "schedule_fc": best}
     finally:
-        free_search(budget, states, fval, parent, layer, chosen)
+        free_search(budget, states, fval, parent, layer, chosen, *model.caches())
 
 
 def _edges_to(parent: list[Any], node: int, edge: Any) -> Callable[[], list[Any]]:

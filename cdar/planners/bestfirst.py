@@ -46,9 +46,15 @@ EXHAUSTED = "search space exhausted without reaching the goal (no plan in the ac
 #: 189,304 at n = 30, D = 0.4) and holds back more than it needs, a few tenths of a second.
 FREE_SECONDS_PER_NODE = 5e-6
 
+#: Seconds that emptying one entry of a search model's memo tables takes (FCHS's bound terms and
+#: moves per arrangement, :meth:`cdar.planners.fchs.FcModel.caches`), held back likewise. Measured
+#: when exact and anytime FCHS stop (same machine): 0.40 s for 197,000 entries at n = 15 (2.0 us),
+#: 0.41 s for 567,000 at n = 40 (0.7 us), where its nodes took 4.2 and 2.6 us each.
+FREE_SECONDS_PER_ENTRY = 2e-6
 
-def reserve_teardown(budget: Budget, nodes: int) -> None:
-    """Hold back from ``budget``'s time limit what freeing ``nodes`` stored nodes takes (0 nodes: nothing).
+
+def reserve_teardown(budget: Budget, nodes: int, entries: int = 0) -> None:
+    """Hold back from ``budget``'s time limit what freeing ``nodes`` stored nodes and ``entries`` cache entries takes.
 
     A search calls it as it stores nodes (and :func:`free_search` when it
     ends), so that the planner that ran it returns within its time limit.
@@ -56,10 +62,12 @@ def reserve_teardown(budget: Budget, nodes: int) -> None:
     >>> budget = Budget(10.0)
     >>> reserve_teardown(budget, 1_000_000); budget.reserved
     5.0
+    >>> reserve_teardown(budget, 1_000_000, 500_000); budget.reserved
+    6.0
     >>> reserve_teardown(budget, 0); budget.reserved
     0.0
     """
-    budget.reserved = FREE_SECONDS_PER_NODE * nodes
+    budget.reserved = FREE_SECONDS_PER_NODE * nodes + FREE_SECONDS_PER_ENTRY * entries
 
 
 def free_search(budget: Budget, *held: Any) -> None:

@@ -424,6 +424,26 @@ class FcModel:
         self._packing = CyclePackingBound(self.prob, crossing_free=False)
         self._init_entries(check)
 
+    def caches(self) -> tuple[dict[Any, Any], ...]:
+        """The model's memo tables, which its searches fill and empty when they end (``free_search``).
+
+        They hold a few entries per arrangement, object and arm poses met, far
+        more objects than the search's nodes at n = 40 and all made while the
+        search paused the collector, whose first collection after the search
+        would traverse every one (2.5 s after a minute of anytime FCHS at
+        n = 40). Emptied, the model refills them as it is used again.
+        """
+        return (
+            self._terms,
+            self._aggregates,
+            self._options,
+            self._resolved,
+            self._cycles_of,
+            self._cycles,
+            self._relevant,
+            self._paths,
+        )
+
     # -- poses -----------------------------------------------------------------------
     def nominal(self, o: int, arm: int, dst: int) -> int:
         """The pose id of the nominal buffer pose of ``o`` set down by ``arm`` into class ``dst``."""
@@ -1351,8 +1371,9 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     an unrestricted one or its exact equal (:class:`_Front`). One budget tick
     per expansion; more than ``max_states`` stored nodes raise
     :class:`BudgetExceeded` (FAILURE); the time is also checked before each
-    successor is evaluated, with the time that freeing the stored nodes will
-    take held back from the limit (:func:`~cdar.planners.bestfirst.reserve_teardown`).
+    successor is evaluated, with the time that freeing the stored nodes and
+    the model's caches (:meth:`FcModel.caches`) will take held back from the
+    limit (:func:`~cdar.planners.bestfirst.reserve_teardown`).
     A :class:`BudgetExceeded` carries the counts and ``lower_bound``, what the
     search had proved when it stopped.
     """
@@ -1370,6 +1391,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
     closed = [False] * len(roots)
     fval = [f for f, _ in roots]
     depth = [0] * len(roots)
+    caches = model.caches()
     tie = count()
 
     def key_of(state: FcState, f: float, d: int, nbuf: int) -> tuple[Any, ...]:
@@ -1511,7 +1533,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
                 current = None
                 if len(states) > max_states:
                     raise memory_bound_reached(max_states, expanded)
-                reserve_teardown(budget, len(states))
+                reserve_teardown(budget, len(states), sum(map(len, caches)))
                 if w == 1.0:
                     # Drop the expanded nodes' entries from the top of fheap as the search goes: left
                     # there, the first bound asked for at the stop pops them all (0.7 s at 800,000 nodes).
@@ -1552,7 +1574,7 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
 
     finally:
-        free_search(budget, states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting, front)
+        free_search(budget, states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting, front, *caches)
 
 
 def rank_timed_moves(commits: list[Commit]) -> list[TimedMove]:
