@@ -2,6 +2,7 @@
 
     python benchmarks/fchs_nodes.py [--nodes 3000] [--seeds 2 3 4] [--n 10] [--profile]
     python benchmarks/fchs_nodes.py --against /path/to/other/checkout   # per-function, both versions
+    python benchmarks/fchs_nodes.py --n 30 --beam 256 --seeds 5 13     # a whole beam search instead
 
 Each run is the exact search (:func:`cdar.planners.fchs.fchs_search`) on the
 fig7 instance (rho = 0.5, D = 0.3, ordered goals) of that seed, stopped after
@@ -10,6 +11,10 @@ expand the same nodes when the search order is unchanged. Prints one line per
 seed (process CPU time, expansions, generated nodes, microseconds per
 expansion and per generated node) and, with ``--profile``, the top of a
 cProfile listing of the first seed.
+
+``--beam WIDTH`` runs the beam search of that width
+(:func:`cdar.planners.beam.beam_search`) to its end instead (``--nodes``
+ignored): the same nodes in every version whose beam is unchanged.
 
 ``--against DIR`` times the per-node functions of this checkout and of the
 ``cdar`` package in DIR (e.g. a worktree of the commit before a change) on
@@ -34,22 +39,23 @@ import heapq
 import os
 import pstats
 import time
-from typing import Any
+from typing import Any, Optional
 
 from cdar.generators import random_instance
 from cdar.planners.base import Budget, BudgetExceeded
+from cdar.planners.beam import beam_search
 from cdar.planners.fchs import FcModel, fchs_search
 from cdar.timing import FCParams
 
 
-def run(n: int, seed: int, nodes: int) -> dict:
-    """One capped exact search: its counts and CPU time (the model's set-up excluded)."""
+def run(n: int, seed: int, nodes: int, beam: Optional[int] = None) -> dict:
+    """One capped exact search, or a whole beam search: its counts and CPU time (the model's set-up excluded)."""
     inst = random_instance(n=n, density=0.3, overlap=0.5, seed=seed)
     model = FcModel(inst, FCParams().resolve(inst))
-    budget = Budget(3600.0, nodes)
+    budget = Budget(3600.0, None if beam else nodes)
     c0 = time.process_time()
     try:
-        _, stats = fchs_search(model, budget)
+        _, stats = beam_search(model, budget, beam) if beam else fchs_search(model, budget)
         status = "goal"
     except BudgetExceeded as exc:
         stats, status = exc.stats, "cap"
@@ -195,21 +201,23 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="*", default=[2, 3, 4])
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--against", help="a checkout whose cdar/planners/fchs.py to time beside this one")
+    ap.add_argument("--beam", type=int, help="time a whole beam search of this width instead")
     args = ap.parse_args()
     if args.against:
         print(f"load average {os.getloadavg()[0]:.2f}")
         against(args.against, args.n, args.seeds, args.nodes)
         return
-    print(f"load average {os.getloadavg()[0]:.2f}; n = {args.n}, {args.nodes} expansions per run")
+    what = f"beam of width {args.beam}" if args.beam else f"{args.nodes} expansions per run"
+    print(f"load average {os.getloadavg()[0]:.2f}; n = {args.n}, {what}")
     if args.profile:
         prof = cProfile.Profile()
         prof.enable()
-        run(args.n, args.seeds[0], args.nodes)
+        run(args.n, args.seeds[0], args.nodes, args.beam)
         prof.disable()
         pstats.Stats(prof).sort_stats("tottime").print_stats(18)
     total_cpu = total_exp = total_gen = 0.0
     for seed in args.seeds:
-        r = run(args.n, seed, args.nodes)
+        r = run(args.n, seed, args.nodes, args.beam)
         gen = r.get("generated") or 0
         total_cpu, total_exp, total_gen = total_cpu + r["cpu"], total_exp + r["expanded"], total_gen + gen
         print(
