@@ -145,9 +145,10 @@ Per-node cost
     committing each one reads, are cached by it (:meth:`FcModel.options`).
     Dominance compares a node only with the stored nodes of its
     arrangement and arm poses (:class:`_Front`, a dict of flat lists).
-    The search runs with the cyclic garbage collector paused (its nodes
-    form no cycles; :func:`~cdar.planners.bestfirst.collector_paused`) and
-    frees them before it returns.
+    The searches (best-first and beam) run with the cyclic garbage
+    collector paused (their nodes form no cycles;
+    :func:`~cdar.planners.bestfirst.collector_paused`) and free their nodes
+    and empty the model's caches (:meth:`FcModel.caches`) before they return.
 
 Example
 -------
