@@ -235,11 +235,13 @@ def atomic_path(path: PathLike, suffix: str = ".tmp") -> Iterator[str]:
     give it; on an exception it is removed and ``path`` is left as it was.
 
     >>> import tempfile, pathlib
-    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.txt"
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> target = pathlib.Path(folder.name) / "out.txt"
     >>> with atomic_path(target) as tmp:
     ...     _ = pathlib.Path(tmp).write_text("done")
     >>> target.read_text()
     'done'
+    >>> folder.cleanup()
     """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)

@@ -9,10 +9,12 @@ Example
 >>> from cdar.catalog import load_instance_file
 >>> from cdar.planners.mchs import MchsPlanner
 >>> inst = load_instance_file("fig2_left")
->>> path = os.path.join(tempfile.mkdtemp(), "run.gif")
+>>> folder = tempfile.TemporaryDirectory()
+>>> path = os.path.join(folder.name, "run.gif")
 >>> res = animate_plan(inst, MchsPlanner(time_limit=10).solve(inst).plan, path, frames=4)
 >>> res.success, Image.open(path).n_frames
 (True, 4)
+>>> folder.cleanup()
 """
 
 from __future__ import annotations

@@ -13,11 +13,13 @@ Example
 >>> from cdar.formats import save_plan
 >>> from cdar.planners.mchs import MchsPlanner
 >>> inst = load_instance_file("fig2_left")
->>> path = os.path.join(tempfile.mkdtemp(), "plan.json")
+>>> folder = tempfile.TemporaryDirectory()
+>>> path = os.path.join(folder.name, "plan.json")
 >>> save_plan(MchsPlanner(time_limit=10).solve(inst).plan, path)
 >>> result = FilePlanner(path).solve(inst)
 >>> result.planner, result.status, result.metrics["mc_makespan"]
 ('file', 'success', 2)
+>>> folder.cleanup()
 """
 
 from __future__ import annotations

@@ -12,12 +12,14 @@ none here either; the callback says how many folders had none.
 
 >>> import tempfile, pathlib
 >>> from cdar import results
->>> d = pathlib.Path(tempfile.mkdtemp())
+>>> folder = tempfile.TemporaryDirectory()
+>>> d = pathlib.Path(folder.name)
 >>> row = results.make_row(status="success", config='{"instance": {"n": 4}}')
 >>> results.write_rows([row], d / "0" / "result.parquet")
 >>> t = collect_rows(d)
 >>> t.num_rows, t.column("instance.n").to_pylist(), t.column("job_num").to_pylist()
 (1, [4], [0])
+>>> folder.cleanup()
 """
 
 from __future__ import annotations
