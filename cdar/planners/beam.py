@@ -108,64 +108,61 @@ def beam_search(
         }
 
     try:  # the nodes are freed however the search ends, while the collector is still paused
-        try:
-            while layer:
-                chosen = {}
-                for node in layer:
-                    budget.tick()
-                    expanded += 1
-                    f_parent = fval[node]
-                    for nxt, edge in model.successors(states[node]):
-                        budget.check_time()
-                        generated += 1
-                        f = max(float(model.lower_bound(nxt)), f_parent)
-                        if f >= min(best, limit):
-                            cut_off += 1
-                            continue
-                        if model.is_goal(nxt):
-                            states.append(nxt)
-                            fval.append(f)
-                            parent.append((node, edge))
-                            if (
-                                placeable is not None
-                                and unplaced < max_unplaced
-                                and not placeable(path_to(parent, len(states) - 1))
-                            ):
-                                unplaced += 1
-                                continue
-                            best = float(model.makespan(nxt))
-                            best_node = len(states) - 1
-                            continue
-                        sig = model.signature(nxt)
-                        rank = f + float(model.stay_term(nxt))
-                        held = chosen.get(sig)
-                        if held is not None:
-                            pruned += 1
-                            if held[0] <= rank:
-                                continue
-                        chosen[sig] = (rank, nxt, f, node, edge)
-                layer = []
-                for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
-                    if len(layer) == int(width):
-                        break
-                    if f >= min(best, limit):  # a goal found later in this layer cut it off
+        while layer:
+            chosen = {}
+            for node in layer:
+                budget.tick()
+                expanded += 1
+                f_parent = fval[node]
+                for nxt, edge in model.successors(states[node]):
+                    budget.check_time()
+                    generated += 1
+                    f = max(float(model.lower_bound(nxt)), f_parent)
+                    if f >= min(best, limit):
+                        cut_off += 1
                         continue
-                    if viable is not None and not viable(nxt, _edges_to(parent, node, edge)):
-                        not_viable += 1
+                    if model.is_goal(nxt):
+                        states.append(nxt)
+                        fval.append(f)
+                        parent.append((node, edge))
+                        if (
+                            placeable is not None
+                            and unplaced < max_unplaced
+                            and not placeable(path_to(parent, len(states) - 1))
+                        ):
+                            unplaced += 1
+                            continue
+                        best = float(model.makespan(nxt))
+                        best_node = len(states) - 1
                         continue
-                    states.append(nxt)
-                    fval.append(f)
-                    parent.append((node, edge))
-                    layer.append(len(states) - 1)
-        except BudgetExceeded as exc:
-            exc.stats.update(counts(), lower_bound=h_start)
-            raise
-        if best_node < 0:
+                    sig = model.signature(nxt)
+                    rank = f + float(model.stay_term(nxt))
+                    held = chosen.get(sig)
+                    if held is not None:
+                        pruned += 1
+                        if held[0] <= rank:
+                            continue
+                    chosen[sig] = (rank, nxt, f, node, edge)
+            layer = []
+            for _rank, nxt, f, node, edge in sorted(chosen.values(), key=lambda c: c[0]):  # stable: ties keep order
+                if len(layer) == int(width):
+                    break
+                if f >= min(best, limit):  # a goal found later in this layer cut it off
+                    continue
+                if viable is not None and not viable(nxt, _edges_to(parent, node, edge)):
+                    not_viable += 1
+                    continue
+                states.append(nxt)
+                fval.append(f)
+                parent.append((node, edge))
+                layer.append(len(states) - 1)
+        if best_node < 0:  # raised here, so that the handler below gives it the counts
             below_text = "" if below is None else f" below {below:g}"
-            gave_up = SearchCapReached(f"beam search of width {width} reached no schedule{below_text}")
-            gave_up.stats.update(counts(), lower_bound=h_start)
-            raise gave_up
+            raise SearchCapReached(f"beam search of width {width} reached no schedule{below_text}")
         return path_to(parent, best_node), {**counts(), "lower_bound": min(h_start, best), "schedule_fc": best}
+    except BudgetExceeded as exc:  # SearchCapReached among them
+        exc.stats.update(counts(), lower_bound=h_start)
+        raise
     finally:
         free_search(budget, states, fval, parent, layer, chosen, *model.caches())
 

@@ -1573,7 +1573,6 @@ def fchs_search(  # noqa: C901 - one queue loop, kept whole: its bound's invaria
         if model.forbid:  # a repair's restriction left no schedule: the pipeline falls back from the first one
             raise NoPlanExists("no schedule of the FC model without the forbidden buffer stays", counts())
         raise BudgetExceeded(FAILURE, EXHAUSTED, counts())
-
     finally:
         free_search(budget, states, parent, dead, closed, fval, depth, heap, fheap, queued, waiting, front, *caches)
 
