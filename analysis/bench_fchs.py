@@ -22,10 +22,11 @@
 #
 # A mode is exact FCHS, `planner.weight=W` or `planner.anytime=true`. Per mode and n: runs,
 # plans (status success: a validated plan within the budget), *finished* (the searches ended by
-# themselves, not stopped before 90% of the budget, where a search holding a plan settles, nor by
-# the memory bound: `cdar.sweeps.stats.search_stopped`; for exact FCHS, its optimum in its model is
-# proved), the FC gap `fc_makespan / fc_lower_bound` (the plan's FC makespan over the
-# bound its searches proved on the optimum of FCHS's model, buffer travel charged to nominal
+# themselves, not stopped by the budget or the memory bound: the row's `stopped`, read by
+# `cdar.sweeps.stats.search_stopped`, which counts a run of older rows past 90% of the budget,
+# where a search holding a plan settles, as stopped; for exact FCHS, its optimum in its model is
+# proved), the FC gap `fc_makespan / fc_lower_bound` (the plan's FC makespan over the bound
+# its searches proved on the optimum of FCHS's model, buffer travel charged to nominal
 # poses: a real buffer pose nearer than the nominal one can make it below 1), how many plans are
 # proved within 1.1 of that bound, where the plans came from (`incumbent_source`), and on how many
 # instances the plan's FC makespan is below MCHS's on the same instance.

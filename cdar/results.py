@@ -31,6 +31,8 @@ import pyarrow.parquet as pq
 import cdar
 from cdar.executors.base import EXECUTION_COLUMNS
 from cdar.formats import atomic_write_bytes
+from cdar.planners.base import BEST_KEPT
+from cdar.status import Status
 
 UNIT = "unit"  #: the key of a column's unit in its parquet field metadata
 
@@ -84,6 +86,9 @@ RESULT_SCHEMA = pa.schema(
         _f("plan_time", pa.float64(), "s"),  # wall clock
         _f("plan_cpu", pa.float64(), "s"),  # CPU time of the planning process over the same span
         _f("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)
+        # the search was cut short (time limit, node budget, memory bound) instead of ending by itself;
+        # a success then holds the best plan it had. Null in rows written before the column.
+        _f("stopped", pa.bool_()),
         _f("valid", pa.bool_()),
         _f("clock", pa.string()),
         _f("mc_makespan", pa.int64(), "steps"),  # action steps; null for timed plans
@@ -195,11 +200,30 @@ def planner_columns(result: Any) -> dict[str, Any]:
         "plan_time": result.plan_time,
         "plan_cpu": result.plan_cpu,
         "nodes": result.nodes,
+        "stopped": search_was_stopped(result),
         "valid": result.plan is not None,
         "clock": result.plan.clock if result.plan else None,
         **{key: result.metrics.get(key) for key in METRIC_KEYS},
         **certificate_columns(result),
     }
+
+
+def search_was_stopped(result: Any) -> bool:
+    """Whether a planner's search was cut short by its budget (the ``stopped`` column).
+
+    A timeout is; a success is when its message starts with
+    :data:`~cdar.planners.base.BEST_KEPT` (the best plan held when the time limit, a node budget or
+    the memory bound stopped the search, or when it settled as the time limit neared); a failure
+    or an error is a search that ended by itself or never ran.
+
+    >>> from types import SimpleNamespace
+    >>> [search_was_stopped(SimpleNamespace(status=s, message=m)) for s, m in
+    ...  [("success", ""), ("success", "best plan kept: time limit"), ("timeout", "time limit"), ("failure", "")]]
+    [False, True, True, False]
+    """
+    return result.status == Status.TIMEOUT or (
+        result.status == Status.SUCCESS and str(result.message or "").startswith(BEST_KEPT)
+    )
 
 
 def certificate_columns(result: Any) -> dict[str, Any]:

@@ -6,6 +6,7 @@ import pytest
 from cdar.generators import random_instance
 from cdar.planners import get_planner
 from cdar.planners.heuristic import mc_lower_bound
+from cdar.results import planner_columns
 from cdar.validate import validate_plan
 
 MODES = [{}, {"weight": 1.5}, {"anytime": True}, {"weight": 2.0, "anytime": True}]
@@ -111,6 +112,12 @@ def test_a_search_stopped_by_the_memory_bound_says_so_in_its_success():
         }
     )
     assert search_stopped(rows).tolist() == [True, False]  # both well within the budget: the message tells
+    # The rows the runner writes say it in their own column, which is judged alone: the finished
+    # search still counts as finished with a planning time past the settle time.
+    said = pd.DataFrame([planner_columns(kept), planner_columns(done)]).assign(
+        plan_time=29.0, **{"planner.time_limit": 30.0}
+    )
+    assert said["stopped"].tolist() == [True, False] and search_stopped(said).tolist() == [True, False]
 
 
 def test_a_search_that_returns_its_schedule_as_the_time_limit_nears_says_so(monkeypatch):
@@ -136,3 +143,4 @@ def test_a_search_that_returns_its_schedule_as_the_time_limit_nears_says_so(monk
     assert result.stats["search_rounds"] == 1  # the first round settled: no other ran
     rows = pd.DataFrame({"planner.time_limit": [30.0], "plan_time": [result.plan_time], "message": [result.message]})
     assert result.plan_time < 27.0 and search_stopped(rows).tolist() == [True]
+    assert planner_columns(result)["stopped"] is True

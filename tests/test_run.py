@@ -270,7 +270,7 @@ def test_certificate_columns_are_consistent(cert_runs, name):
 @pytest.mark.slow
 def test_mchs_rows_carry_their_model_certificate(cert_runs):
     _, row = _cert_row(cert_runs, "mchs")
-    assert row["status"] == "success" and row["nodes"] >= 1
+    assert row["status"] == "success" and row["nodes"] >= 1 and row["stopped"] is False
     assert row["fallback_used"] is not None and row["repairs"] >= 0 and row["generated"] >= 1
     assert row["schedule_steps"] >= 1 and row["time_to_first"] is not None
     assert row["model_lower_bound"] is not None and row["model_optimal"] is not None
@@ -288,7 +288,7 @@ def test_rows_without_a_model_certificate_leave_it_null(cert_runs):
     _, split = _cert_row(cert_runs, "split")  # a single-arm model: a bound on it, no optimality of the merged plan
     assert split["model_optimal"] is False and split["bound_factor"] is None and split["model_lower_bound"] >= 1
     _, timeout = _cert_row(cert_runs, "mchs-timeout")
-    assert timeout["status"] == "timeout" and timeout["gap"] is None
+    assert timeout["status"] == "timeout" and timeout["gap"] is None and timeout["stopped"] is True
     assert timeout["model_optimal"] is None and timeout["bound_factor"] is None
     _, fchs = _cert_row(cert_runs, "fchs")  # a timed plan: no MC makespan; its gap is on FC time
     assert fchs["clock"] == "seconds" and fchs["mc_makespan"] is None and fchs["model_lower_bound"] is None

@@ -121,21 +121,28 @@ def settle_time(df: pd.DataFrame) -> pd.Series:
 def search_stopped(df: pd.DataFrame) -> pd.Series:
     """Whether each run's search was stopped (by the time limit, a node budget or the memory bound).
 
-    A stopped search returns the best plan it holds, a success all the same: the planner's message
-    says so (:data:`~cdar.planners.base.BEST_KEPT`: the time limit, a node budget, the memory
-    bound, or a search that returned its best schedule as the time limit neared,
-    :data:`~cdar.planners.base.SETTLED`), and a run whose planning time reached
-    :func:`settle_time` counts as stopped too (rows of runs that did not say when they settled).
+    A stopped search returns the best plan it holds, a success all the same. A row's ``stopped``
+    column says so (:func:`cdar.results.search_was_stopped`). Rows written before that column
+    have it null; for them the planner's message tells (:data:`~cdar.planners.base.BEST_KEPT`:
+    the time limit, a node budget, the memory bound, or a search that returned its best schedule
+    as the time limit neared, :data:`~cdar.planners.base.SETTLED`), and a run whose planning time
+    reached :func:`settle_time` counts as stopped too (rows of runs that did not say when they
+    settled). A row that has the column is judged by it alone: a search that ended its proof
+    after :func:`settle_time` finished.
 
-    >>> df = pd.DataFrame({"planner.time_limit": [60.0, 60.0, 60.0], "plan_time": [3.0, 58.0, 20.0],
-    ...                    "message": ["", "", "best plan kept: memory bound of 10 stored states reached"]})
+    >>> df = pd.DataFrame({"planner.time_limit": [60.0] * 4, "plan_time": [3.0, 58.0, 20.0, 58.0],
+    ...                    "message": ["", "", "best plan kept: memory bound of 10 stored states reached", ""],
+    ...                    "stopped": [None, None, None, False]})
     >>> search_stopped(df).tolist()
-    [False, True, True]
+    [False, True, True, False]
     """
     late = pd.to_numeric(df["plan_time"], errors="coerce") >= settle_time(df)
-    if "message" not in df:
+    if "message" in df:
+        late = late | df["message"].fillna("").astype(str).str.startswith(BEST_KEPT)
+    if "stopped" not in df:
         return late
-    return late | df["message"].fillna("").astype(str).str.startswith(BEST_KEPT)
+    said = df["stopped"]
+    return said.where(said.notna(), late).astype(bool)
 
 
 def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = None) -> None:
