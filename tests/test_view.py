@@ -92,6 +92,7 @@ def test_a_run_folder_gets_one_self_contained_replay(view_folders, capsys):
     names = [t["name"] for part in ("table", "timeline") for t in fig[part]["data"]]
     assert {"discs", "arm 0", "arm 1", "goals", "starts", "now"} <= set(names)
     assert "kinematic execution" in page and "MC lower bound" in page and "gap (makespan / bound)" in page
+    assert "search stopped by its budget" in page  # the row's stopped column, False for this finished search
 
 
 def test_the_fc_option_replays_the_fc_timeline_of_a_kinematic_job(view_folders, tmp_path):

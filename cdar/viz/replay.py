@@ -715,6 +715,7 @@ METRIC_ROWS = (
     ("buffer moves", "buffer_moves", "{}"),
     ("handoffs", "handoffs", "{}"),
     ("plan time (s)", "plan_time", "{:.3f}"),
+    ("search stopped by its budget", "stopped", "{}"),
     ("executor", "executor", "{}"),
     ("execution time (s)", "exec_time", "{:.1f}"),
     ("conflict proportion", "conflict_proportion", "{:.3f}"),
