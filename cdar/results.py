@@ -87,7 +87,7 @@ RESULT_SCHEMA = pa.schema(
         _f("plan_cpu", pa.float64(), "s"),  # CPU time of the planning process over the same span
         _f("nodes", pa.int64()),  # expanded nodes (search) or steps (greedy)
         # the search was cut short (time limit, node budget, memory bound) instead of ending by itself;
-        # a success then holds the best plan it had. Null in rows written before the column.
+        # a success then holds the best plan it had. Null without a planner result (a job that raised)
         _f("stopped", pa.bool_()),
         _f("valid", pa.bool_()),
         _f("clock", pa.string()),

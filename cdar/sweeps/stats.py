@@ -122,13 +122,13 @@ def search_stopped(df: pd.DataFrame) -> pd.Series:
     """Whether each run's search was stopped (by the time limit, a node budget or the memory bound).
 
     A stopped search returns the best plan it holds, a success all the same. A row's ``stopped``
-    column says so (:func:`cdar.results.search_was_stopped`). Rows written before that column
-    have it null; for them the planner's message tells (:data:`~cdar.planners.base.BEST_KEPT`:
-    the time limit, a node budget, the memory bound, or a search that returned its best schedule
-    as the time limit neared, :data:`~cdar.planners.base.SETTLED`), and a run whose planning time
-    reached :func:`settle_time` counts as stopped too (rows of runs that did not say when they
-    settled). A row that has the column is judged by it alone: a search that ended its proof
-    after :func:`settle_time` finished.
+    column says so (:func:`cdar.results.search_was_stopped`), and a row is judged by it alone
+    where it holds a value: a search that ended its proof after :func:`settle_time` finished.
+    Where it is null or the table lacks it, the planner's message tells
+    (:data:`~cdar.planners.base.BEST_KEPT`: the time limit, a node budget, the memory bound, or a
+    search that returned its best schedule as the time limit neared,
+    :data:`~cdar.planners.base.SETTLED`), and a run whose planning time reached
+    :func:`settle_time` counts as stopped too (such a row may not say when its search settled).
 
     >>> df = pd.DataFrame({"planner.time_limit": [60.0] * 4, "plan_time": [3.0, 58.0, 20.0, 58.0],
     ...                    "message": ["", "", "best plan kept: memory bound of 10 stored states reached", ""],
