@@ -72,6 +72,7 @@ from cdar.generators import random_instance
 from cdar.model import rest_points
 from cdar.resources import CONF_DIR
 from cdar.run import build
+from cdar.sweeps.stats import mean_ci
 from cdar.timing import FCParams
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -506,10 +507,13 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
     s1, s2 = a["single"]
     walls = [k["wall"] for k in kin]
     dwalls = [k["wall"] for k in default_kin]
+    # How far the share could move with other seeds of the same cells: the plans resampled.
+    lo, hi = mean_ci([float(x) for x in a["agree"]])
     verdict = (
         f"**{'Target met' if met else 'Target missed'}**: on the {len(held)} held-out plans (seeds "
         f"{HELD_OUT.start}-{HELD_OUT.stop - 1}) the kinematic execution time is within ±10% of PyBullet's on "
-        f"{sum(a['agree'])} ({a['share']:.1%}; target >= 90%; single-arm plans {s1} of {s2}); ratio median "
+        f"{sum(a['agree'])} ({a['share']:.1%}, 95% bootstrap interval over the plans {lo:.1%}-{hi:.1%}; "
+        f"target >= 90%; single-arm plans {s1} of {s2}); ratio median "
         f"{statistics.median(a['ratios']):.3f}, range {_rng(a['ratios'])}; the mean conflict proportions of the "
         f"(rho, n) cells differ by at most {a['worst_cp']:.3f} (target 0.03). With the fitted FC parameters but the "
         f"executor's default conflict parameters: {sum(d['agree'])} within ±10% ({d['share']:.1%}), worst cell "
