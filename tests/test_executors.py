@@ -113,7 +113,7 @@ def test_yielding_is_the_retreats_and_waits_and_the_way_back_is_busy():
     # back to where it was going is busy (an arm that took no detour yields exactly its retreats
     # and waits).
     checked = way_back = 0
-    for seed in (1, 3):
+    for seed in (3, 4, 6):  # instances where an arm gives way without a detour
         inst = random_instance(n=8, density=0.3, overlap=1.0, seed=seed, goal="ordered")
         plan = MchsPlanner(time_limit=5).solve(inst).plan
         res, trace = KinematicExecutor().run(inst, plan)
@@ -130,14 +130,41 @@ def test_yielding_is_the_retreats_and_waits_and_the_way_back_is_busy():
     assert checked >= 2 and way_back >= 2
 
 
+def test_an_arm_coming_back_from_giving_way_has_the_priority_of_a_motion_begun_then(monkeypatch):
+    # A yielding PyBullet arm replans its move from where it gave way, a move that starts then; the
+    # kinematic executor dates the way back the same, so an arm that set off while the other waited
+    # keeps going against it (the way back does not keep the date of the action it set off for).
+    seen = []
+    resolve = kinematic._Simulation._resolve
+
+    def recording(sim, arm, ph, t):
+        out = resolve(sim, arm, ph, t)
+        if ph.kind == "reapproach":
+            other = sim.arms[1 - arm.k]
+            seen.append((t, arm.motion_begin, other.motion_begin, out is None))
+        return out
+
+    monkeypatch.setattr(kinematic._Simulation, "_resolve", recording)
+    ex = KinematicExecutor(fc=UR5E_TIMING, resume_time=0.2)
+    for seed in (3, 4, 6):
+        inst = random_instance(n=8, density=0.3, overlap=1.0, seed=seed, goal="ordered")
+        assert ex.execute(inst, MchsPlanner(time_limit=5).solve(inst).plan).success
+    assert len(seen) >= 5
+    # Its date is when it came back: the start of its resume dwell, 0.2 s before the way back.
+    assert all(t - 0.2 - 1e-9 <= begun <= t + 1e-9 for t, begun, _, _ in seen)
+    # And some way back gave way to an arm whose motion began before it came back.
+    assert any(gave and other < begun for _, begun, other, gave in seen)
+
+
 def test_an_arm_with_no_clear_retreat_waits_where_it_is():
-    # rho = 0.5, D = 0.2, n = 15, seed 6, MCHS, UR5e timing: at t = 14.1 s an arm must give way beside
-    # the handoff point where every retreat, the rest point included, passes the other arm. It waits
-    # where it is for the other arm's phase to end (before, it drove to rest through the other arm and
-    # the two then gave way to each other in turn until the execution stalled).
-    inst = random_instance(n=15, density=0.2, overlap=0.5, seed=6, goal="ordered")
-    plan = MchsPlanner(time_limit=10).solve(inst).plan
-    res = KinematicExecutor(fc=UR5E_TIMING).execute(inst, plan)
+    # rho = 0.5, D = 0.3, n = 12, seed 5, Split, UR5e timing, the conflict parameters kinematic_ur5e.yaml holds:
+    # at t = 13.5 s an arm must give way where every retreat, the rest point included, passes the
+    # other arm. It waits where it is for the other arm's phase to end (driving to rest through the
+    # other arm, the two would then give way to each other in turn until the execution stalled).
+    inst = random_instance(n=12, density=0.3, overlap=0.5, seed=5, goal="ordered")
+    plan = SplitPlanner(time_limit=10).solve(inst).plan
+    calibrated = dict(arm_radius=0.045, clearance=0.025, resume_time=0.2, wrist_back=0.13, wrist_side=0.1)
+    res = KinematicExecutor(fc=UR5E_TIMING, **calibrated).execute(inst, plan)
     assert res.meta["unresolved_conflicts"] >= 1  # the case of no clear retreat did arise
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 

@@ -52,8 +52,10 @@ Conflicts
 
 Priority (paper, Sec. VI)
     The arm whose current motion (its current action, from the moment it set
-    off for it; or its return to rest) began earlier keeps going; ties go to
-    arm 0. An arm that is waiting (for an event of the plan, or already
+    off for it; or its return to rest; or its way back after giving way, from
+    the moment it came back: a yielding PyBullet arm replans its move from
+    where it gave way, a move of its own) began earlier keeps going; ties go
+    to arm 0. An arm that is waiting (for an event of the plan, or already
     yielding) always gives way, and an arm that is picking, placing or
     handing off is never interrupted. The other arm *yields*: it takes a
     detour (a via point of its reach strip, on a 7 x 5 grid, whose two
@@ -768,7 +770,7 @@ class _Simulation:
             return
         tags = dict(rdv=ph.rdv, dep=ph.dep)
         arm.program.appendleft(
-            replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
+            replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=True, closes=True)
         )
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
         q, ok, _ = self._retreat_points(arm, ph, t)
@@ -888,13 +890,22 @@ class _Simulation:
                 if self.events.pop(e, None) is not None:
                     arrived = (e,)
             arm.program.appendleft(
-                _Phase("reapproach", ph.action, target=arm.pos, emits=arrived, base_kind="travel", closes=True, **tags)
+                _Phase(
+                    "reapproach",
+                    ph.action,
+                    target=arm.pos,
+                    emits=arrived,
+                    base_kind="travel",
+                    begins=True,
+                    closes=True,
+                    **tags,
+                )
             )
         elif ph.kind in MOVES + ("reapproach", "detour"):
             if arm.window is None:
                 arm.window = (t, self.fc.travel(arm.pos, ph.target))
             arm.program.appendleft(
-                replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=False, closes=True)
+                replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=True, closes=True)
             )
         if ph.kind == "retreat":
             wait = arm.program.popleft()  # its yield-wait is queued already
