@@ -168,7 +168,7 @@ class _Phase:
     via: tuple = ()  # detours: via points
     rdv: Optional[int] = None  # part of handoff action i's rendezvous
     dep: Optional[int] = None  # leaving handoff action i's handoff point
-    begins: bool = False  # first phase of an action (or the return): a new motion
+    begins: bool = False  # first phase of an action, the return, or a way back after a yield: a new motion
     base_kind: str = ""  # the plan phase a yield phase stands in for
     obj: Optional[int] = None
     closes: bool = False  # ends a yield window (arrives where the yielded phase was going)
