@@ -44,6 +44,9 @@ PLANS = plans()
 #: The UR5e timing (cdar/conf/fc/ur5e.yaml) of the runs in which the regression cases below arose,
 #: pinned here so that a later re-fit of that file leaves those cases as they were.
 UR5E_TIMING = FCParams(speed=0.9711, t_grasp=0.5506, t_release=0.5359, t_handoff=0.3865, rest_margin=0.295)
+#: The conflict parameters (cdar/conf/executor/kinematic_ur5e.yaml) of a regression case below, pinned
+#: for the same reason.
+UR5E_CONFLICTS = dict(arm_radius=0.045, clearance=0.025, resume_time=0.2, wrist_back=0.13, wrist_side=0.1)
 
 
 # -- conflicts off: exactly the FC model ------------------------------------------------------
@@ -157,14 +160,13 @@ def test_an_arm_coming_back_from_giving_way_has_the_priority_of_a_motion_begun_t
 
 
 def test_an_arm_with_no_clear_retreat_waits_where_it_is():
-    # rho = 0.5, D = 0.3, n = 12, seed 5, Split, UR5e timing, the conflict parameters kinematic_ur5e.yaml holds:
-    # at t = 13.5 s an arm must give way where every retreat, the rest point included, passes the
-    # other arm. It waits where it is for the other arm's phase to end (driving to rest through the
-    # other arm, the two would then give way to each other in turn until the execution stalled).
+    # rho = 0.5, D = 0.3, n = 12, seed 5, Split, UR5e timing and conflict parameters: at t = 13.5 s
+    # an arm must give way where every retreat, the rest point included, passes the other arm. It
+    # waits where it is for the other arm's phase to end (driving to rest through the other arm, the
+    # two would then give way to each other in turn until the execution stalled).
     inst = random_instance(n=12, density=0.3, overlap=0.5, seed=5, goal="ordered")
     plan = SplitPlanner(time_limit=10).solve(inst).plan
-    calibrated = dict(arm_radius=0.045, clearance=0.025, resume_time=0.2, wrist_back=0.13, wrist_side=0.1)
-    res = KinematicExecutor(fc=UR5E_TIMING, **calibrated).execute(inst, plan)
+    res = KinematicExecutor(fc=UR5E_TIMING, **UR5E_CONFLICTS).execute(inst, plan)
     assert res.meta["unresolved_conflicts"] >= 1  # the case of no clear retreat did arise
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 

@@ -299,6 +299,12 @@ def _rect_distance(p: Point, width: float, height: float) -> float:
     return math.hypot(dx, dy)
 
 
+def _way_back(ph: _Phase) -> _Phase:
+    """The re-approach after a yield that gave ``ph`` up: straight to where ``ph`` was going, and a
+    motion of its own for the priority (module docstring, "Priority")."""
+    return replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=True, closes=True)
+
+
 def _order(arm: _Arm) -> tuple[float, bool, int, int]:
     """The event loop's order of arms ready at the same time (see :meth:`_Simulation.run`)."""
     waits = arm.cur is not None and arm.cur.kind == "yield-wait"
@@ -769,9 +775,7 @@ class _Simulation:
             arm.program.appendleft(detour)
             return
         tags = dict(rdv=ph.rdv, dep=ph.dep)
-        arm.program.appendleft(
-            replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=True, closes=True)
-        )
+        arm.program.appendleft(_way_back(ph))
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
         q, ok, _ = self._retreat_points(arm, ph, t)
         if not ok.any():
@@ -904,9 +908,7 @@ class _Simulation:
         elif ph.kind in MOVES + ("reapproach", "detour"):
             if arm.window is None:
                 arm.window = (t, self.fc.travel(arm.pos, ph.target))
-            arm.program.appendleft(
-                replace(ph, kind="reapproach", base_kind=ph.base_kind or ph.kind, via=(), begins=True, closes=True)
-            )
+            arm.program.appendleft(_way_back(ph))
         if ph.kind == "retreat":
             wait = arm.program.popleft()  # its yield-wait is queued already
         else:

@@ -136,13 +136,13 @@ def search_stopped(df: pd.DataFrame) -> pd.Series:
     >>> search_stopped(df).tolist()
     [False, True, True, False]
     """
-    late = pd.to_numeric(df["plan_time"], errors="coerce") >= settle_time(df)
+    inferred = pd.to_numeric(df["plan_time"], errors="coerce") >= settle_time(df)
     if "message" in df:
-        late = late | df["message"].fillna("").astype(str).str.startswith(BEST_KEPT)
+        inferred = inferred | df["message"].fillna("").astype(str).str.startswith(BEST_KEPT)
     if "stopped" not in df:
-        return late
+        return inferred
     said = df["stopped"]
-    return said.where(said.notna(), late).astype(bool)
+    return said.where(said.notna(), inferred).astype(bool)
 
 
 def check_cells(df: pd.DataFrame, by: Sequence[str], column: Optional[str] = None) -> None:
