@@ -12,7 +12,8 @@
 The experiment
     Instances: ordered goals (:func:`cdar.generators.random_instance`, default
     tables) in the cells :data:`CELLS` (rho, D, n), seeds :data:`FIT_SEEDS` to
-    fit and :data:`HELD_OUT` to score. Plans: :data:`PLANNERS` (``single``,
+    fit and :data:`HELD_OUT` to score (and :data:`HELD_OUT_2`, a second held-out
+    set, to show how far the score moves with the seeds drawn). Plans: :data:`PLANNERS` (``single``,
     arm 0 alone, only where arm 0 reaches the whole table: rho = 1), each with
     a :data:`TIME_LIMIT` budget. Ground truth: each valid plan executed once by
     ``executor=pybullet`` built from the composed config with ``fc=ur5e``
@@ -81,6 +82,9 @@ CACHE = ROOT / "benchmarks" / "out" / "calibrate_executors"
 CELLS = [(rho, D, n) for rho in (0.0, 0.5, 1.0) for D in (0.2, 0.3) for n in (10, 20)]
 FIT_SEEDS = range(0, 5)
 HELD_OUT = range(5, 10)
+#: A second held-out set of the same cells, scored on the same terms: how far the share moves with
+#: the seeds drawn (the target is judged on :data:`HELD_OUT`).
+HELD_OUT_2 = range(10, 15)
 PLANNERS = ("mchs", "split", "greedy", "single")
 TIME_LIMIT = 10.0
 #: The kinematic executor's conflict parameters tried in the fit (every combination, the wrist's two
@@ -426,7 +430,23 @@ def self_agreement(held, perturbed) -> list:
     return [again[key_of(r)] / r["pb"]["T"] if key_of(r) in again else None for r in held]
 
 
-def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machine, took) -> str:
+def second_held_out(held, kin, held2, kin2) -> str:
+    """A paragraph: the share on the second held-out set :data:`HELD_OUT_2`, and pooled with the first."""
+    a2 = agreement(held2, kin2)
+    both = agreement(held + held2, kin + kin2)
+    lo2, hi2 = mean_ci([float(x) for x in a2["agree"]])
+    lo, hi = mean_ci([float(x) for x in both["agree"]])
+    s1, s2 = a2["single"]
+    return (
+        f"A second held-out set, seeds {HELD_OUT_2.start}-{HELD_OUT_2.stop - 1} of the same cells ({len(held2)} "
+        f"plans PyBullet executed): {sum(a2['agree'])} within ±10% ({a2['share']:.1%}, 95% bootstrap interval "
+        f"{lo2:.1%}-{hi2:.1%}; single-arm plans {s1} of {s2}), worst (rho, n) cell conflict difference "
+        f"{a2['worst_cp']:.3f}. The two held-out sets together: {sum(both['agree'])} of {len(both['agree'])} "
+        f"({both['share']:.1%}, {lo:.1%}-{hi:.1%})."
+    )
+
+
+def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machine, took, second=None) -> str:
     a, d = agreement(held, kin), agreement(held, default_kin)
     own = self_agreement(held, perturbed)
     by_rho = [
@@ -540,7 +560,9 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
             f"{{10, 20}}; plans by MCHS, Split, Greedy and, at rho = 1, Single (arm 0 alone), {TIME_LIMIT:g} s "
             f"each; every valid plan executed by `executor=pybullet` (the ground truth) and by the kinematic "
             f"executor. Fitted on seeds {FIT_SEEDS.start}-{FIT_SEEDS.stop - 1} ({n_fit} plans PyBullet executed), "
-            f"scored on seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}. The FC parameters are measured on PyBullet's "
+            f"scored on seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}"
+            + (f" (and on seeds {HELD_OUT_2.start}-{HELD_OUT_2.stop - 1}, a second held-out set)" if second else "")
+            + ". The FC parameters are measured on PyBullet's "
             "log of moves and grips (`measure_fc`), written to cdar/conf/fc/ur5e.yaml; the conflict parameters "
             "are the best of a grid (`fit_geometry`), written to cdar/conf/executor/kinematic_ur5e.yaml: "
             "`fc=ur5e executor=kinematic_ur5e` runs the calibrated kinematic executor. Execution time: simulated "
@@ -565,6 +587,7 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
             "",
             verdict,
             "",
+            *([second_held_out(held, kin, *second), ""] if second else []),
             noise,
             "",
             speed + notes,
@@ -611,9 +634,10 @@ def main(argv=None) -> int:
         records = simulated(collect(CELLS[:1], range(1)))
         fit, held = records, records
     else:
-        records = simulated(collect(CELLS, range(FIT_SEEDS.start, HELD_OUT.stop)))
+        records = simulated(collect(CELLS, range(FIT_SEEDS.start, HELD_OUT_2.stop)))
         fit = [r for r in records if r["seed"] in FIT_SEEDS]
         held = [r for r in records if r["seed"] in HELD_OUT]
+        held2 = [r for r in records if r["seed"] in HELD_OUT_2]
     if args.collect:
         collect(CELLS, HELD_OUT, PERTURBED)
         return 0
@@ -626,10 +650,11 @@ def main(argv=None) -> int:
         write_configs(fc, geometry, len(fit))
     kin = execute(held, fc_params(fc), geometry)
     default_kin = execute(held, fc_params(fc), {})
+    second = (held2, execute(held2, fc_params(fc), geometry)) if not args.quick else None
     perturbed = simulated(collect(*((CELLS[:1], range(1)) if args.quick else (CELLS, HELD_OUT)), PERTURBED))
     took = time.perf_counter() - started
     machine = machine_line(load0, os.getloadavg())
-    body = report(held, kin, default_kin, perturbed, fc, geometry, tried, len(fit), machine, took)
+    body = report(held, kin, default_kin, perturbed, fc, geometry, tried, len(fit), machine, took, second)
     sys.stdout.write(body)
     if args.write and not args.quick:
         write_section(body, SECTION, after=COMPARE_SECTION)
