@@ -17,7 +17,9 @@
 # The `fig11_durations` and `fig8_durations` experiments execute the same plans under four
 # timings (row `tag`): `paper` (t_grasp = t_release = t_handoff = t_d at 0.5 m/s, the paper's
 # metric), `ur5e` (measured on the PyBullet UR5e arms), `durations` (the UR5e durations at the
-# paper's speed) and `speed` (the paper's durations at the UR5e speed). Per timing and cell, this
+# paper's speed) and `speed` (the paper's durations at the UR5e speed); and `calibrated`, the UR5e
+# timing with the kinematic executor's conflicts calibrated to PyBullet too
+# (`executor=kinematic_ur5e`). Per timing and cell, this
 # prints MCHS's saving against each other planner in execution time and in FC makespan (the same
 # timing without the arms' conflicts), paired on the instances both planners solved and executed
 # (`cdar.sweeps.stats.compare`, with its bootstrap interval), beside the step ratio and MCHS's
@@ -42,7 +44,7 @@ from cdar.sweeps.claims import pct
 RESULTS, OUT = F.script_args(RESULTS, OUT)
 df = F.load(RESULTS)
 EXPERIMENT = F.one_experiment(df, RESULTS)
-TIMINGS = ["paper", "durations", "speed", "ur5e"]
+TIMINGS = ["paper", "durations", "speed", "ur5e", "calibrated"]
 unknown = sorted(set(df.tag.unique()) - set(TIMINGS))
 if unknown:
     raise SystemExit(f"error: {RESULTS} has rows tagged {unknown}: not a durations experiment")

@@ -289,12 +289,15 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
     argv = ["experiment=fig11_durations", "progress=false", f"out={out}", "n_jobs=2", "planner.time_limit=5"]
     assert sweep.main([*argv, "experiment.grid.instance.n=[5]", "experiment.grid.instance.seed=range(0,3)"]) == 0
     rows = pd.read_parquet(out / "results.parquet")
-    assert len(rows) == 24 and set(rows.tag) == {"paper", "ur5e", "durations", "speed"}
+    assert len(rows) == 30 and set(rows.tag) == {"paper", "ur5e", "durations", "speed", "calibrated"}
+    # the calibrated rows ran executor=kinematic_ur5e (its arms have a wrist disc), the others not
+    wrist = rows.set_index("tag")["executor.wrist_back"]
+    assert (wrist.loc["calibrated"] > 0).all() and (wrist.drop("calibrated") == 0).all()
     # the planners do not read the FC model: one plan per (planner, seed) under every timing
     assert (rows.groupby(["planner", "seed"]).mc_makespan.nunique() == 1).all()
     text = run_notebook("durations", out / "results.parquet", tmp_path, capsys)
     table = pd.read_csv(tmp_path / "durations.csv")
-    assert list(table.timing) == ["paper", "durations", "speed", "ur5e"] and (table.vs == "single").all()
+    assert list(table.timing) == ["paper", "durations", "speed", "ur5e", "calibrated"] and (table.vs == "single").all()
     assert (table.paired == "3/3").all() and (table.n == 5).all()
     # without conflicts the dual-arm plan of half the steps saves time under every timing
     assert all(float(v.split("%")[0]) > 0 for v in table["FC saving"])
@@ -303,7 +306,7 @@ def test_the_durations_notebook_pairs_the_same_plans_under_each_timing(tmp_path,
     mixed.to_parquet(tmp_path / "mixed.parquet")
     done = run_script("durations", tmp_path / "mixed.parquet", tmp_path)
     assert done.returncode != 0 and done.stderr.strip().startswith("error:") and "Traceback" not in done.stderr
-    # the claims read one run per planner and instance: four timings of each are refused, naming them
+    # the claims read one run per planner and instance: five timings of each are refused, naming them
     proc = run_claims([out / "results.parquet"], tmp_path / "claims")
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and "more than once" in lines[0] and "tag" in lines[0]

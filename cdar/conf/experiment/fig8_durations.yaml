@@ -1,18 +1,22 @@
 # How Fig. 8's comparison depends on the FC durations: the fig8 grid (rho = 0.5, MCHS, Split and
-# Greedy over D, executed by the kinematic executor) under four timings, each row tagged. The
-# planners do not read the FC model, so every timing executes the same plans.
+# Greedy over D, executed by the kinematic executor) under four timings, and under the UR5e timing
+# with the calibrated conflicts, each row tagged. The planners do not read the FC model or the
+# executor, so every timing executes the same plans.
 #   paper      t_grasp = t_release = t_handoff = t_d at 0.5 m/s (the paper's metric, Sec. VI; fc=default)
 #   ur5e       the durations and speed measured on the PyBullet UR5e arms (fc=ur5e)
 #   durations  the UR5e durations at the paper's 0.5 m/s: what the durations change alone
 #   speed      the paper's durations (t_d of the 0.9 x 0.6 m table at 0.5 m/s = sqrt(1.17) / 0.5 s) at
 #              the UR5e speed: what the speed changes alone
+#   calibrated the UR5e timing executed with the conflicts calibrated to PyBullet too
+#              (executor=kinematic_ur5e: the arms' shapes and yielding fitted by
+#              benchmarks/calibrate_executors.py)
 # Report: python analysis/durations.py RESULTS OUT_DIR
 defaults:
   - base_experiment
 
 name: fig8_durations
 description: rho = 0.5, MCHS, Split and Greedy over D under the paper's and the UR5e durations (Fig. 8)
-overrides: [executor=kinematic, planner.time_limit=60]
+overrides: [planner.time_limit=60]
 grid:
   # instances first and the timing last, so a sweep stopped early holds whole instances
   instance:
@@ -22,7 +26,8 @@ grid:
     seed: range(0, 20)
   planner: [mchs, split, greedy]
   timing:
-    - {tag: paper, fc: default}
-    - {tag: ur5e, fc: ur5e}
-    - {tag: durations, fc: ur5e, fc.speed: 0.5}
-    - {tag: speed, fc: ur5e, fc.t_grasp: 2.1633, fc.t_release: 2.1633, fc.t_handoff: 2.1633}
+    - {tag: paper, executor: kinematic, fc: default}
+    - {tag: ur5e, executor: kinematic, fc: ur5e}
+    - {tag: durations, executor: kinematic, fc: ur5e, fc.speed: 0.5}
+    - {tag: speed, executor: kinematic, fc: ur5e, fc.t_grasp: 2.1633, fc.t_release: 2.1633, fc.t_handoff: 2.1633}
+    - {tag: calibrated, executor: kinematic_ur5e, fc: ur5e}
