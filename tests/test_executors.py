@@ -171,6 +171,20 @@ def test_an_arm_with_no_clear_retreat_waits_where_it_is():
     assert res.success and res.meta["contact_time"] == 0.0, res.message
 
 
+def test_an_arm_with_no_way_out_past_the_other_is_let_out():
+    # rho = 1, D = 0.3, n = 10, seed 18, MCHS, UR5e timing and conflict parameters: at t = 11.1 s
+    # arm 1 holds its object above its goal, waiting for arm 0 to lift the object beside it, and
+    # arm 0 coming for that pick finds arm 1 in the way. No retreat of arm 1 gets out past arm 0
+    # where arm 0 is (every way to rest or aside sweeps through it), and arm 0 holding its pose
+    # clears arm 1: the two gave way to each other in turn until the execution stalled. Arm 0 now
+    # backs off to where arm 1 can get out, and both finish.
+    inst = random_instance(n=10, density=0.3, overlap=1.0, seed=18, goal="ordered")
+    plan = MchsPlanner(time_limit=10).solve(inst).plan
+    res = KinematicExecutor(fc=UR5E_TIMING, **UR5E_CONFLICTS).execute(inst, plan)
+    assert res.success and res.meta["contact_time"] == 0.0, res.message
+    assert res.max_pose_error == 0.0  # every object placed
+
+
 def test_the_audit_applies_the_handoff_exemption_of_the_checks():
     # rho = 0.5, D = 0.4, n = 10, seed 0, Split, UR5e timing: two arms pass the handoff point, one
     # just inside the exemption's radius at every check sample and just outside it at an audit

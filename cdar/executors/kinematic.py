@@ -70,7 +70,11 @@ Priority (paper, Sec. VI)
     cannot clear in time, the other one waits for its retreat instead (both
     yield); where no retreat keeps the clearance (two arms just outside it,
     each about to pass through the other's pose), the arm giving way retreats
-    inside it, never into contact, while the other waits. Two arms waiting for
+    inside it, never into contact, while the other waits; and where it has no
+    way out past the other arm at all (every way to rest or aside sweeps
+    through it), the other arm backs off instead, to the nearest point
+    (inside the clearance if need be, never into contact) from which the
+    first can get out. Two arms waiting for
     each other at one instant take turns to try their motions. Later motions
     shift accordingly; the plan's orders with the other arm's actions are
     kept, because every wait of the plan is on an event (a lift, a set-down,
@@ -148,6 +152,10 @@ YIELD_KINDS = ("retreat", "yield-wait", "detour", "reapproach")
 YIELDING = ("retreat", "yield-wait", "detour")
 #: The dwell before a re-approach (``resume_time``): busy, like the motion it stands for.
 RESUME = "resume"
+#: What an interrupted arm does (``_Simulation._interrupt``): it clears the other arm's motion in
+#: time; it retreats while the other arm waits; or it has no way out past the other arm, which then
+#: backs off to where it can get out.
+CLEARS, RETREATS, TRAPPED = "clears", "retreats", "trapped"
 
 
 class KinematicError(ExecutorError):
@@ -733,11 +741,13 @@ class _Simulation:
         if loser is arm:
             self._yield_before(arm, ph, t)
             return None
-        if self._interrupt(other, t, arm, ph, path[0], float(dur[0])):
+        outcome = self._interrupt(other, t, arm, ph, path[0], float(dur[0]))
+        if outcome == CLEARS:
             return ph
-        # The other arm cannot clear in time while this one drives: it retreats first, this one waits.
+        # The other arm cannot clear in time while this one drives: it retreats first, this one
+        # waits; or it cannot get out past this one at all, and this one backs off to let it out.
         self.n_yields += 1
-        self._yield_before(arm, ph, t)
+        self._yield_before(arm, ph, t, free=other if outcome == TRAPPED else None)
         return None
 
     def _reach_out(self, hull: np.ndarray) -> float:
@@ -765,11 +775,17 @@ class _Simulation:
     def _length(points: np.ndarray) -> float:
         return float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
 
-    def _yield_before(self, arm: _Arm, ph: _Phase, t: float) -> None:
-        """``arm`` gives way before starting ``ph``: a detour, else a retreat and a wait."""
+    def _yield_before(self, arm: _Arm, ph: _Phase, t: float, free: Optional[_Arm] = None) -> None:
+        """``arm`` gives way before starting ``ph``: a detour, else a retreat and a wait.
+
+        The retreat goes as far as clears the other arm. With ``free`` (the other arm, which has
+        no way out past this one where it is) it goes to the nearest point that keeps the arms
+        apart, if only inside the clearance, and from which ``free`` can retreat (as
+        ``_trapped_retreat`` lets a trapped arm move): staying would leave it as trapped as before.
+        """
         if arm.window is None:
             arm.window = (t, self.fc.travel(arm.pos, ph.target))
-        detour = self._detour(arm, ph, t)
+        detour = None if free is not None else self._detour(arm, ph, t)
         if detour is not None:
             self.n_detours += 1
             arm.program.appendleft(detour)
@@ -777,14 +793,27 @@ class _Simulation:
         tags = dict(rdv=ph.rdv, dep=ph.dep)
         arm.program.appendleft(_way_back(ph))
         arm.program.appendleft(_Phase("yield-wait", ph.action, **tags))
-        q, ok, _ = self._retreat_points(arm, ph, t)
-        if not ok.any():
-            # Not even the rest point clears in time: wait where it is for the other arm's phase to
-            # end (a way back through the other arm would be a contact).
-            self.unresolved += 1
-            point = arm.pos
-        else:
-            point = tuple(map(float, q[int(np.argmax(ok))]))
+        point = None
+        if free is not None:
+            q, ok, durations = self._retreat_points(arm, ph, t, limit=0.0, every=True)
+            ok[0] = False  # staying where it is
+            fph = _Phase("retreat", free.cur.action, rdv=free.cur.rdv, dep=free.cur.dep)
+            for j in np.flatnonzero(ok):
+                # From there, this arm's way back (which waits for it) must let `free` out.
+                t1, back = t + float(durations[j]), np.array([q[j], *ph.via, ph.target], dtype=float)
+                fq, _, fd = self._retreat_points(free, fph, t1, self._proposed(arm, ph, t, t1, back[:1]))
+                if self._way_out(free, fph, t1, fq, fd, arm, ph, back) is not None:
+                    point = tuple(map(float, q[j]))
+                    break
+        if point is None:
+            q, ok, _ = self._retreat_points(arm, ph, t)
+            if not ok.any():
+                # Not even the rest point clears in time: wait where it is for the other arm's
+                # phase to end (a way back through the other arm would be a contact).
+                self.unresolved += 1
+                point = arm.pos
+            else:
+                point = tuple(map(float, q[int(np.argmax(ok))]))
         if point != arm.pos:
             arm.program.appendleft(_Phase("retreat", ph.action, target=point, **tags))
 
@@ -811,13 +840,21 @@ class _Simulation:
         )
 
     def _retreat_points(
-        self, arm: _Arm, ph: _Phase, t: float, known: Optional[_Known] = None
+        self,
+        arm: _Arm,
+        ph: _Phase,
+        t: float,
+        known: Optional[_Known] = None,
+        limit: Optional[float] = None,
+        every: bool = False,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Retreat candidates, whether each clears the other arm, their durations.
+        """Retreat candidates, whether each clears the other arm (by ``limit``, default the
+        clearance), their durations.
 
         First the points on the way to rest (nearest first); then, for when that
         line itself passes the other arm, the via points of the arm's reach strip
-        (nearest first): stepping aside.
+        (nearest first): stepping aside. The points aside are checked only when no
+        point on the way to rest clears, unless ``every``.
         """
         p0, home = np.asarray(arm.pos), np.asarray(arm.rest)
         aside = self.via[arm.k][np.argsort(np.hypot(*(self.via[arm.k] - p0).T), kind="stable")]
@@ -826,13 +863,35 @@ class _Simulation:
         durations = np.hypot(*(q - p0).T) / self.speed
         rph = _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep)
         # The callers take the first candidate that clears: the points towards rest are checked
-        # first, and the points aside only when none of those clears.
+        # first, and (unless every point is asked for) the points aside only when none of those clears.
         ok = np.zeros(len(q), dtype=bool)
         first = len(RETREAT_FRACTIONS)
-        ok[:first] = self._check(arm, rph, t, paths[:first], durations[:first], known)
-        if not ok.any():
-            ok[first:] = self._check(arm, rph, t, paths[first:], durations[first:], known)
+        ok[:first] = self._check(arm, rph, t, paths[:first], durations[:first], known, limit)
+        if every or not ok.any():
+            ok[first:] = self._check(arm, rph, t, paths[first:], durations[first:], known, limit)
         return q, ok, durations
+
+    def _way_out(
+        self,
+        arm: _Arm,
+        rph: _Phase,
+        t: float,
+        q: np.ndarray,
+        durations: np.ndarray,
+        by: _Arm,
+        by_ph: _Phase,
+        by_path: np.ndarray,
+    ) -> Optional[int]:
+        """The first retreat candidate of ``q`` that clears ``by``'s motion if ``by`` waits for the
+        retreat to end; else the first that gets ``arm`` out inside the clearance
+        (``_trapped_retreat``); else None."""
+        for j, d in enumerate(durations):  # nearest first; stop at the first that clears
+            path = np.stack([np.asarray(arm.pos), q[j]])[None]
+            if self._check(
+                arm, rph, t, path, durations[j : j + 1], self._proposed(by, by_ph, t, t + float(d), by_path)
+            )[0]:
+                return j
+        return self._trapped_retreat(arm, rph, t, q, durations, by, by_ph, by_path)
 
     def _trapped_retreat(
         self,
@@ -866,11 +925,13 @@ class _Simulation:
                 return j
         return None
 
-    def _interrupt(self, arm: _Arm, t: float, by: _Arm, by_ph: _Phase, by_path: np.ndarray, by_dur: float) -> bool:
+    def _interrupt(self, arm: _Arm, t: float, by: _Arm, by_ph: _Phase, by_path: np.ndarray, by_dur: float) -> str:
         """``arm`` gives way at ``t`` to ``by``, which is about to drive ``by_ph`` along ``by_path``.
 
-        Returns True if ``arm`` clears ``by``'s motion in time; False if ``by`` must
-        wait for ``arm``'s retreat (which is then under way).
+        Returns :data:`CLEARS` if ``arm`` clears ``by``'s motion in time;
+        :data:`RETREATS` if ``by`` must wait for ``arm``'s retreat (which is then under
+        way); :data:`TRAPPED` if no retreat gets ``arm`` out past ``by`` where it is
+        (``arm`` stays, and ``by`` gives way to it instead).
         """
         ph = arm.cur
         while arm.segs and arm.segs[-1].t0 > t:  # cut the trajectory at t
@@ -920,23 +981,13 @@ class _Simulation:
         if cleared:
             j = int(np.argmax(ok))
         else:
-            rph = _Phase("retreat", ph.action, **tags)
-            late = None
-            for j, d in enumerate(durations):  # nearest first; stop at the first that clears
-                path = np.stack([np.asarray(arm.pos), q[j]])[None]
-                if self._check(
-                    arm, rph, t, path, durations[j : j + 1], self._proposed(by, by_ph, t, t + float(d), by_path)
-                )[0]:
-                    late = j
-                    break
-            if late is None:
-                late = self._trapped_retreat(arm, rph, t, q, durations, by, by_ph, by_path)
+            late = self._way_out(arm, _Phase("retreat", ph.action, **tags), t, q, durations, by, by_ph, by_path)
             if late is None:
                 # No way out while `by` comes: stay, and let `by` give way instead (it retries the
                 # interrupted motion right after `by` has committed its yield).
                 self._add_seg(arm, t, t, arm.pos, arm.pos, "yield-wait", "yield", ph.action, wait)
                 arm.cur, arm.next_t = wait, t
-                return False
+                return TRAPPED
             j = late
         point = tuple(map(float, q[j]))
         if point != arm.pos:
@@ -948,7 +999,7 @@ class _Simulation:
             until = t + by_dur
             self._add_seg(arm, t, until, arm.pos, arm.pos, "yield-wait", "yield", ph.action, wait)
             arm.cur, arm.next_t = wait, until
-        return cleared
+        return CLEARS if cleared else RETREATS
 
     # -- results -----------------------------------------------------------------------------
     def audit(self) -> tuple[float, float, float]:
