@@ -42,7 +42,8 @@ FIGURES = ("fig7", "fig8", "fig9", "fig11")
 KNOWN_CAUSES = {
     "fig11-exec": "not the durations: the same plans save 26-37 % under the paper's t_g = t_r = t_h = t_d, "
     "the UR5e's durations and each change alone (fig11_durations, kinematic executor, 20 seeds per n), "
-    "45-49 % without the arms' conflicts; the kinematic executor's yields are not PyBullet's",
+    "45-49 % without the arms' conflicts, and 23-26 % with the kinematic executor's conflicts calibrated to "
+    "PyBullet (executor=kinematic_ur5e), as in PyBullet",
 }
 
 
