@@ -780,8 +780,8 @@ class _Simulation:
 
         The retreat goes as far as clears the other arm. With ``free`` (the other arm, which has
         no way out past this one where it is) it goes to the nearest point that keeps the arms
-        apart, if only inside the clearance, and from which ``free`` can retreat (as
-        ``_trapped_retreat`` lets a trapped arm move): staying would leave it as trapped as before.
+        apart, if only inside the clearance, and from which ``free`` can retreat (``_way_out``):
+        staying would leave it as trapped as before.
         """
         if arm.window is None:
             arm.window = (t, self.fc.travel(arm.pos, ph.target))
@@ -882,40 +882,26 @@ class _Simulation:
         by_ph: _Phase,
         by_path: np.ndarray,
     ) -> Optional[int]:
-        """The first retreat candidate of ``q`` that clears ``by``'s motion if ``by`` waits for the
-        retreat to end; else the first that gets ``arm`` out inside the clearance
-        (``_trapped_retreat``); else None."""
+        """The first retreat candidate of ``q`` that gets ``arm`` out of ``by``'s way while ``by``
+        waits for the retreat to end (``by`` then drives ``by_path`` as ``by_ph``); or None.
+
+        First a retreat that keeps the clearance throughout. Failing that, one that comes inside
+        the clearance, never into contact, while ``by`` holds its pose, to a point from which
+        ``by``'s motion keeps the full clearance (not staying put): two arms left just outside the
+        clearance of each other, each about to move through the other's pose, can have no
+        retreat that keeps the clearance (the way to rest starts towards the other arm), and each
+        would give way to the other in turn without end.
+        """
+        here = np.asarray(arm.pos)
         for j, d in enumerate(durations):  # nearest first; stop at the first that clears
-            path = np.stack([np.asarray(arm.pos), q[j]])[None]
+            path = np.stack([here, q[j]])[None]
             if self._check(
                 arm, rph, t, path, durations[j : j + 1], self._proposed(by, by_ph, t, t + float(d), by_path)
             )[0]:
                 return j
-        return self._trapped_retreat(arm, rph, t, q, durations, by, by_ph, by_path)
-
-    def _trapped_retreat(
-        self,
-        arm: _Arm,
-        rph: _Phase,
-        t: float,
-        q: np.ndarray,
-        durations: np.ndarray,
-        by: _Arm,
-        by_ph: _Phase,
-        by_path: np.ndarray,
-    ) -> Optional[int]:
-        """The first retreat candidate of ``q`` (not staying put) that gets ``arm`` out of ``by``'s way
-        by coming inside the clearance, never into contact, while ``by`` waits; or None.
-
-        Two arms left just outside the clearance of each other, each about to move through the
-        other's pose, can have no retreat that keeps the clearance (the way to rest starts towards
-        the other arm): each would give way to the other in turn without end. This one retreats
-        anyway, keeping the arms apart (gap at least 0) while ``by`` holds its pose, to a point from
-        which ``by``'s motion keeps the full clearance.
-        """
         for j in range(1, len(q)):
             d = float(durations[j])
-            path = np.stack([np.asarray(arm.pos), q[j]])[None]
+            path = np.stack([here, q[j]])[None]
             hold = self._proposed(by, by_ph, t, t + d, by_path[:1])
             if not self._check(arm, rph, t, path, durations[j : j + 1], hold, limit=0.0)[0]:
                 continue
