@@ -33,6 +33,11 @@ What is fitted
     ``wrist_side``) in cdar/conf/executor/kinematic_ur5e.yaml, the best of
     :data:`GRID` on the fit seeds; see :func:`fit_geometry`.
 
+How far the fit's choice matters
+    Every configuration of :data:`GRID` is scored on both held-out sets too
+    (:func:`spread`): the range of the share over the configurations and how
+    well the ranks on one set of seeds predict those on another.
+
 What is scored, on the held-out plans whose PyBullet execution succeeded
     * per plan, the ratio kinematic / PyBullet execution time (both: simulated
       seconds until both arms are back at rest): the target is within ±10 % on
@@ -60,6 +65,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import yaml
 from executors_compare import SECTION as COMPARE_SECTION
 from executors_compare import compose_cfg, op_spans, write_section
@@ -361,6 +367,73 @@ def fit_geometry(records, fc: FCParams, log=sys.stderr) -> tuple[dict, list]:
     return best[0], tried
 
 
+def spread(tried, fc: FCParams, seed_sets: dict, log=sys.stderr) -> list[dict]:
+    """Each configuration the fit tried (``tried``: :func:`fit_geometry`'s), scored on every set of
+    ``seed_sets`` (a name: the records of those seeds): how far the choice among the grid's
+    configurations moves the share on seeds the fit did not see.
+
+    One dict per configuration: the configuration, and per set the number of plans agreeing.
+    """
+    out = []
+    for geometry, on_fit in tried:
+        row = {"geometry": geometry, "fit": sum(on_fit["agree"])}
+        for name, records in seed_sets.items():
+            row[name] = sum(agreement(records, execute(records, fc, geometry))["agree"])
+        print(f"spread {geometry}: " + ", ".join(f"{k} {row[k]}" for k in ("fit", *seed_sets)), file=log, flush=True)
+        out.append(row)
+    return out
+
+
+def spread_report(rows: list[dict], geometry: dict, counts: dict) -> list[str]:
+    """The report's paragraph on :func:`spread`: per wrist setting, the range of each set's share over
+    the configurations and the rank correlation (Spearman) of the sets' shares; the fitted and the best
+    held-out configuration. ``counts``: each set's number of plans (``fit`` and those of ``rows``)."""
+    names = {
+        "fit": f"fit seeds {FIT_SEEDS.start}-{FIT_SEEDS.stop - 1}",
+        "held-out": f"held-out {HELD_OUT.start}-{HELD_OUT.stop - 1}",
+        "second": f"seeds {HELD_OUT_2.start}-{HELD_OUT_2.stop - 1}",
+    }
+    short = {"fit": "fit", "held-out": "held-out", "second": f"{HELD_OUT_2.start}-{HELD_OUT_2.stop - 1}"}
+    df = pd.DataFrame([{k: r[k] for k in names} for r in rows])
+    wrist = np.array([r["geometry"]["wrist_back"] > 0 for r in rows])
+    pairs = list(itertools.combinations(names, 2))
+    table = [
+        "| configurations | "
+        + " | ".join(f"{names[k]} (of {counts[k]})" for k in names)
+        + " | "
+        + " | ".join(f"rank correlation {short[a]} / {short[b]}" for a, b in pairs)
+        + " |",
+        "|---|" + "---:|" * (len(names) + len(pairs)),
+    ]
+    for label, mask in (("all", np.ones_like(wrist)), ("with the wrist disc", wrist), ("without it", ~wrist)):
+        part = df[mask]
+        corr = part.corr(method="spearman")
+        table.append(
+            f"| {label} ({len(part)}) | "
+            + " | ".join(f"{part[k].min()}-{part[k].max()} (sd {part[k].std():.1f})" for k in names)
+            + " | "
+            + " | ".join(f"{corr.loc[a, b]:.2f}" for a, b in pairs)
+            + " |"
+        )
+    best = max(rows, key=lambda r: r["held-out"])
+    chosen = next(r for r in rows if r["geometry"] == geometry)
+    return [
+        f"How far the choice of the configuration moves the share: each of the {len(rows)} configurations of "
+        "the grid scored on the fit seeds and on both held-out sets (plans within ±10%; sd: standard deviation "
+        "over the configurations):",
+        "",
+        *table,
+        "",
+        f"The fitted configuration: {chosen['fit']}, {chosen['held-out']} and {chosen['second']}. The best on the "
+        f"held-out seeds: {best['held-out']} ("
+        + ", ".join(f"{k} {v}" for k, v in best["geometry"].items())
+        + f"; {best['fit']} on the fit seeds, {best['second']} on seeds {HELD_OUT_2.start}-{HELD_OUT_2.stop - 1}). "
+        "Where the rank correlation between two sets is near 0, which of those configurations is best is a "
+        "draw of the seeds, and a difference of a few plans between them is not a difference of the model.",
+        "",
+    ]
+
+
 # -- configuration files ------------------------------------------------------------------------
 def fc_yaml(fc: dict, n_plans: int) -> str:
     c = fc["counts"]
@@ -446,7 +519,21 @@ def second_held_out(held, kin, held2, kin2) -> str:
     )
 
 
-def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machine, took, second=None) -> str:
+def report(
+    held,
+    kin,
+    default_kin,
+    perturbed,
+    fc,
+    geometry,
+    tried,
+    n_fit,
+    machine,
+    took,
+    second=None,
+    spread_rows=None,
+    counts=None,
+) -> str:
     a, d = agreement(held, kin), agreement(held, default_kin)
     own = self_agreement(held, perturbed)
     by_rho = [
@@ -588,6 +675,7 @@ def report(held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machin
             verdict,
             "",
             *([second_held_out(held, kin, *second), ""] if second else []),
+            *(spread_report(spread_rows, geometry, counts) if spread_rows else []),
             noise,
             "",
             speed + notes,
@@ -651,10 +739,25 @@ def main(argv=None) -> int:
     kin = execute(held, fc_params(fc), geometry)
     default_kin = execute(held, fc_params(fc), {})
     second = (held2, execute(held2, fc_params(fc), geometry)) if not args.quick else None
+    spread_rows = spread(tried, fc_params(fc), {"held-out": held, "second": held2}) if not args.quick else None
     perturbed = simulated(collect(*((CELLS[:1], range(1)) if args.quick else (CELLS, HELD_OUT)), PERTURBED))
     took = time.perf_counter() - started
     machine = machine_line(load0, os.getloadavg())
-    body = report(held, kin, default_kin, perturbed, fc, geometry, tried, len(fit), machine, took, second)
+    body = report(
+        held,
+        kin,
+        default_kin,
+        perturbed,
+        fc,
+        geometry,
+        tried,
+        len(fit),
+        machine,
+        took,
+        second,
+        spread_rows,
+        {"fit": len(fit), "held-out": len(held), "second": len(held2)} if not args.quick else None,
+    )
     sys.stdout.write(body)
     if args.write and not args.quick:
         write_section(body, SECTION, after=COMPARE_SECTION)
