@@ -532,7 +532,6 @@ def report(
     took,
     second=None,
     spread_rows=None,
-    counts=None,
 ) -> str:
     a, d = agreement(held, kin), agreement(held, default_kin)
     own = self_agreement(held, perturbed)
@@ -675,7 +674,11 @@ def report(
             verdict,
             "",
             *([second_held_out(held, kin, *second), ""] if second else []),
-            *(spread_report(spread_rows, geometry, counts) if spread_rows else []),
+            *(
+                spread_report(spread_rows, geometry, {"fit": n_fit, "held-out": len(held), "second": len(second[0])})
+                if spread_rows and second
+                else []
+            ),
             noise,
             "",
             speed + notes,
@@ -756,7 +759,6 @@ def main(argv=None) -> int:
         took,
         second,
         spread_rows,
-        {"fit": len(fit), "held-out": len(held), "second": len(held2)} if not args.quick else None,
     )
     sys.stdout.write(body)
     if args.write and not args.quick:
