@@ -2,8 +2,8 @@
 
     python benchmarks/calibrate_executors.py            # plan, simulate (cached), fit, score: report on stdout
     python benchmarks/calibrate_executors.py --write    # ... and write cdar/conf/fc/ur5e.yaml,
-                                                        # cdar/conf/executor/kinematic_ur5e.yaml and the
-                                                        # README section
+                                                        # cdar/conf/executor/kinematic_ur5e.yaml, the
+                                                        # README section and its figure
     python benchmarks/calibrate_executors.py --quick    # one seed of one cell (a smoke run; never --write)
     python benchmarks/calibrate_executors.py --check executor=kinematic_ur5e   # score one config (a line)
     PYTHONPATH=../other python benchmarks/calibrate_executors.py --check executor=kinematic
@@ -64,12 +64,16 @@ import sys
 import time
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 import pandas as pd
 import yaml
 from executors_compare import SECTION as COMPARE_SECTION
 from executors_compare import compose_cfg, op_spans, write_section
 from machine import machine_line
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from cdar.executors.geometry import TOP_VIEW_WRIST
 from cdar.executors.kinematic import KinematicExecutor
@@ -81,6 +85,8 @@ from cdar.resources import CONF_DIR
 from cdar.run import build
 from cdar.sweeps.stats import mean_ci
 from cdar.timing import FCParams
+from cdar.viz import save_figure
+from cdar.viz.style import DOUBLE_COLUMN, RC, SCREEN_DPI, planner_style, rho_color
 
 ROOT = Path(__file__).resolve().parent.parent
 CACHE = ROOT / "benchmarks" / "out" / "calibrate_executors"
@@ -112,6 +118,8 @@ FC_KEEP = 0.0002
 #: should lengthen each execution by about 1 % (one grip per pick, place and exchange).
 PERTURBED = ("executor.grip_time=0.31",)
 README = ROOT / "benchmarks" / "README.md"
+#: The figure of the held-out agreement, written with --write and shown in the README section.
+FIGURE = ROOT / "benchmarks" / "figures" / "calibration.png"
 SECTION = "### Kinematic calibrated to PyBullet (fc=ur5e)"
 FC_FILE = CONF_DIR / "fc" / "ur5e.yaml"
 EXECUTOR_FILE = CONF_DIR / "executor" / "kinematic_ur5e.yaml"
@@ -434,6 +442,75 @@ def spread_report(rows: list[dict], geometry: dict, counts: dict) -> list[str]:
     ]
 
 
+def agreement_figure(sets: dict) -> Figure:
+    """Per held-out plan, the kinematic / PyBullet execution-time ratio against PyBullet's time, and per
+    (rho, n) cell the two executors' mean conflict proportions; ``sets``: a label -> (records, kinematic
+    results) of each held-out set. The ±10 % and ±0.03 bands of the targets are shaded."""
+    with matplotlib.rc_context(RC):
+        fig = Figure(figsize=(DOUBLE_COLUMN, 0.42 * DOUBLE_COLUMN), layout="constrained")
+        ax, bx = fig.subplots(1, 2, width_ratios=(1.6, 1))
+        ax.axhspan(1 - WITHIN, 1 + WITHIN, color="0.92", zorder=0)
+        ax.axhline(1.0, color="0.6", lw=0.6, zorder=1)
+        texts = []
+        for (label, (records, kin)), fill in zip(sets.items(), (True, False)):
+            a = agreement(records, kin)
+            texts.append(f"{label}: {sum(a['agree'])}/{len(a['agree'])}")
+            for planner in PLANNERS:
+                idx = [j for j, r in enumerate(records) if r["planner"] == planner]
+                style = planner_style(planner)
+                colours = [rho_color(records[j]["rho"]) for j in idx]
+                ax.scatter(
+                    [records[j]["pb"]["T"] for j in idx],
+                    [a["ratios"][j] for j in idx],
+                    s=10,
+                    marker=style["marker"],
+                    facecolors=colours if fill else "none",
+                    edgecolors=colours,
+                    linewidths=0.6,
+                    zorder=2,
+                )
+            cells = a["cells"]
+            bx.scatter(
+                [c["pb"] for c in cells.values()],
+                [c["kin"] for c in cells.values()],
+                s=18,
+                marker="o",
+                facecolors=[rho_color(rho) for rho, _ in cells] if fill else "none",
+                edgecolors=[rho_color(rho) for rho, _ in cells],
+                linewidths=0.8,
+                zorder=2,
+            )
+        ax.set(
+            xlabel="PyBullet execution time (s)",
+            ylabel="kinematic / PyBullet",
+            title=f"(a) per plan, within ±{WITHIN:.0%}: " + ", ".join(texts),
+        )
+        top = 1.15 * max(
+            0.1, *(max(c["pb"], c["kin"]) for r, k in sets.values() for c in agreement(r, k)["cells"].values())
+        )
+        line = np.array([0.0, top])
+        bx.fill_between(line, line - CP_WITHIN, line + CP_WITHIN, color="0.92", zorder=0)
+        bx.plot(line, line, color="0.6", lw=0.6, zorder=1)
+        bx.set(
+            xlim=(0, top),
+            ylim=(0, top),
+            xlabel="PyBullet",
+            ylabel="kinematic",
+            title=f"(b) conflict proportion of (rho, n), ±{CP_WITHIN}",
+        )
+        handles = [
+            Line2D([], [], ls="", marker=planner_style(p)["marker"], color="0.3", label=planner_style(p)["label"])
+            for p in PLANNERS
+        ]
+        handles += [Patch(color=rho_color(rho), label=f"rho = {rho:g}") for rho in sorted({c[0] for c in CELLS})]
+        handles += [
+            Line2D([], [], ls="", marker="o", color="0.3", label=f"filled: {list(sets)[0]}"),
+            Line2D([], [], ls="", marker="o", mfc="none", color="0.3", label=f"open: {list(sets)[-1]}"),
+        ]
+        fig.legend(handles=handles, loc="outside lower center", ncols=5, frameon=False)
+    return fig
+
+
 # -- configuration files ------------------------------------------------------------------------
 def fc_yaml(fc: dict, n_plans: int) -> str:
     c = fc["counts"]
@@ -671,6 +748,11 @@ def report(
             "",
             *by_rho,
             "",
+            *(
+                [f"![The kinematic executor against PyBullet on the held-out plans](figures/{FIGURE.name})", ""]
+                if second
+                else []
+            ),
             verdict,
             "",
             *([second_held_out(held, kin, *second), ""] if second else []),
@@ -762,8 +844,13 @@ def main(argv=None) -> int:
     )
     sys.stdout.write(body)
     if args.write and not args.quick:
+        sets = {
+            f"seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}": (held, kin),
+            f"seeds {HELD_OUT_2.start}-{HELD_OUT_2.stop - 1}": second,
+        }
+        save_figure(agreement_figure(sets), FIGURE, dpi=SCREEN_DPI)
         write_section(body, SECTION, after=COMPARE_SECTION)
-        print(f"wrote {FC_FILE}, {EXECUTOR_FILE} and {README}", file=sys.stderr)
+        print(f"wrote {FC_FILE}, {EXECUTOR_FILE}, {FIGURE} and {README}", file=sys.stderr)
     return 0
 
 
