@@ -445,15 +445,17 @@ def spread_report(rows: list[dict], geometry: dict, counts: dict) -> list[str]:
 def agreement_figure(sets: dict) -> Figure:
     """Per held-out plan, the kinematic / PyBullet execution-time ratio against PyBullet's time, and per
     (rho, n) cell the two executors' mean conflict proportions; ``sets``: a label -> (records, kinematic
-    results) of each held-out set. The ±10 % and ±0.03 bands of the targets are shaded."""
+    results) of the two held-out sets, the first drawn filled, the second open. The ±10 % and ±0.03 bands
+    of the targets are shaded."""
+    scored = {label: agreement(records, kin) for label, (records, kin) in sets.items()}
     with matplotlib.rc_context(RC):
         fig = Figure(figsize=(DOUBLE_COLUMN, 0.42 * DOUBLE_COLUMN), layout="constrained")
         ax, bx = fig.subplots(1, 2, width_ratios=(1.6, 1))
         ax.axhspan(1 - WITHIN, 1 + WITHIN, color="0.92", zorder=0)
         ax.axhline(1.0, color="0.6", lw=0.6, zorder=1)
         texts = []
-        for (label, (records, kin)), fill in zip(sets.items(), (True, False)):
-            a = agreement(records, kin)
+        for (label, (records, _)), fill in zip(sets.items(), (True, False)):
+            a = scored[label]
             texts.append(f"{label}: {sum(a['agree'])}/{len(a['agree'])}")
             for planner in PLANNERS:
                 idx = [j for j, r in enumerate(records) if r["planner"] == planner]
@@ -485,9 +487,7 @@ def agreement_figure(sets: dict) -> Figure:
             ylabel="kinematic / PyBullet",
             title=f"(a) per plan, within ±{WITHIN:.0%}: " + ", ".join(texts),
         )
-        top = 1.15 * max(
-            0.1, *(max(c["pb"], c["kin"]) for r, k in sets.values() for c in agreement(r, k)["cells"].values())
-        )
+        top = 1.15 * max(0.1, *(max(c["pb"], c["kin"]) for a in scored.values() for c in a["cells"].values()))
         line = np.array([0.0, top])
         bx.fill_between(line, line - CP_WITHIN, line + CP_WITHIN, color="0.92", zorder=0)
         bx.plot(line, line, color="0.6", lw=0.6, zorder=1)
