@@ -597,18 +597,7 @@ def second_held_out(held, kin, held2, kin2) -> str:
 
 
 def report(
-    held,
-    kin,
-    default_kin,
-    perturbed,
-    fc,
-    geometry,
-    tried,
-    n_fit,
-    machine,
-    took,
-    second=None,
-    spread_rows=None,
+    held, kin, default_kin, perturbed, fc, geometry, tried, n_fit, machine, took, second=None, spread_rows=None
 ) -> str:
     a, d = agreement(held, kin), agreement(held, default_kin)
     own = self_agreement(held, perturbed)
@@ -828,20 +817,7 @@ def main(argv=None) -> int:
     perturbed = simulated(collect(*((CELLS[:1], range(1)) if args.quick else (CELLS, HELD_OUT)), PERTURBED))
     took = time.perf_counter() - started
     machine = machine_line(load0, os.getloadavg())
-    body = report(
-        held,
-        kin,
-        default_kin,
-        perturbed,
-        fc,
-        geometry,
-        tried,
-        len(fit),
-        machine,
-        took,
-        second,
-        spread_rows,
-    )
+    body = report(held, kin, default_kin, perturbed, fc, geometry, tried, len(fit), machine, took, second, spread_rows)
     sys.stdout.write(body)
     if args.write and not args.quick:
         sets = {

@@ -798,10 +798,10 @@ class _Simulation:
             q, ok, durations = self._retreat_points(arm, ph, t, limit=0.0, every=True)
             ok[0] = False  # staying where it is
             fph = _Phase("retreat", free.cur.action, rdv=free.cur.rdv, dep=free.cur.dep)
+            fq, fd = self._retreat_candidates(free)
             for j in np.flatnonzero(ok):
                 # From there, this arm's way back (which waits for it) must let `free` out.
                 t1, back = t + float(durations[j]), np.array([q[j], *ph.via, ph.target], dtype=float)
-                fq, _, fd = self._retreat_points(free, fph, t1, self._proposed(arm, ph, t, t1, back[:1]))
                 if self._way_out(free, fph, t1, fq, fd, arm, ph, back) is not None:
                     point = tuple(map(float, q[j]))
                     break
@@ -839,6 +839,14 @@ class _Simulation:
             closes=True,
         )
 
+    def _retreat_candidates(self, arm: _Arm) -> tuple[np.ndarray, np.ndarray]:
+        """Where ``arm`` may retreat to from where it is, and how long each retreat takes: the points
+        on the way to rest (nearest first), then the via points of its reach strip (nearest first)."""
+        p0, home = np.asarray(arm.pos), np.asarray(arm.rest)
+        aside = self.via[arm.k][np.argsort(np.hypot(*(self.via[arm.k] - p0).T), kind="stable")]
+        q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
+        return q, np.hypot(*(q - p0).T) / self.speed
+
     def _retreat_points(
         self,
         arm: _Arm,
@@ -856,11 +864,8 @@ class _Simulation:
         (nearest first): stepping aside. The points aside are checked only when no
         point on the way to rest clears, unless ``every``.
         """
-        p0, home = np.asarray(arm.pos), np.asarray(arm.rest)
-        aside = self.via[arm.k][np.argsort(np.hypot(*(self.via[arm.k] - p0).T), kind="stable")]
-        q = np.concatenate([p0[None] + RETREAT_FRACTIONS[:, None] * (home - p0)[None], aside])
-        paths = np.stack([np.broadcast_to(p0, q.shape), q], axis=1)
-        durations = np.hypot(*(q - p0).T) / self.speed
+        q, durations = self._retreat_candidates(arm)
+        paths = np.stack([np.broadcast_to(np.asarray(arm.pos), q.shape), q], axis=1)
         rph = _Phase("retreat", ph.action, rdv=ph.rdv, dep=ph.dep)
         # The callers take the first candidate that clears: the points towards rest are checked
         # first, and (unless every point is asked for) the points aside only when none of those clears.
